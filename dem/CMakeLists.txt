@@ -7,6 +7,7 @@ add_library(silo_dem
   src/kaskas_drag.cpp
   src/contact_history.cpp
   src/neighbor_list.cpp
+  src/periodic.cpp
   src/time_step.cpp
   src/stability_watchdog.cpp
   src/insertion.cpp

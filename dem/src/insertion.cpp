@@ -29,14 +29,17 @@ bool InsertionOptions::IsValid(std::string* error) const {
 }
 
 namespace {
-// Uniform hash grid over the region's bounding box, cells of the largest diameter + clearance.
+// Uniform hash grid over the region's bounding box, cells of the largest diameter + clearance;
+// along a periodic axis exactly over the periodic box, with wrapped coordinates.
 struct Grid {
   Vec3 lo;
-  double inv = 1.0;
+  double inv[3] = {1.0, 1.0, 1.0};
   int dims[3] = {1, 1, 1};
+  PeriodicBox box;
   std::vector<std::int32_t> head, next;
   int Coord(double v, double l, int d) const {
-    return std::clamp(static_cast<int>((v - l) * inv), 0, dims[d] - 1);
+    if (box.Periodic(d)) v = box.Wrap(v, d);
+    return std::clamp(static_cast<int>((v - l) * inv[d]), 0, dims[d] - 1);
   }
   std::size_t Cell(int i, int j, int k) const {
     return (static_cast<std::size_t>(k) * dims[1] + j) * dims[0] + i;
@@ -47,6 +50,14 @@ struct Grid {
     if (next.size() <= idx) next.resize(idx + 1, -1);
     next[idx] = head[c];
     head[c] = static_cast<std::int32_t>(idx);
+  }
+  // Neighbour cell index a = c + offset along d, wrapped on a periodic axis; -1 if outside or a
+  // repeat (an axis of fewer than three cells visits each cell once).
+  int Neighbour(int c, int offset, int d) const {
+    const int a = c + offset;
+    if (!box.Periodic(d)) return (a < 0 || a >= dims[d]) ? -1 : a;
+    if (dims[d] < 3) return (a < 0 || a >= dims[d]) ? -1 : a;
+    return (a + dims[d]) % dims[d];
   }
 };
 }  // namespace
@@ -65,22 +76,34 @@ InsertionResult InsertParticles(Particles& p, const InsertionRegion& region,
   for (double r : p.radius) r_existing = std::max(r_existing, r);
   const double cell = 2.0 * std::max(o.radius_max, r_existing) + o.clearance;
   Grid grid;
+  grid.box = PeriodicBox(o.periodic);
+  if (grid.box.Any() && region.shape != InsertionRegion::Shape::kBox)
+    throw InvalidParameters("insertion: periodic axes need a box region");
   grid.lo = lo - Vec3{cell, cell, cell};
-  grid.inv = 1.0 / cell;
   const Vec3 ext = (hi + Vec3{cell, cell, cell}) - grid.lo;
   const double ext_arr[3] = {ext.x, ext.y, ext.z};
+  double* grid_lo[3] = {&grid.lo.x, &grid.lo.y, &grid.lo.z};
   std::size_t cells = 1;
   for (int d = 0; d < 3; ++d) {
-    grid.dims[d] = std::max(1, static_cast<int>(ext_arr[d] * grid.inv) + 1);
+    if (grid.box.Periodic(d)) {
+      *grid_lo[d] = grid.box.lo[d];
+      grid.dims[d] = std::max(1, static_cast<int>(grid.box.length[d] / cell));
+      grid.inv[d] = grid.dims[d] / grid.box.length[d];
+    } else {
+      grid.inv[d] = 1.0 / cell;
+      grid.dims[d] = std::max(1, static_cast<int>(ext_arr[d] * grid.inv[d]) + 1);
+    }
     cells *= static_cast<std::size_t>(grid.dims[d]);
   }
   if (cells > 200'000'000)
     throw InvalidParameters("insertion region is too large for the particle size");
   grid.head.assign(cells, -1);
+  const bool pxa = grid.box.Periodic(0), pya = grid.box.Periodic(1), pza = grid.box.Periodic(2);
   for (std::size_t i = 0; i < p.size(); ++i) {
     const Vec3 x = p.Position(i);
-    if (x.x >= grid.lo.x && x.y >= grid.lo.y && x.z >= grid.lo.z && x.x <= hi.x + cell &&
-        x.y <= hi.y + cell && x.z <= hi.z + cell)
+    if ((pxa || (x.x >= grid.lo.x && x.x <= hi.x + cell)) &&
+        (pya || (x.y >= grid.lo.y && x.y <= hi.y + cell)) &&
+        (pza || (x.z >= grid.lo.z && x.z <= hi.z + cell)))
       grid.Insert(p, i);
   }
   std::mt19937_64 rng(o.seed);
@@ -95,8 +118,9 @@ InsertionResult InsertParticles(Particles& p, const InsertionRegion& region,
              lo.z + (hi.z - lo.z) * u01(rng)};
       // Inside the region with the whole sphere.
       if (region.shape == InsertionRegion::Shape::kBox) {
-        if (c.x - r < lo.x || c.x + r > hi.x || c.y - r < lo.y || c.y + r > hi.y ||
-            c.z - r < lo.z || c.z + r > hi.z)
+        if ((!pxa && (c.x - r < lo.x || c.x + r > hi.x)) ||
+            (!pya && (c.y - r < lo.y || c.y + r > hi.y)) ||
+            (!pza && (c.z - r < lo.z || c.z + r > hi.z)))
           continue;
       } else {
         if (c.z - r < region.z_bottom || c.z + r > region.z_top) continue;
@@ -113,12 +137,11 @@ InsertionResult InsertParticles(Particles& p, const InsertionRegion& region,
       for (int dk = -1; dk <= 1 && free; ++dk)
         for (int dj = -1; dj <= 1 && free; ++dj)
           for (int di = -1; di <= 1 && free; ++di) {
-            const int a = ci + di, b = cj + dj, cc = ck + dk;
-            if (a < 0 || b < 0 || cc < 0 || a >= grid.dims[0] || b >= grid.dims[1] ||
-                cc >= grid.dims[2])
-              continue;
+            const int a = grid.Neighbour(ci, di, 0), b = grid.Neighbour(cj, dj, 1),
+                      cc = grid.Neighbour(ck, dk, 2);
+            if (a < 0 || b < 0 || cc < 0) continue;
             for (std::int32_t j = grid.head[grid.Cell(a, b, cc)]; j >= 0; j = grid.next[j]) {
-              const double gap = Norm(c - p.Position(j)) - r - p.radius[j];
+              const double gap = Norm(grid.box.Image(c - p.Position(j))) - r - p.radius[j];
               if (gap < o.clearance) {
                 free = false;
                 break;

@@ -12,7 +12,8 @@ namespace {
 constexpr std::size_t kMaxCellsPerParticle = 8;  // caps the grid for very sparse systems
 }
 
-void CellList::Build(const Particles& p, double cell_size) {
+void CellList::Build(const Particles& p, double cell_size, const PeriodicBox& box) {
+  box_ = box;
   const std::size_t n = p.size();
   double hi[3] = {0, 0, 0};
   if (n == 0) {
@@ -28,25 +29,32 @@ void CellList::Build(const Particles& p, double cell_size) {
     lo_[d] = *mn;
     hi[d] = *mx;
   }
+  // A periodic axis is binned over its box: L / dims_ >= size, so the 3 x 3 x 3 neighbourhood
+  // (wrapped) still holds every pair closer than the cutoff.
+  for (int d = 0; d < 3; ++d)
+    if (box_.Periodic(d)) lo_[d] = box_.lo[d];
   // Enlarge cells until the grid has at most kMaxCellsPerParticle cells per particle.
   double size = cell_size;
   for (;;) {
     std::size_t cells = 1;
     for (int d = 0; d < 3; ++d) {
-      dims_[d] = std::max(1, static_cast<int>(std::floor((hi[d] - lo_[d]) / size)) + 1);
+      dims_[d] = box_.Periodic(d)
+                     ? std::max(1, static_cast<int>(std::floor(box_.length[d] / size)))
+                     : std::max(1, static_cast<int>(std::floor((hi[d] - lo_[d]) / size)) + 1);
       cells *= static_cast<std::size_t>(dims_[d]);
     }
     if (cells <= kMaxCellsPerParticle * n + 27) break;
     size *= 1.26;
   }
-  inv_cell_ = 1.0 / size;
+  for (int d = 0; d < 3; ++d)
+    inv_cell_[d] = box_.Periodic(d) ? dims_[d] / box_.length[d] : 1.0 / size;
   const std::size_t cells = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
   cell_start_.assign(cells + 1, 0);
   cell_of_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     int ijk[3];
     for (int d = 0; d < 3; ++d)
-      ijk[d] = std::min(dims_[d] - 1, static_cast<int>(((*c[d])[i] - lo_[d]) * inv_cell_));
+      ijk[d] = std::clamp(static_cast<int>(((*c[d])[i] - lo_[d]) * inv_cell_[d]), 0, dims_[d] - 1);
     const std::uint32_t cell =
         static_cast<std::uint32_t>((ijk[2] * dims_[1] + ijk[1]) * dims_[0] + ijk[0]);
     cell_of_[i] = cell;
@@ -59,6 +67,30 @@ void CellList::Build(const Particles& p, double cell_size) {
 }
 
 void CellList::BuildPairList(const Particles& p, double skin, int threads, ContactList& out) const {
+  // The periodic variant is a separate instantiation so that the bounded path keeps its loop.
+  if (box_.Any())
+    BuildPairListImpl<true>(p, skin, threads, out);
+  else
+    BuildPairListImpl<false>(p, skin, threads, out);
+}
+
+int CellList::NeighbourCells(int c, int d, int* out) const {
+  int k = 0;
+  if (!box_.Periodic(d)) {
+    for (int v = std::max(0, c - 1); v <= std::min(dims_[d] - 1, c + 1); ++v) out[k++] = v;
+  } else if (dims_[d] < 3) {  // fewer than three cells: each once (the minimum image decides)
+    for (int v = 0; v < dims_[d]; ++v) out[k++] = v;
+  } else {
+    out[k++] = (c + dims_[d] - 1) % dims_[d];
+    out[k++] = c;
+    out[k++] = (c + 1) % dims_[d];
+  }
+  return k;
+}
+
+template <bool kPeriodic>
+void CellList::BuildPairListImpl(const Particles& p, double skin, int threads,
+                                 ContactList& out) const {
   const std::size_t n = p.size();
   threads = std::max(1, threads);
   std::vector<std::vector<std::uint32_t>> part(threads), keys(threads);
@@ -83,14 +115,23 @@ void CellList::BuildPairList(const Particles& p, double skin, int threads, Conta
       const int cy = static_cast<int>((cell / dims_[0]) % dims_[1]);
       const int cz = static_cast<int>(cell / (static_cast<std::size_t>(dims_[0]) * dims_[1]));
       std::uint32_t c = 0;
-      for (int kz = std::max(0, cz - 1); kz <= std::min(dims_[2] - 1, cz + 1); ++kz)
-        for (int ky = std::max(0, cy - 1); ky <= std::min(dims_[1] - 1, cy + 1); ++ky)
-          for (int kx = std::max(0, cx - 1); kx <= std::min(dims_[0] - 1, cx + 1); ++kx) {
+      int nx[3], ny[3], nz[3];
+      const int cnx = NeighbourCells(cx, 0, nx), cny = NeighbourCells(cy, 1, ny),
+                cnz = NeighbourCells(cz, 2, nz);
+      for (int az = 0; az < cnz; ++az)
+        for (int ay = 0; ay < cny; ++ay)
+          for (int ax = 0; ax < cnx; ++ax) {
+            const int kx = nx[ax], ky = ny[ay], kz = nz[az];
             const std::size_t nc = (static_cast<std::size_t>(kz) * dims_[1] + ky) * dims_[0] + kx;
             for (std::uint32_t s = cell_start_[nc]; s < cell_start_[nc + 1]; ++s) {
               const std::uint32_t j = sorted_[s];
               if (id[j] <= id[i]) continue;
-              const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+              double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+              if constexpr (kPeriodic) {
+                dx = box_.Image(dx, 0);
+                dy = box_.Image(dy, 1);
+                dz = box_.Image(dz, 2);
+              }
               const double cut = r[i] + r[j] + skin;
               if (dx * dx + dy * dy + dz * dz < cut * cut) {
                 mine.push_back(j);
@@ -113,7 +154,8 @@ void CellList::BuildPairList(const Particles& p, double skin, int threads, Conta
   out.history.assign(out.partner.size() * out.history_size, 0.0);
 }
 
-void BuildPairListBruteForce(const Particles& p, double skin, ContactList& out) {
+void BuildPairListBruteForce(const Particles& p, double skin, ContactList& out,
+                             const PeriodicBox& box) {
   const std::size_t n = p.size();
   out.offset.assign(n + 1, 0);
   out.partner.clear();
@@ -121,7 +163,8 @@ void BuildPairListBruteForce(const Particles& p, double skin, ContactList& out) 
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = 0; j < n; ++j) {
       if (p.id[j] <= p.id[i]) continue;
-      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+      const double dx = box.Image(p.x[i] - p.x[j], 0), dy = box.Image(p.y[i] - p.y[j], 1),
+                   dz = box.Image(p.z[i] - p.z[j], 2);
       const double cut = p.radius[i] + p.radius[j] + skin;
       if (dx * dx + dy * dy + dz * dz < cut * cut) {
         out.partner.push_back(static_cast<std::uint32_t>(j));

@@ -29,7 +29,8 @@ bool SimulationOptions::IsValid(std::string* error) const {
          Check(error, threads >= 1, "threads", threads, "must be >= 1") &&
          Check(error, max_expected_speed > 0.0, "max_expected_speed", max_expected_speed,
                "must be > 0 [m/s]") &&
-         fluid.IsValid(error) && watchdog.IsValid(error) && removal.IsValid(error);
+         fluid.IsValid(error) && watchdog.IsValid(error) && removal.IsValid(error) &&
+         periodic.IsValid(error);
 }
 
 Simulation::Simulation(MaterialTable materials, SimulationOptions options)
@@ -63,11 +64,19 @@ void Simulation::Initialize() {
   speed_limit_ = options_.watchdog.speed_limit > 0.0 ? options_.watchdog.speed_limit
                                                      : 50.0 * options_.max_expected_speed;
 
+  box_ = PeriodicBox(options_.periodic);
+  CheckPeriodicBox(r_max);
+
   const bool drag = options_.drag;
+  const bool periodic = box_.Any();
   auto pick = [&]<class C, class R>() {
     history_size_ = Model<C, R>::kHistorySize;
-    compute_forces_ = drag ? &Simulation::ComputeForcesImpl<Model<C, R>, KaskasDrag>
-                           : &Simulation::ComputeForcesImpl<Model<C, R>, NoDrag>;
+    if (periodic)
+      compute_forces_ = drag ? &Simulation::ComputeForcesImpl<Model<C, R>, KaskasDrag, true>
+                             : &Simulation::ComputeForcesImpl<Model<C, R>, NoDrag, true>;
+    else
+      compute_forces_ = drag ? &Simulation::ComputeForcesImpl<Model<C, R>, KaskasDrag, false>
+                             : &Simulation::ComputeForcesImpl<Model<C, R>, NoDrag, false>;
   };
   auto pick_rolling = [&]<class C>() {
     switch (options_.rolling) {
@@ -104,7 +113,7 @@ void Simulation::Initialize() {
     for (std::size_t i = 0; i < particles_.size(); ++i)
       for (std::uint32_t e = pairs_.offset[i]; e < pairs_.offset[i + 1]; ++e) {
         const std::uint32_t j = pairs_.partner[e];
-        const Vec3 d = particles_.Position(i) - particles_.Position(j);
+        const Vec3 d = Separation(i, j);
         const double overlap = particles_.radius[i] + particles_.radius[j] - Norm(d);
         if (overlap > 1e-9 * std::min(particles_.radius[i], particles_.radius[j]))
           throw InvalidParameters(
@@ -119,6 +128,33 @@ void Simulation::Initialize() {
     last_good_ = {step_, time_, particles_};
     have_snapshot_ = true;
   }
+}
+
+void Simulation::CheckPeriodicBox(double r_max) const {
+  static const char* const kAxis[3] = {"x", "y", "z"};
+  const double reach = 2.0 * r_max + skin_;  // largest diameter + skin: the list's cutoff
+  for (int d = 0; d < 3; ++d) {
+    if (!box_.Periodic(d)) continue;
+    const double length = box_.length[d];
+    if (!(length > 2.0 * reach))
+      throw InvalidParameters(fmt::format(
+          "periodic.{0}: box length {1:.6g} m (hi - lo) must exceed 2 x (largest diameter {2:.6g} m "
+          "+ skin {3:.6g} m) = {4:.6g} m, so that the minimum image is unique",
+          kAxis[d], length, 2.0 * r_max, skin_, 2.0 * reach));
+    if (length < 3.0 * reach)
+      throw InvalidParameters(fmt::format(
+          "periodic.{0}: box length {1:.6g} m (hi - lo) must hold at least 3 cells of the "
+          "neighbour list, i.e. be >= 3 x (largest diameter {2:.6g} m + skin {3:.6g} m) = {4:.6g} m",
+          kAxis[d], length, 2.0 * r_max, skin_, 3.0 * reach));
+  }
+}
+
+void Simulation::WrapPositions() {
+  Particles& p = particles_;
+  std::vector<double>* c[3] = {&p.x, &p.y, &p.z};
+  for (int d = 0; d < 3; ++d)
+    if (box_.Periodic(d))
+      for (double& v : *c[d]) v = box_.Wrap(v, d);
 }
 
 void Simulation::UpdatePartition() {
@@ -144,6 +180,8 @@ void Simulation::Rebuild(bool sort, const std::vector<std::uint8_t>* keep) {
   for (std::size_t i = 0; i < pairs_.owners() && i < p.size(); ++i)
     index_of_id_[p.id[i]] = static_cast<std::int32_t>(i);
   if (keep != nullptr) p.Compact(*keep);
+  // Into the periodic box before binning; the lists keep their keys, so history is untouched.
+  if (box_.Any()) WrapPositions();
   ContactList old_pairs = std::move(pairs_);
   ContactList old_walls = std::move(wall_list_);
   pairs_ = ContactList{};
@@ -153,13 +191,13 @@ void Simulation::Rebuild(bool sort, const std::vector<std::uint8_t>* keep) {
   double r_max = 0.0;
   for (double r : p.radius) r_max = std::max(r_max, r);
   if (options_.backend == ForceBackend::kBruteForce) {
-    BuildPairListBruteForce(p, 0.0, pairs_);
+    BuildPairListBruteForce(p, 0.0, pairs_, box_);
     BuildWallList(p, walls_, 0.0, wall_list_);
   } else {
-    cells_.Build(p, 2.0 * r_max + skin_);
+    cells_.Build(p, 2.0 * r_max + skin_, box_);
     if (sort && p.size() > 1) {
       p.Permute(cells_.CellOrder());
-      cells_.Build(p, 2.0 * r_max + skin_);
+      cells_.Build(p, 2.0 * r_max + skin_, box_);
       ++stats_.sorts;
     }
     cells_.BuildPairList(p, skin_, options_.threads, pairs_);
@@ -177,7 +215,7 @@ void Simulation::Rebuild(bool sort, const std::vector<std::uint8_t>* keep) {
 
 void Simulation::ComputeForces() { (this->*compute_forces_)(); }
 
-template <class M, class Drag>
+template <class M, class Drag, bool kPeriodic>
 void Simulation::ComputeForcesImpl() {
   Particles& p = particles_;
   const std::size_t n = p.size();
@@ -187,6 +225,7 @@ void Simulation::ComputeForcesImpl() {
   const FluidOptions fluid = options_.fluid;
   const Vec3 g = options_.gravity;
   const int hs = history_size_;
+  const PeriodicBox box = box_;
   std::vector<double> max_ratio(nt, 0.0);
   std::vector<std::uint32_t> max_id(nt, 0);
   std::vector<std::size_t> n_pairs(nt, 0), n_walls(nt, 0);
@@ -231,7 +270,8 @@ void Simulation::ComputeForcesImpl() {
       for (std::uint32_t e = pairs_.offset[i]; e < pairs_.offset[i + 1]; ++e) {
         const std::uint32_t j = pairs_.partner[e];
         double* h = pairs_.History(e);
-        const Vec3 d{xi.x - p.x[j], xi.y - p.y[j], xi.z - p.z[j]};
+        Vec3 d{xi.x - p.x[j], xi.y - p.y[j], xi.z - p.z[j]};
+        if constexpr (kPeriodic) d = box.Image(d);
         const double r2 = Dot(d, d);
         const double rsum = ri + p.radius[j];
         if (r2 >= rsum * rsum) {
@@ -376,9 +416,11 @@ void Simulation::RemoveEscaped() {
   const Vec3& hi = options_.removal.hi;
   std::vector<std::uint8_t> keep(p.size(), 1);
   std::size_t removed = 0;
+  const bool px = box_.Periodic(0), py = box_.Periodic(1), pz = box_.Periodic(2);
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const bool inside = p.x[i] >= lo.x && p.x[i] <= hi.x && p.y[i] >= lo.y && p.y[i] <= hi.y &&
-                        p.z[i] >= lo.z && p.z[i] <= hi.z;
+    const bool inside = (px || (p.x[i] >= lo.x && p.x[i] <= hi.x)) &&
+                        (py || (p.y[i] >= lo.y && p.y[i] <= hi.y)) &&
+                        (pz || (p.z[i] >= lo.z && p.z[i] <= hi.z));
     if (!inside) {
       keep[i] = 0;
       ++removed;
@@ -443,7 +485,7 @@ double Simulation::ElasticEnergy() const {
   for (std::size_t i = 0; i < p.size(); ++i) {
     for (std::uint32_t k = pairs_.offset[i]; k < pairs_.offset[i + 1]; ++k) {
       const std::uint32_t j = pairs_.partner[k];
-      const double r = Norm(p.Position(i) - p.Position(j));
+      const double r = Norm(Separation(i, j));
       const double overlap = p.radius[i] + p.radius[j] - r;
       if (overlap <= 0.0) continue;
       const double reff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
@@ -474,7 +516,7 @@ std::vector<std::array<std::uint32_t, 2>> Simulation::TouchingContacts() const {
   for (std::size_t i = 0; i < p.size(); ++i) {
     for (std::uint32_t k = pairs_.offset[i]; k < pairs_.offset[i + 1]; ++k) {
       const std::uint32_t j = pairs_.partner[k];
-      if (Norm(p.Position(i) - p.Position(j)) < p.radius[i] + p.radius[j])
+      if (Norm(Separation(i, j)) < p.radius[i] + p.radius[j])
         out.push_back({std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j])});
     }
     for (std::uint32_t k = wall_list_.offset[i]; k < wall_list_.offset[i + 1]; ++k)
@@ -555,6 +597,11 @@ void Simulation::SaveState(CheckpointFile& f) const {
   for (const auto* a : {&xb_, &yb_, &zb_}) xb.insert(xb.end(), a->begin(), a->end());
   f.PutDoubles("dem.build_positions", xb);
   f.PutU32("dem.wall_flags", walls_.Flags());
+  // Only a periodic run writes its box (a bounded run's checkpoint is unchanged), so a restore
+  // into a setup with another box is refused.
+  if (box_.Any())
+    f.PutDoubles("dem.periodic", std::vector<double>{box_.lo[0], box_.length[0], box_.lo[1],
+                                                     box_.length[1], box_.lo[2], box_.length[2]});
   SaveList(f, "dem.pairs", pairs_);
   SaveList(f, "dem.walls", wall_list_);
 }
@@ -568,6 +615,12 @@ void Simulation::RestoreState(const CheckpointFile& f) {
     throw Error(
         "DEM checkpoint: written for a different contact model, material table or wall "
         "set");
+  const std::vector<double> box =
+      box_.Any() ? std::vector<double>{box_.lo[0], box_.length[0], box_.lo[1], box_.length[1],
+                                       box_.lo[2], box_.length[2]}
+                 : std::vector<double>{};
+  if ((f.Has("dem.periodic") ? f.Doubles("dem.periodic") : std::vector<double>{}) != box)
+    throw Error("DEM checkpoint: written for different periodic boundaries");
   const std::size_t n = c[0];
   const auto arrays = f.Doubles("dem.particles.arrays");
   const auto ids = f.U32("dem.particles.id");

@@ -22,9 +22,13 @@ void Wall::Validate() const {
           Require(std::abs(Norm(w.normal) - 1.0) < 1e-9, name, "normal must be a unit vector");
           Require(w.inner_radius >= 0.0 && w.outer_radius > w.inner_radius, name,
                   "need 0 <= inner_radius < outer_radius [m]");
-        } else {
+        } else if constexpr (std::is_same_v<T, ConeFrustumWall>) {
           Require(w.z_top > w.z_bottom, name, "need z_top > z_bottom [m]");
           Require(w.r_bottom >= 0.0 && w.r_top >= 0.0, name, "radii must be >= 0 [m]");
+        } else {
+          Require(std::abs(Norm(w.direction) - 1.0) < 1e-9 && w.direction.y == 0.0, name,
+                  "direction must be a unit vector in the x-z plane (y component 0)");
+          Require(w.length > 0.0 && std::isfinite(w.length), name, "length must be > 0 [m]");
         }
       },
       shape);
@@ -32,9 +36,17 @@ void Wall::Validate() const {
 
 void Walls::OpenOutlet(const OutletPlug& plug) {
   SetActive(plug.plug_wall, false);
-  auto* cone = std::get_if<ConeFrustumWall>(&walls_.at(plug.cone_wall).shape);
-  if (cone == nullptr) throw InvalidParameters("OpenOutlet: cone_wall is not a ConeFrustumWall");
-  cone->bottom_edge = true;
+  for (std::size_t i : plug.outlet_walls) {
+    WallShape& shape = walls_.at(i).shape;
+    if (auto* cone = std::get_if<ConeFrustumWall>(&shape)) {
+      cone->bottom_edge = true;
+    } else if (auto* strip = std::get_if<PlaneStripWall>(&shape)) {
+      strip->start_edge = true;
+    } else {
+      throw InvalidParameters("OpenOutlet: wall " + std::to_string(i) +
+                              " is neither a ConeFrustumWall nor a PlaneStripWall");
+    }
+  }
   ++revision_;
 }
 
@@ -46,6 +58,8 @@ std::vector<std::uint32_t> Walls::Flags() const {
       f |= (c->bottom_edge ? 2u : 0u) | (c->top_edge ? 4u : 0u);
     if (const auto* d = std::get_if<DiscWall>(&w.shape))
       f |= (d->outer_edge ? 2u : 0u) | (d->inner_edge ? 4u : 0u);
+    if (const auto* s = std::get_if<PlaneStripWall>(&w.shape))
+      f |= (s->start_edge ? 2u : 0u) | (s->end_edge ? 4u : 0u);
     flags.push_back(f);
   }
   return flags;
@@ -65,6 +79,10 @@ void Walls::SetFlags(const std::vector<std::uint32_t>& flags) {
     if (auto* d = std::get_if<DiscWall>(&w.shape)) {
       d->outer_edge = (flags[i] & 2u) != 0;
       d->inner_edge = (flags[i] & 4u) != 0;
+    }
+    if (auto* s = std::get_if<PlaneStripWall>(&w.shape)) {
+      s->start_edge = (flags[i] & 2u) != 0;
+      s->end_edge = (flags[i] & 4u) != 0;
     }
   }
   ++revision_;

@@ -115,7 +115,7 @@ HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string
   cone.bottom_edge = false;  // the plug closes it; OpenOutlet() switches the rim on
   cone.top_edge = false;
   cone.material = wall_id;
-  model.plug.cone_wall = sim.walls().Add(cone, "cone");
+  model.plug.outlet_walls = {sim.walls().Add(cone, "cone")};
   dem::DiscWall plug;
   plug.centre = {0, 0, 0};
   plug.normal = {0, 0, 1};

@@ -9,4 +9,6 @@ silo_add_test(dem
     neighbor_list_test.cpp
     validation_test.cpp
     scene_components_test.cpp
+    periodic_test.cpp
+    wall_plane_strip_test.cpp
   LIBS silo::dem)

@@ -152,7 +152,7 @@ TEST(NeighborList, HistorySurvivesRebuildAndSort) {
 TEST(NeighborList, SaveRestoreIsBitIdentical) {
   Simulation a = RandomPacking(ForceBackend::kVerletList, 2, 1);
   a.Step(100);
-  a.walls().OpenOutlet({1, 0});
+  a.walls().OpenOutlet({1, {0}});
   a.Step(200);
   CheckpointFile file;
   a.SaveState(file);

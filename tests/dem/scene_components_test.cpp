@@ -102,7 +102,7 @@ TEST(Walls, OutletPlugAndRemovalAccounting) {
   double min_z = 1.0;
   for (double z : sim.particles().z) min_z = std::min(min_z, z);
   EXPECT_GT(min_z, 0.0);
-  sim.walls().OpenOutlet({plug_index, cone_index});
+  sim.walls().OpenOutlet({plug_index, {cone_index}});
   EXPECT_FALSE(sim.walls()[plug_index].active);
   sim.Step(40000);  // 80 ms of discharge
   const auto& st = sim.statistics();

@@ -2,13 +2,17 @@
 // vertical cone frustum / cylinder), seeded and therefore reproducible. Radii are drawn uniformly
 // from [radius_min, radius_max]; each candidate is rejected if it overlaps (with a clearance) an
 // existing particle or a new one, or leaves the region. Removal of particles that have left the
-// domain is RemovalOptions in simulation.hpp.
+// domain is RemovalOptions in simulation.hpp. With periodic axes (InsertionOptions::periodic) the
+// overlap check uses minimum images, so no particle overlaps another's periodic image, and along
+// a periodic axis the sphere need not fit in the region: its centre is drawn in [lo, hi) of the
+// region, which is then the periodic box.
 #pragma once
 
 #include <cstdint>
 #include <string>
 
 #include "silo/dem/particles.hpp"
+#include "silo/dem/periodic.hpp"
 
 namespace silo::dem {
 
@@ -32,6 +36,7 @@ struct InsertionOptions {
   std::uint64_t seed = 1;
   int max_attempts = 1000;  ///< candidates per particle before giving up (>= 1)
   Vec3 velocity;            ///< initial velocity [m/s]
+  PeriodicOptions periodic;  ///< the simulation's periodic axes (box regions only)
   bool IsValid(std::string* error) const;
 };
 

@@ -5,6 +5,9 @@
 // walls closer than the skin. The lists are valid until some particle has moved more than skin/2
 // since the build (NeedsRebuild). CellOrder() gives the permutation that sorts particles by cell,
 // used periodically for memory locality. BuildPairListBruteForce is the O(N^2) reference.
+// Periodic axes (periodic.hpp): the cell grid spans the periodic box exactly along them, the
+// neighbour cells wrap, and distances are minimum images; particles must lie within skin/2 of
+// the box (the simulation wraps them into it before each build).
 #pragma once
 
 #include <cstdint>
@@ -12,14 +15,16 @@
 
 #include "silo/dem/contact_history.hpp"
 #include "silo/dem/particles.hpp"
+#include "silo/dem/periodic.hpp"
 #include "silo/dem/walls.hpp"
 
 namespace silo::dem {
 
 class CellList {
  public:
-  /// Bins all particles into cubic cells of at least `cell_size` [m] over their bounding box.
-  void Build(const Particles& p, double cell_size);
+  /// Bins all particles into cells of at least `cell_size` [m] over their bounding box, and along
+  /// a periodic axis of `box` over the periodic box (cells of L / floor(L / cell_size)).
+  void Build(const Particles& p, double cell_size, const PeriodicBox& box = PeriodicBox{});
   /// Permutation (new index -> old index) sorting particles by cell.
   std::vector<std::uint32_t> CellOrder() const { return sorted_; }
   /// Pair list (half, by id) of surfaces closer than skin [m]; threads: OpenMP threads.
@@ -27,16 +32,24 @@ class CellList {
   std::size_t MemoryBytes() const { return (cell_start_.capacity() + sorted_.capacity()) * 4; }
 
  private:
+  template <bool kPeriodic>
+  void BuildPairListImpl(const Particles& p, double skin, int threads, ContactList& out) const;
+  // Neighbour cells of cell c along axis d (ascending on a bounded axis); returns their count.
+  int NeighbourCells(int c, int d, int* out) const;
+
+  PeriodicBox box_;
   double lo_[3] = {0, 0, 0};
-  double inv_cell_ = 1.0;
+  double inv_cell_[3] = {1.0, 1.0, 1.0};
   int dims_[3] = {1, 1, 1};
   std::vector<std::uint32_t> cell_start_;  // cells + 1
   std::vector<std::uint32_t> sorted_;      // particle indices by cell
   std::vector<std::uint32_t> cell_of_;     // per particle
 };
 
-/// O(N^2) reference: the same pairs as CellList::BuildPairList (in a canonical order).
-void BuildPairListBruteForce(const Particles& p, double skin, ContactList& out);
+/// O(N^2) reference: the same pairs as CellList::BuildPairList (in a canonical order), with
+/// minimum-image distances along the periodic axes of `box`.
+void BuildPairListBruteForce(const Particles& p, double skin, ContactList& out,
+                             const PeriodicBox& box = PeriodicBox{});
 
 /// Per particle, the active walls whose surface is closer than skin [m].
 void BuildWallList(const Particles& p, const Walls& walls, double skin, ContactList& out);

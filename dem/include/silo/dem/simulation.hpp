@@ -13,6 +13,11 @@
 // ranges balanced by list length, each thread adding into its own force buffer, buffers summed in
 // thread order: results are bitwise reproducible for a given thread count. The reference backend
 // (ForceBackend::kBruteForce) rebuilds O(N^2) lists without skin every step on one thread.
+//
+// Periodic boundaries (SimulationOptions::periodic, periodic.hpp): minimum-image pair geometry
+// wherever pairs are evaluated, a wrapping cell list, positions wrapped into the box at every list
+// rebuild (contact history is keyed by id, so it survives the wrap). A run without periodic axes
+// uses a separate instantiation of the pair loop and pays nothing for them.
 #pragma once
 
 #include <array>
@@ -28,6 +33,7 @@
 #include "silo/dem/material.hpp"
 #include "silo/dem/neighbor_list.hpp"
 #include "silo/dem/particles.hpp"
+#include "silo/dem/periodic.hpp"
 #include "silo/dem/stability_watchdog.hpp"
 #include "silo/dem/time_step.hpp"
 #include "silo/dem/walls.hpp"
@@ -37,6 +43,7 @@ namespace silo::dem {
 enum class ForceBackend : std::uint8_t { kVerletList, kBruteForce };
 
 /// Sink: particles whose centre leaves the box [lo, hi] are removed and their mass accounted.
+/// Along a periodic axis the box is ignored (a particle there never leaves).
 struct RemovalOptions {
   bool enabled = false;
   Vec3 lo{-1, -1, -1};       ///< [m]
@@ -62,6 +69,9 @@ struct SimulationOptions {
   bool force_time_step = false;     ///< accept a step above 100 % of the bound
   WatchdogOptions watchdog;
   RemovalOptions removal;
+  /// Periodic axes; each box length must exceed 2 x (largest diameter + skin) and hold at least
+  /// three cells of the list, i.e. L >= 3 (d_max + skin) (checked at Initialize()).
+  PeriodicOptions periodic;
   bool IsValid(std::string* error) const;
 };
 
@@ -120,8 +130,14 @@ class Simulation {
   void Rebuild(bool sort, const std::vector<std::uint8_t>* keep = nullptr);
   void RemoveEscaped();
   void ComputeForces();
-  template <class Model, class Drag>
+  template <class Model, class Drag, bool kPeriodic>
   void ComputeForcesImpl();
+  void CheckPeriodicBox(double r_max) const;
+  void WrapPositions();
+  /// x_i - x_j, as the minimum image along periodic axes [m].
+  Vec3 Separation(std::size_t i, std::size_t j) const {
+    return box_.Image(particles_.Position(i) - particles_.Position(j));
+  }
   void CheckStability();
   [[noreturn]] void Fail(const std::string& what, std::size_t index, const std::string& cause);
   void UpdatePartition();
@@ -137,6 +153,7 @@ class Simulation {
   double speed_limit_ = 0.0;
   std::size_t walls_revision_ = 0;
   int history_size_ = 3;
+  PeriodicBox box_;
   void (Simulation::*compute_forces_)() = nullptr;
 
   CellList cells_;

@@ -1,8 +1,10 @@
-// The set of analytic walls of a scene: planes, discs/annuli and cone frusta (cylinders), each
-// with a material id from the MaterialTable and an active flag. Every wall contact is evaluated by
-// the same ContactModel as particle pairs. OutletPlug is the removable plug of a hopper: a disc
-// under the outlet that is active while filling; OpenOutlet() removes it and switches the cone's
-// bottom rim edge on, so the outflow sees the sharp outlet edge.
+// The set of analytic walls of a scene: planes, discs/annuli, cone frusta (cylinders) and plane
+// strips unbounded along y (slot hoppers), each with a material id from the MaterialTable and an
+// active flag. Every wall contact is evaluated by the same ContactModel as particle pairs.
+// OutletPlug is the removable plug of a hopper: a disc (cone) or a horizontal strip (slot) under
+// the outlet that is active while filling; OpenOutlet() removes it and switches the outlet edges
+// on (the cone's bottom rim, the inclined strips' start edges), so the outflow sees the sharp
+// outlet edge.
 #pragma once
 
 #include <cstddef>
@@ -13,10 +15,11 @@
 #include "silo/dem/wall_cone_frustum.hpp"
 #include "silo/dem/wall_disc.hpp"
 #include "silo/dem/wall_plane.hpp"
+#include "silo/dem/wall_plane_strip.hpp"
 
 namespace silo::dem {
 
-using WallShape = std::variant<PlaneWall, DiscWall, ConeFrustumWall>;
+using WallShape = std::variant<PlaneWall, DiscWall, ConeFrustumWall, PlaneStripWall>;
 
 struct Wall {
   WallShape shape;
@@ -33,8 +36,10 @@ struct Wall {
 };
 
 struct OutletPlug {
-  std::size_t plug_wall = 0;  ///< index of the DiscWall plug
-  std::size_t cone_wall = 0;  ///< index of the ConeFrustumWall whose bottom rim is the outlet
+  std::size_t plug_wall = 0;  ///< index of the plug: a DiscWall (cone) or PlaneStripWall (slot)
+  /// Walls whose outlet edge opens: a ConeFrustumWall (its bottom rim) or the PlaneStripWalls of
+  /// a slot (their start edge, s = 0).
+  std::vector<std::size_t> outlet_walls;
 };
 
 class Walls {
@@ -50,9 +55,11 @@ class Walls {
     walls_.at(i).active = active;
     ++revision_;
   }
-  /// Removes the plug: deactivates the disc and enables the cone's bottom (outlet) edge.
+  /// Removes the plug: deactivates it and enables the outlet edge of each outlet wall (the cone's
+  /// bottom rim, a strip's start edge). Throws InvalidParameters for another wall type.
   void OpenOutlet(const OutletPlug& plug);
-  /// Active and edge flags of every wall (bit 0 active, bits 1-2 the edges), for checkpoints.
+  /// Active and edge flags of every wall (bit 0 active, bits 1-2 the edges: cone bottom/top,
+  /// disc outer/inner, strip start/end), for checkpoints.
   std::vector<std::uint32_t> Flags() const;
   /// Restores Flags(); throws InvalidParameters if the count differs.
   void SetFlags(const std::vector<std::uint32_t>& flags);
