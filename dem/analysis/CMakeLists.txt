@@ -6,6 +6,7 @@ add_library(silo_dem_analysis
   src/outlet_meter.cpp
   src/flow_state.cpp
   src/coarse_graining.cpp
+  src/plane_coarse_graining.cpp
   src/vtk_writer.cpp)
 add_library(silo::dem_analysis ALIAS silo_dem_analysis)
 target_include_directories(silo_dem_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

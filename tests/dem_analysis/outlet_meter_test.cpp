@@ -93,6 +93,40 @@ TEST(OutletMeter, RadialProfileOfAParabolicFlow) {
   }
 }
 
+// A slot outlet: the slab |x| < b/2 over all y (periodic depth). Zone volume b h D, so the solid
+// fraction of two spheres fully inside is 2 V / (b h D) (exact algebra, 1e-12); a particle at any
+// y counts, one beyond |x| = b/2 does not; crossings count inside |x| <= b/2 at any y.
+TEST(OutletMeter, SlotZoneCounterAndProfile) {
+  OutletZone zone{0.0, 4e-3, 1e-3, OutletShape::kSlot, 6e-3};
+  EXPECT_NEAR(zone.Volume(), 8e-3 * 1e-3 * 6e-3, 1e-20);
+  ParticleArrays p;
+  const double r = 0.25e-3;
+  p.Add(-3.5e-3, 5.0, 0.5e-3, 0, 0, -0.4, r, 1.0);  // in zone (y far away: plane flow)
+  p.Add(3.5e-3, -2.0, 0.5e-3, 0, 0, -0.2, r, 1.0);  // in zone
+  p.Add(4.5e-3, 0.0, 0.5e-3, 0, 0, -5.0, r, 1.0);   // beyond the slot edge: ignored
+  const OutletSample s = MeasureOutletZone(p.View(), zone);
+  EXPECT_EQ(s.particles_in_zone, 2u);
+  EXPECT_NEAR(s.v_outlet, 0.3, 1e-15);
+  const double v_sphere = 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  EXPECT_NEAR(s.solid_fraction, 2 * v_sphere / zone.Volume(), 1e-12);
+  // Profile across the slot: 8 strips of 1 mm from x = -4 mm; the two particles fall in the
+  // first and the last.
+  const RadialSample profile = SampleSlotProfile(p.View(), zone, 8);
+  EXPECT_EQ(profile.count.front(), 1.0);
+  EXPECT_EQ(profile.count.back(), 1.0);
+  EXPECT_NEAR(profile.sum.front(), 0.4, 1e-15);
+  EXPECT_NEAR(profile.sum.back(), 0.2, 1e-15);
+  for (int k = 1; k < 7; ++k) EXPECT_EQ(profile.count[k], 0.0);
+  // Crossing z = 0: all three fall through; the one beyond the edge is not counted.
+  OutletCrossingCounter counter(zone);
+  counter.Update(p.View());
+  for (std::size_t i = 0; i < p.z.size(); ++i) p.z[i] = -1e-4;
+  EXPECT_DOUBLE_EQ(counter.Update(p.View()), 2.0);
+  // A slot zone needs a depth.
+  EXPECT_THROW(MeasureOutletZone(p.View(), OutletZone{0.0, 4e-3, 1e-3, OutletShape::kSlot, 0.0}),
+               InvalidParameters);
+}
+
 TEST(OutletMeter, RejectsBadZoneAndMismatchedArrays) {
   ParticleArrays p;
   p.Add(0, 0, 0, 0, 0, 0, 1e-4, 1);

@@ -33,6 +33,17 @@ TEST(Vtk, WritesParticlesSurfaceAndSeries) {
   EXPECT_NE(surface.find("NumberOfPoints=\"48\" NumberOfPolys=\"32\""), std::string::npos);
   EXPECT_THROW(WriteRevolvedSurfaceVtp(vtp, {{0.01, 0.0}}), Error);
 
+  // A slot hopper: two walls of 3 points each, extruded over the depth: 2 x 6 points, 2 x 2 quads.
+  const std::string slot = TempPath("slot.vtp");
+  WriteExtrudedProfilesVtp(slot, {{{-4e-3, 0.0}, {-8e-3, 0.01}, {-8e-3, 0.02}}, {{4e-3, 0.0}, {8e-3, 0.01}, {8e-3, 0.02}}},
+                           0.0, 6e-3);
+  const std::string walls = ReadFile(slot);
+  EXPECT_NE(walls.find("NumberOfPoints=\"12\" NumberOfPolys=\"4\""), std::string::npos);
+  EXPECT_NE(walls.find("0 1 4 3"), std::string::npos);   // first quad of the first wall
+  EXPECT_NE(walls.find("6 7 10 9"), std::string::npos);  // first quad of the second wall
+  EXPECT_NE(walls.find("-0.008 0.006 0.02"), std::string::npos);
+  EXPECT_THROW(WriteExtrudedProfilesVtp(slot, {{{0.0, 0.0}, {1.0, 1.0}}}, 1.0, 1.0), Error);
+
   PvdSeries series(TempPath("particles.pvd"));
   series.Add(0.0, "p_0000.vtu");
   series.Add(0.01, "p_0001.vtu");

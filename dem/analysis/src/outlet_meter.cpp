@@ -12,7 +12,14 @@ namespace silo::dem::analysis {
 bool OutletZone::IsValid(std::string* error) const {
   return Check(error, std::isfinite(outlet_z), "outlet_z", outlet_z, "must be finite [m]") &&
          Check(error, outlet_radius > 0, "outlet_radius", outlet_radius, "must be > 0 [m]") &&
-         Check(error, height > 0, "height", height, "must be > 0 [m]");
+         Check(error, height > 0, "height", height, "must be > 0 [m]") &&
+         Check(error, shape != OutletShape::kSlot || depth > 0, "depth", depth,
+               "must be > 0 for a slot outlet [m]");
+}
+
+double OutletZone::Volume() const {
+  return shape == OutletShape::kSlot ? 2.0 * outlet_radius * height * depth
+                                     : std::numbers::pi * (outlet_radius * outlet_radius) * height;
 }
 
 double SphereVolumeBetweenPlanes(double zc, double radius, double z0, double z1) {
@@ -28,12 +35,10 @@ OutletSample MeasureOutletZone(const ParticleView& p, const OutletZone& zone) {
   RequireValid(zone);
   p.Validate();
   const double z0 = zone.outlet_z, z1 = zone.outlet_z + zone.height;
-  const double r2max = zone.outlet_radius * zone.outlet_radius;
   OutletSample s;
   double v_sum = 0.0, volume = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const double r2 = p.x[i] * p.x[i] + p.y[i] * p.y[i];
-    if (r2 > r2max) continue;
+    if (!zone.Over(p.x[i], p.y[i])) continue;
     volume += SphereVolumeBetweenPlanes(p.z[i], p.radius[i], z0, z1);
     if (p.z[i] >= z0 && p.z[i] < z1) {
       v_sum += -p.vz[i];
@@ -41,13 +46,12 @@ OutletSample MeasureOutletZone(const ParticleView& p, const OutletZone& zone) {
     }
   }
   s.v_outlet = s.particles_in_zone > 0 ? v_sum / double(s.particles_in_zone) : 0.0;
-  s.solid_fraction = volume / (std::numbers::pi * r2max * zone.height);
+  s.solid_fraction = volume / zone.Volume();
   return s;
 }
 
 double OutletCrossingCounter::Update(const ParticleView& p) {
   p.Validate();
-  const double r2max = zone_.outlet_radius * zone_.outlet_radius;
   double crossed_mass = 0.0;
   std::unordered_set<std::uint32_t> above;
   above.reserve(p.size());
@@ -58,7 +62,7 @@ double OutletCrossingCounter::Update(const ParticleView& p) {
       continue;
     }
     const bool was_above = above_.count(id) > 0;
-    const bool inside = p.x[i] * p.x[i] + p.y[i] * p.y[i] <= r2max;
+    const bool inside = zone_.Over(p.x[i], p.y[i]);
     if (was_above && inside && crossed_.insert(id).second) crossed_mass += p.mass[i];
   }
   above_ = std::move(above);
@@ -102,6 +106,20 @@ RadialSample SampleRadialProfile(const ParticleView& p, const OutletZone& zone, 
     const double r = std::hypot(p.x[i], p.y[i]);
     if (r > zone.outlet_radius) continue;
     const int k = std::min(bins - 1, static_cast<int>(r / width));
+    s.sum[k] += -p.vz[i];
+    s.count[k] += 1.0;
+  }
+  return s;
+}
+
+RadialSample SampleSlotProfile(const ParticleView& p, const OutletZone& zone, int bins) {
+  p.Validate();
+  RadialSample s{std::vector<double>(bins, 0.0), std::vector<double>(bins, 0.0)};
+  const double z0 = zone.outlet_z, z1 = zone.outlet_z + zone.height;
+  const double width = 2.0 * zone.outlet_radius / bins;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.z[i] < z0 || p.z[i] >= z1 || std::abs(p.x[i]) > zone.outlet_radius) continue;
+    const int k = std::clamp(static_cast<int>((p.x[i] + zone.outlet_radius) / width), 0, bins - 1);
     s.sum[k] += -p.vz[i];
     s.count[k] += 1.0;
   }

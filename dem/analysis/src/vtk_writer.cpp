@@ -93,6 +93,42 @@ void WriteRevolvedSurfaceVtp(const std::string& path,
   WriteFileAtomically(path, out);
 }
 
+void WriteExtrudedProfilesVtp(const std::string& path,
+                              const std::vector<std::vector<std::pair<double, double>>>& profiles,
+                              double y_lo, double y_hi) {
+  if (!(y_hi > y_lo) || !std::isfinite(y_lo) || !std::isfinite(y_hi))
+    throw Error("WriteExtrudedProfilesVtp: need finite y_lo < y_hi");
+  std::size_t points = 0, quads = 0;
+  for (const auto& profile : profiles) {
+    if (profile.size() < 2) throw Error("WriteExtrudedProfilesVtp: each profile needs at least 2 points");
+    for (const auto& [x, z] : profile)
+      if (!std::isfinite(x) || !std::isfinite(z)) throw Error("WriteExtrudedProfilesVtp: bad profile point");
+    points += 2 * profile.size();
+    quads += profile.size() - 1;
+  }
+  std::string out;
+  out += "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n";
+  out += fmt::format("  <PolyData>\n    <Piece NumberOfPoints=\"{}\" NumberOfPolys=\"{}\">\n", points, quads);
+  out += "      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  // Per profile: its points at y_lo, then the same at y_hi.
+  for (const auto& profile : profiles)
+    for (double y : {y_lo, y_hi})
+      for (const auto& [x, z] : profile) out += fmt::format("          {:.10g} {:.10g} {:.10g}\n", x, y, z);
+  out += "        </DataArray>\n      </Points>\n      <Polys>\n";
+  out += "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+  std::size_t base = 0;
+  for (const auto& profile : profiles) {
+    const std::size_t m = profile.size();
+    for (std::size_t k = 0; k + 1 < m; ++k)
+      out += fmt::format("          {} {} {} {}\n", base + k, base + k + 1, base + m + k + 1, base + m + k);
+    base += 2 * m;
+  }
+  out += "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  for (std::size_t q = 0; q < quads; ++q) out += fmt::format(" {}", 4 * (q + 1));
+  out += "\n        </DataArray>\n      </Polys>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
+  WriteFileAtomically(path, out);
+}
+
 void PvdSeries::Add(double time, const std::string& relative_file) {
   entries_.emplace_back(time, relative_file);
   std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\">\n  <Collection>\n";

@@ -7,8 +7,12 @@
 //  - the mass flow through the outlet plane, each particle counted once, when its centre first
 //    crosses the plane downwards inside the outlet radius;
 //  - the radial profile of the axial outlet velocity (Fig. 7), accumulated over time in annuli.
+// A slot outlet (OutletShape::kSlot, plane flow with periodic depth along y) is the slab
+// |x| < b/2, all y: the zone is b x height x depth, the counter counts centres crossing inside
+// |x| <= b/2, and the profile is across the slot (SampleSlotProfile).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <unordered_set>
@@ -18,12 +22,22 @@
 
 namespace silo::dem::analysis {
 
+enum class OutletShape : std::uint8_t { kDisc, kSlot };
+
 struct OutletZone {
   double outlet_z = 0.0;        ///< height of the outlet plane [m]
-  double outlet_radius = 0.01;  ///< b/2 [m]
+  double outlet_radius = 0.01;  ///< b/2 [m]: the disc's radius, or half the slot width
   double height = 1e-3;         ///< zone height above the plane, 1-2 particle diameters [m]
+  OutletShape shape = OutletShape::kDisc;
+  double depth = 0.0;           ///< slot only: periodic extent along y [m] (> 0)
 
   bool IsValid(std::string* error) const;
+  /// Whether a centre at (x, y) is over the outlet: inside the disc, or |x| <= b/2 for a slot.
+  bool Over(double x, double y) const {
+    return shape == OutletShape::kSlot ? std::abs(x) <= outlet_radius
+                                       : x * x + y * y <= outlet_radius * outlet_radius;
+  }
+  double Volume() const;  ///< pi (b/2)^2 height, or b height depth for a slot [m^3]
 };
 
 struct OutletSample {
@@ -68,6 +82,9 @@ struct RadialSample {
   std::vector<double> count;   ///< particles
 };
 RadialSample SampleRadialProfile(const ParticleView& particles, const OutletZone& zone, int bins);
+/// One sample of the profile across a slot: `bins` strips of equal width from x = -b/2 to b/2
+/// (all y), the sum of -v_z and the number of the zone's particles in each.
+RadialSample SampleSlotProfile(const ParticleView& particles, const OutletZone& zone, int bins);
 
 /// Time-averaged radial profile of the axial outlet velocity (paper Fig. 7): annuli of equal
 /// width from r = 0 to the outlet radius; each sample adds the -v_z of zone particles to its
