@@ -4,6 +4,7 @@ add_library(silo_hopper
   src/scene.cpp
   src/scene_io.cpp
   src/hopper_builder.cpp
+  src/slot_hopper.cpp
   src/hopper_run.cpp
   src/cohesion_runner.cpp
   src/run_cache.cpp

@@ -29,9 +29,11 @@ HopperScene WithCohesion(const HopperScene& scene, double k, bool wall_cohesion_
 
 tomas::OutflowParameters TomasParametersOf(const HopperScene& scene, double porosity) {
   tomas::OutflowParameters p;
-  p.outlet_width = scene.geometry.outlet_diameter;
+  p.outlet_width = scene.geometry.outlet_diameter;  // b: outlet diameter, or the slot width
   p.hopper_half_angle = scene.geometry.half_angle;
-  p.shape = tomas::HopperShape::kCone;
+  p.shape = scene.geometry.IsSlot() ? tomas::HopperShape::kWedge : tomas::HopperShape::kCone;
+  // Plane flow: TOMAS' wedge gives the mass flow per slot_length; the DEM slot's is the depth.
+  if (scene.geometry.IsSlot()) p.slot_length = scene.geometry.depth;
   p.particle_diameter = scene.particles.MeanDiameter();
   p.particle_density = scene.materials.at(scene.MaterialIndex(scene.particles.material)).density;
   p.porosity = porosity;

@@ -6,8 +6,10 @@
 #include <numbers>
 
 #include "silo/core/error.hpp"
+#include "silo/dem/analysis/vtk_writer.hpp"
 #include "silo/dem/insertion.hpp"
 #include "silo/dem/time_step.hpp"
+#include "slot_hopper.hpp"
 
 namespace silo::hopper {
 
@@ -16,8 +18,9 @@ namespace {
 constexpr double kSettledSolidFraction = 0.58;   // random loose-to-close packing of spheres
 constexpr double kInsertionSolidFraction = 0.25;  // random sequential insertion fills easily
 
-// Volume of the hopper (cone, then cylinder) between z = 0 and z = h [m^3].
+// Volume of the hopper (cone, then cylinder; or the slot) between z = 0 and z = h [m^3].
 double HopperVolume(const HopperGeometry& g, double h) {
+  if (g.IsSlot()) return slot::Volume(g, h);
   const double r0 = g.OutletRadius(), t = std::tan(g.half_angle);
   const double hc = std::min(h, g.cone_height);
   const double r1 = r0 + hc * t;
@@ -45,6 +48,14 @@ std::vector<std::pair<double, double>> HopperProfile(const HopperScene& s, doubl
   std::vector<std::pair<double, double>> profile = {{g.OutletRadius(), 0.0}, {g.TopRadius(), g.cone_height}};
   if (wall_top > g.cone_height) profile.emplace_back(g.TopRadius(), wall_top);
   return profile;
+}
+
+void WriteHopperVtp(const std::string& path, const HopperScene& scene, double wall_top) {
+  const HopperGeometry& g = scene.geometry;
+  if (g.IsSlot())
+    dem::analysis::WriteExtrudedProfilesVtp(path, slot::WallProfiles(g, wall_top), -0.5 * g.depth, 0.5 * g.depth);
+  else
+    dem::analysis::WriteRevolvedSurfaceVtp(path, HopperProfile(scene, wall_top));
 }
 
 HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string& failure_dump_path) {
@@ -103,10 +114,31 @@ HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string
   options.removal.lo = {-reach, -reach, -20.0 * r_max};
   options.removal.hi = {reach, reach, 1e3};  // only the bottom face matters: the sink below the outlet
   options.removal.check_interval = 50;
+  if (g.IsSlot()) options.periodic = slot::PeriodicBox(g);  // the removal box then ignores y
 
   model.simulation = std::make_unique<dem::Simulation>(std::move(materials), options);
   dem::Simulation& sim = *model.simulation;
-
+  if (g.IsSlot()) {
+    model.plug = slot::AddConvergingWallsAndPlug(sim.walls(), g, r_max, wall_id);
+    dem::InsertionOptions ins;
+    ins.radius_min = r_min;
+    ins.radius_max = r_max;
+    ins.density = scene.materials[particle_id].density;
+    ins.material = particle_id;
+    ins.clearance = 0.02 * r_min;
+    ins.seed = scene.fill.seed;
+    ins.max_attempts = 2000;
+    const std::size_t inserted = slot::Fill(sim.particles(), g, ins, model.requested_particles, r_max, &top);
+    model.insertion_top = top;
+    model.wall_top = std::max(hopper_height, top + 2 * r_max);
+    if (model.wall_top > g.cone_height) slot::AddVerticalWalls(sim.walls(), g, model.wall_top, wall_id);
+    if (inserted < model.requested_particles)
+      throw Error(fmt::format("{}: only {} of {} particles could be inserted without overlap", scene.source,
+                              inserted, model.requested_particles));
+    sim.Initialize();
+    model.time_step = sim.time_step_report();
+    return model;
+  }
   dem::ConeFrustumWall cone;
   cone.z_bottom = 0.0;
   cone.z_top = g.cone_height;

@@ -18,6 +18,7 @@
 #include "silo/dem/analysis/coarse_graining.hpp"
 #include "silo/dem/analysis/flow_state.hpp"
 #include "silo/dem/analysis/outlet_meter.hpp"
+#include "silo/dem/analysis/plane_coarse_graining.hpp"
 #include "silo/dem/analysis/vtk_writer.hpp"
 #include "silo/hopper/hopper_builder.hpp"
 #include "silo/hopper/scene_io.hpp"
@@ -130,12 +131,15 @@ class HopperRunner {
         dir_(opts.out_dir),
         model_(BuildHopper(scene, opts.threads, opts.out_dir + "/last_good_state.csv")),
         sim_(*model_.simulation),
-        zone_{0.0, scene.geometry.OutletRadius(), scene.output.zone_height * scene.particles.MeanDiameter()},
+        zone_{0.0, scene.geometry.OutletRadius(), scene.output.zone_height * scene.particles.MeanDiameter(),
+              scene.geometry.IsSlot() ? dem::analysis::OutletShape::kSlot : dem::analysis::OutletShape::kDisc,
+              scene.geometry.depth},
         counter_(zone_),
         no_flow_(scene.discharge.no_flow_velocity, scene.discharge.no_flow_hold),
         progress_(opts.progress),
         pvd_(opts.out_dir + "/particles.pvd") {
-    bins_ = scene.output.radial_bins;
+    // A slot's profile spans the whole width (-b/2 to b/2): radial_bins strips per half-width.
+    bins_ = scene.geometry.IsSlot() ? 2 * scene.output.radial_bins : scene.output.radial_bins;
     dt_ = sim_.options().time_step;
     particles_ = sim_.particles().size();
     steps_per_sample_ = std::max<std::int64_t>(1, std::llround(scene.output.timeseries_interval / dt_));
@@ -154,7 +158,7 @@ class HopperRunner {
     else if (!RestorePacking()) {
       state_.next_checkpoint = scene_.output.checkpoint_interval;
     }
-    dem::analysis::WriteRevolvedSurfaceVtp(dir_ + "/hopper.vtp", HopperProfile(scene_, model_.wall_top));
+    WriteHopperVtp(dir_ + "/hopper.vtp", scene_, model_.wall_top);
     bool stopped = false;
     if (state_.phase == 0) stopped = !Settle(start);
     if (!stopped && state_.phase == 0) OpenOutlet();
@@ -354,6 +358,12 @@ class HopperRunner {
     while (state_.next_field < field_times_.size() &&
            t >= field_times_[state_.next_field] - 0.5 * interval_) {
       const double d = scene_.particles.MeanDiameter();
+      const std::string path = dir_ + fmt::format("/fields_t{:.4f}.csv", field_times_[state_.next_field]);
+      if (scene_.geometry.IsSlot()) {
+        WritePlaneFields(path);
+        ++state_.next_field;
+        continue;
+      }
       dem::analysis::AxisymmetricGrid grid;
       grid.r_max = scene_.geometry.TopRadius();
       grid.width = scene_.output.field_width * d;
@@ -361,10 +371,24 @@ class HopperRunner {
       grid.z_min = 0.0;
       grid.z_max = std::max(model_.wall_top, 4 * grid.width);
       grid.z_bins = std::max(4, static_cast<int>(grid.z_max / (0.5 * d)));
-      dem::analysis::CoarseGrain(View(sim_.particles()), grid)
-          .WriteCsv(dir_ + fmt::format("/fields_t{:.4f}.csv", field_times_[state_.next_field]));
+      dem::analysis::CoarseGrain(View(sim_.particles()), grid).WriteCsv(path);
       ++state_.next_field;
     }
+  }
+
+  // x-z fields of a slot over its whole width, uniform over the periodic depth.
+  void WritePlaneFields(const std::string& path) const {
+    const double d = scene_.particles.MeanDiameter();
+    dem::analysis::PlaneGrid grid;
+    grid.x_max = scene_.geometry.TopRadius();
+    grid.x_min = -grid.x_max;
+    grid.width = scene_.output.field_width * d;
+    grid.x_bins = std::max(4, static_cast<int>((grid.x_max - grid.x_min) / (0.5 * d)));
+    grid.z_min = 0.0;
+    grid.z_max = std::max(model_.wall_top, 4 * grid.width);
+    grid.z_bins = std::max(4, static_cast<int>(grid.z_max / (0.5 * d)));
+    grid.depth = scene_.geometry.depth;
+    dem::analysis::CoarseGrainPlane(View(sim_.particles()), grid).WriteCsv(path);
   }
 
   void WriteSnapshot(double t) {
@@ -390,7 +414,8 @@ class HopperRunner {
     const ParticleView view = View(sim_.particles());
     const auto sample = dem::analysis::MeasureOutletZone(view, zone_);
     const double crossed = counter_.Update(view);
-    const auto [sum, count] = dem::analysis::SampleRadialProfile(view, zone_, bins_);
+    const auto [sum, count] = scene_.geometry.IsSlot() ? dem::analysis::SampleSlotProfile(view, zone_, bins_)
+                                                       : dem::analysis::SampleRadialProfile(view, zone_, bins_);
     s.profile_sum.insert(s.profile_sum.end(), sum.begin(), sum.end());
     s.profile_n.insert(s.profile_n.end(), count.begin(), count.end());
     const double vm = MeanAxialVelocity(sim_.particles());
@@ -451,7 +476,9 @@ class HopperRunner {
     wopt.min_duration = s.ts.empty() ? 0.0 : std::max(10.0 * interval_, 0.2 * s.ts.back());
     const auto window = dem::analysis::DetectStationaryWindow(s.ts, s.v_out, wopt);
     out.stationary_found = window.found && !out.arched;
-    CsvWriter profile({"r", "v_axial", "samples"});
+    const bool slot = scene_.geometry.IsSlot();
+    CsvWriter profile = slot ? CsvWriter({"x", "x_over_half_width", "v_axial", "samples"})
+                             : CsvWriter({"r", "v_axial", "samples"});
     if (out.stationary_found) {
       out.stationary_start = window.t_start;
       out.stationary_end = window.t_end;
@@ -477,10 +504,15 @@ class HopperRunner {
           sum += s.profile_sum[i * bins_ + k];
           count += s.profile_n[i * bins_ + k];
         }
-        profile.AddRow({(k + 0.5) * zone_.outlet_radius / bins_, count > 0 ? sum / count : 0.0, count});
+        if (slot) {
+          const double x = -zone_.outlet_radius + (k + 0.5) * 2.0 * zone_.outlet_radius / bins_;
+          profile.AddRow({x, x / zone_.outlet_radius, count > 0 ? sum / count : 0.0, count});
+        } else {
+          profile.AddRow({(k + 0.5) * zone_.outlet_radius / bins_, count > 0 ? sum / count : 0.0, count});
+        }
       }
     }
-    profile.Write(dir_ + "/radial_profile.csv");
+    profile.Write(dir_ + (slot ? "/slot_profile.csv" : "/radial_profile.csv"));
     out.steps = sim_.step();
     out.discharged_mass = counter_.total_mass();
     out.initial_mass = s.initial_mass;
@@ -529,7 +561,13 @@ class HopperRunner {
           {"cone_top_radius", scene_.geometry.TopRadius()},
           {"wall_top", model_.wall_top},
           {"outlet_zone_height", zone_.height}}},
-        {"scene_echo", DescribeScene(scene_)}};
+        {"scene_echo", DescribeScene(scene_)},
+        {"geometry", slot ? "slot" : "cone"}};
+    if (slot) {
+      j["depth"] = scene_.geometry.depth;
+      // Plane flow: the mass flow per unit slot length, as TOMAS' wedge and Beverloo's slot give it.
+      j["mass_flow_per_depth"] = out.mass_flow_steady / scene_.geometry.depth;
+    }
     WriteFileAtomically(dir_ + "/summary.json", j.dump(2) + "\n");
   }
 

@@ -15,7 +15,9 @@ bool HopperGeometry::IsValid(std::string* error) const {
          Check(error, half_angle > 0 && half_angle < std::numbers::pi / 2, "hopper.half_angle",
                half_angle * 180 / std::numbers::pi, "must be in (0, 90) degrees") &&
          Check(error, cone_height > 0, "hopper.cone_height", cone_height, "must be > 0 [m]") &&
-         Check(error, cylinder_height >= 0, "hopper.cylinder_height", cylinder_height, "must be >= 0 [m]");
+         Check(error, cylinder_height >= 0, "hopper.cylinder_height", cylinder_height, "must be >= 0 [m]") &&
+         Check(error, !IsSlot() || depth > 0, "hopper.depth", depth, "must be > 0 for a slot [m]") &&
+         Check(error, IsSlot() || depth == 0, "hopper.depth", depth, "only for shape = \"slot\"");
 }
 
 bool ParticleSpec::IsValid(std::string* error) const {
@@ -99,7 +101,11 @@ bool HopperScene::IsValid(std::string* error) const {
   return Check(error, have_particle, "particles.material", 0, "names no [[material]]") &&
          Check(error, have_wall, "hopper.wall_material", 0, "names no [[material]]") &&
          Check(error, geometry.outlet_diameter > 2.0 * particles.diameter_max, "hopper.outlet_diameter",
-               geometry.outlet_diameter, "must exceed two particle diameters");
+               geometry.outlet_diameter, "must exceed two particle diameters") &&
+         Check(error, !geometry.IsSlot() || geometry.depth >= kMinDepthInDiameters * particles.diameter_max,
+               "hopper.depth", geometry.depth,
+               "must be >= 3.75 x the largest particle diameter (periodic box rule: 3 cells of diameter + "
+               "skin, skin = 0.25 diameter) [m]");
 }
 
 HopperScene PaperScene() {

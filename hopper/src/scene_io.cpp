@@ -53,7 +53,23 @@ HopperScene ReadScene(const InputTable& t) {
 
   const InputTable hopper = t.RequireTable("hopper");
   HopperGeometry& g = s.geometry;
-  g.outlet_diameter = ReadQuantity(hopper, "outlet_diameter", Dimension::kLength, g.outlet_diameter);
+  const std::string shape = hopper.GetChoice("shape", {"cone", "slot"}, "cone");
+  g.shape = shape == "slot" ? HopperShapeKind::kSlot : HopperShapeKind::kCone;
+  if (g.IsSlot()) {
+    // The slot width b: `outlet_width` is the clearer name, `outlet_diameter` is accepted too.
+    const auto width = ReadOptionalQuantity(hopper, "outlet_width", Dimension::kLength);
+    if (width && hopper.Has("outlet_diameter"))
+      hopper.Fail("outlet_width", "give outlet_width or outlet_diameter (both are the slot width b), not both");
+    g.outlet_diameter = width ? *width : ReadQuantity(hopper, "outlet_diameter", Dimension::kLength, g.outlet_diameter);
+    const auto depth = ReadOptionalQuantity(hopper, "depth", Dimension::kLength);
+    if (!depth) hopper.Fail("depth", "required for shape = \"slot\": the periodic extent of the slot along y [m]");
+    g.depth = *depth;
+    if (hopper.Has("top_diameter")) hopper.Fail("top_diameter", "not for shape = \"slot\": give cone_height");
+  } else {
+    for (const char* key : {"outlet_width", "depth"})
+      if (hopper.Has(key)) hopper.Fail(key, "only for shape = \"slot\"");
+    g.outlet_diameter = ReadQuantity(hopper, "outlet_diameter", Dimension::kLength, g.outlet_diameter);
+  }
   g.half_angle = ReadQuantity(hopper, "half_angle", Dimension::kAngle, g.half_angle / kDeg) * kDeg;
   const auto cone_height = ReadOptionalQuantity(hopper, "cone_height", Dimension::kLength);
   const auto top_diameter = ReadOptionalQuantity(hopper, "top_diameter", Dimension::kLength);
@@ -81,6 +97,12 @@ HopperScene ReadScene(const InputTable& t) {
   }
   p.material = particles.GetString("material", p.material);
   RequireValidAt(p, particles);
+  if (g.IsSlot() && !(g.depth >= kMinDepthInDiameters * p.diameter_max))
+    hopper.Fail("depth", fmt::format("{} m is too small for particles of diameter {} m: must be >= {} x the largest "
+                                     "diameter = {} m (periodic box rule: three neighbour-list cells of diameter + "
+                                     "skin, skin = 0.25 diameter)",
+                                     g.depth, p.diameter_max, kMinDepthInDiameters,
+                                     kMinDepthInDiameters * p.diameter_max));
 
   for (const InputTable& m : t.TableArray("material")) {
     dem::Material mat;
@@ -197,6 +219,9 @@ std::string DescribeScene(const HopperScene& s) {
   out += fmt::format("[hopper]\noutlet_diameter = {:.17g}\nhalf_angle = {:.17g}\ncone_height = {:.17g}\n"
                      "cylinder_height = {:.17g}\nwall_material = \"{}\"\n",
                      g.outlet_diameter, g.half_angle / kDeg, g.cone_height, g.cylinder_height, s.wall_material);
+  // Only a slot adds lines, so a cone scene's description (and the cache keys hashed from it)
+  // is unchanged.
+  if (g.IsSlot()) out += fmt::format("shape = \"slot\"\nslot_width = {:.17g}\ndepth = {:.17g}\n", g.outlet_diameter, g.depth);
   out += fmt::format("[particles]\ndiameter_min = {:.17g}\ndiameter_max = {:.17g}\nmaterial = \"{}\"\n",
                      s.particles.diameter_min, s.particles.diameter_max, s.particles.material);
   for (const auto& m : s.materials)

@@ -38,7 +38,11 @@ void Run(const DemRunOptions& o) {
                              "t76 {:.4g} s\n", s.v_outlet_steady, s.mass_flow_steady, s.outlet_porosity, s.t76_measured);
   std::cout << fmt::format("  {} particles, {} steps, {:.1f} s wall, {:.3g} particle-steps/s\n", s.particles, s.steps,
                            s.wall_time_s, s.particle_steps_per_second);
-  std::cout << fmt::format("  outputs in {}/ (timeseries.csv, radial_profile.csv, summary.json, ...)\n", run.out_dir);
+  if (scene.geometry.IsSlot())
+    std::cout << fmt::format("  mass flow per depth {:.4g} kg/(m s) (slot depth {:.4g} m)\n",
+                             s.mass_flow_steady / scene.geometry.depth, scene.geometry.depth);
+  std::cout << fmt::format("  outputs in {}/ (timeseries.csv, {}, summary.json, ...)\n", run.out_dir,
+                           scene.geometry.IsSlot() ? "slot_profile.csv" : "radial_profile.csv");
 }
 
 }  // namespace
@@ -47,7 +51,8 @@ void RegisterDemRunCommand(CLI::App& dem) {
   auto o = std::make_shared<DemRunOptions>();
   CLI::App* cmd = dem.add_subcommand(
       "run", "Run a hopper discharge scene (fill, settle, open, discharge) and write its measurements:\n"
-             "timeseries.csv, radial_profile.csv, fields_t*.csv, VTK files and summary.json in --out.");
+             "timeseries.csv, radial_profile.csv (slot_profile.csv for a slot), fields_t*.csv, VTK files and\n"
+             "summary.json in --out.");
   cmd->add_option("scene", o->scene, "scene file (TOML), e.g. studies/scenes/small_free_flowing.toml")
       ->required()
       ->check(CLI::ExistingFile);

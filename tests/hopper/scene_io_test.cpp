@@ -111,6 +111,51 @@ TEST(SceneIo, NegativeAngleAndOtherRangesAreRejected) {
   EXPECT_NE(std::string(e.what()).find("not both"), std::string::npos) << e.what();
 }
 
+// Slot scenes: outlet_width or outlet_diameter is b, depth is required and must hold the
+// periodic box (3.75 largest diameters); a cone takes neither depth nor outlet_width. Each error
+// names the file, the line and the key, and says the rule.
+TEST(SceneIo, SlotSceneAndItsErrors) {
+  const std::string slot = Replace(kMinimal, "[hopper]\noutlet_diameter = \"20 mm\"\n",
+                                   "[hopper]\nshape = \"slot\"\noutlet_width = \"20 mm\"\ndepth = \"3 mm\"\n");
+  const HopperScene s = ReadScene(InputTable::ParseString(slot, "slot.toml"));
+  EXPECT_TRUE(s.geometry.IsSlot());
+  EXPECT_DOUBLE_EQ(s.geometry.outlet_diameter, 0.02);
+  EXPECT_DOUBLE_EQ(s.geometry.depth, 0.003);
+  EXPECT_NE(DescribeScene(s).find("depth = 0.003"), std::string::npos);
+  // outlet_diameter is accepted as the slot width too.
+  EXPECT_DOUBLE_EQ(ReadScene(InputTable::ParseString(Replace(slot, "outlet_width", "outlet_diameter"), "s.toml"))
+                       .geometry.outlet_diameter,
+                   0.02);
+
+  InputError e = ErrorOf(Replace(kMinimal, "cone_height = 0.03", "cone_height = 0.03\ndepth = \"6 mm\""));
+  EXPECT_EQ(e.key(), "hopper.depth");
+  EXPECT_EQ(e.where().line, 6);
+  EXPECT_NE(e.rule().find("only for shape = \"slot\""), std::string::npos) << e.what();
+  EXPECT_NE(std::string(e.what()).find("bad.toml:6"), std::string::npos) << e.what();
+
+  e = ErrorOf(Replace(slot, "depth = \"3 mm\"", "depth = \"1.5 mm\""));  // d = 0.5 mm: needs 1.875 mm
+  EXPECT_EQ(e.key(), "hopper.depth");
+  EXPECT_EQ(e.where().line, 5);
+  EXPECT_NE(e.rule().find("too small"), std::string::npos) << e.what();
+  EXPECT_NE(e.rule().find("3.75"), std::string::npos) << e.what();
+  EXPECT_NE(e.rule().find("0.001875"), std::string::npos) << e.what();
+
+  e = ErrorOf(Replace(slot, "outlet_width = \"20 mm\"", "outlet_width = \"20 mm\"\noutlet_diameter = \"20 mm\""));
+  EXPECT_EQ(e.key(), "hopper.outlet_width");
+  EXPECT_NE(e.rule().find("not both"), std::string::npos) << e.what();
+
+  e = ErrorOf(Replace(slot, "depth = \"3 mm\"\n", ""));
+  EXPECT_EQ(e.key(), "hopper.depth");
+  EXPECT_NE(e.rule().find("required"), std::string::npos) << e.what();
+
+  e = ErrorOf(Replace(kMinimal, "outlet_diameter = \"20 mm\"", "outlet_width = \"20 mm\""));
+  EXPECT_EQ(e.key(), "hopper.outlet_width");
+  EXPECT_NE(e.rule().find("only for shape"), std::string::npos) << e.what();
+
+  e = ErrorOf(Replace(kMinimal, "[hopper]\n", "[hopper]\nshape = \"wedge\"\n"));
+  EXPECT_EQ(e.key(), "hopper.shape");
+}
+
 }  // namespace
 }  // namespace silo::hopper
 

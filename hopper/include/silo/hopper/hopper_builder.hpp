@@ -2,6 +2,9 @@
 // materials and pair properties, the cone frustum (its bottom rim is the outlet edge), the
 // cylinder above, the outlet plug (a disc under the outlet, removed when the outlet opens), a
 // sink below the outlet, and the particles inserted without overlap (seeded) in the hopper.
+// A slot (shape = "slot"): two inclined plane strips (their lower edges are the outlet edges),
+// vertical strips above, a plug strip at z = 0, periodic boundaries along y over the depth, the
+// sink below the outlet, and the fill in the slot (slot_hopper.hpp).
 //
 // Time step: the Rayleigh and Hertz bounds are computed from the smallest particle and the
 // materials (time_step.hpp); dt is step_fraction of the bound, or the given step, checked
@@ -35,7 +38,10 @@ std::size_t EstimateParticleCount(const HopperScene& scene, double height);
 /// fails.
 HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string& failure_dump_path = "");
 
-/// The hopper wall profile (r, z) for VTK output.
+/// The hopper wall profile (r, z) for VTK output (a slot: the right wall's (x, z)).
 std::vector<std::pair<double, double>> HopperProfile(const HopperScene& scene, double wall_top);
+/// Writes the wall geometry as .vtp: the cone and cylinder revolved about z, or the slot's walls
+/// extruded along y over the periodic depth.
+void WriteHopperVtp(const std::string& path, const HopperScene& scene, double wall_top);
 
 }  // namespace silo::hopper

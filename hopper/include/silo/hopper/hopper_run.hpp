@@ -6,9 +6,13 @@
 //                       outlet_solid_fraction, v_mean_axial, particles_in_zone (at the interval)
 //   radial_profile.csv  r, v_axial, samples: radial profile of the axial outlet velocity,
 //                       averaged over the detected stationary window (paper Fig. 7)
-//   fields_t<t>.csv     r-z coarse-grained solid fraction, porosity and velocity (Figs. 3, 5, 6)
+//   slot_profile.csv    instead, for a slot: x, x_over_half_width, v_axial, samples across
+//                       the whole slot width (2 x radial_bins strips)
+//   fields_t<t>.csv     r-z coarse-grained solid fraction, porosity and velocity (Figs. 3, 5, 6);
+//                       for a slot x-z fields (columns x, z, ..., v_x, v_z, v_y) over the depth
 //   particles.pvd, particles_<n>.vtu, hopper.vtp   VTK snapshots and wall geometry (ParaView)
-//   summary.json        steady values, t76, arched, counts, timing, the scene and derived values
+//   summary.json        steady values, t76, arched, counts, timing, the scene and derived values;
+//                       geometry ("cone"/"slot"); a slot adds depth and mass_flow_per_depth
 #pragma once
 
 #include <atomic>

@@ -4,7 +4,11 @@
 //
 // Geometry: the hopper axis is z; the outlet plane is z = 0; the cone (half-angle theta from the
 // vertical) rises from the outlet of diameter b to the cone top at z = cone_height, with an
-// optional cylinder above. All SI; angles in radians here (degrees in files).
+// optional cylinder above. A slot hopper (shape kSlot, plane flow for m = 0 comparisons with
+// TOMAS' wedge) has the same section in the x-z plane: two inclined walls at +-theta from the
+// vertical rising from the slot of width b (|x| < b/2 at z = 0) to z = cone_height, optional
+// vertical walls above, and periodic depth `depth` along y. All SI; angles in radians here
+// (degrees in files).
 #pragma once
 
 #include <cstdint>
@@ -18,14 +22,23 @@
 
 namespace silo::hopper {
 
+enum class HopperShapeKind { kCone, kSlot };
+
+/// Smallest slot depth in largest particle diameters: the periodic box must hold three cells of
+/// (diameter + skin), with the solver's automatic skin of a quarter diameter (simulation.hpp).
+inline constexpr double kMinDepthInDiameters = 3.75;
+
 struct HopperGeometry {
-  double outlet_diameter = 0.02;    ///< b [m]
+  HopperShapeKind shape = HopperShapeKind::kCone;
+  double outlet_diameter = 0.02;    ///< b [m]: outlet diameter, or the slot width
   double half_angle = 0.17453292519943295;  ///< theta [rad], in (0, pi/2)
   double cone_height = 0.04;        ///< vertical height of the converging section [m]
-  double cylinder_height = 0.0;     ///< cylindrical section above the cone [m] (>= 0)
+  double cylinder_height = 0.0;     ///< cylindrical (slot: vertical) section above [m] (>= 0)
+  double depth = 0.0;               ///< slot only: periodic extent along y [m] (> 0)
 
-  double OutletRadius() const { return 0.5 * outlet_diameter; }
-  double TopRadius() const;         ///< radius at the cone top [m]
+  bool IsSlot() const { return shape == HopperShapeKind::kSlot; }
+  double OutletRadius() const { return 0.5 * outlet_diameter; }  ///< b/2 [m]
+  double TopRadius() const;  ///< radius (slot: half-width) at the top of the converging section [m]
   bool IsValid(std::string* error) const;
 };
 
