@@ -3,3 +3,8 @@ add_test(NAME hopper.restart_bit_identical
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/restart_test.sh $<TARGET_FILE:silo>
           ${PROJECT_SOURCE_DIR}/studies/scenes/small_free_flowing.toml ${CMAKE_BINARY_DIR}/restart_test)
 set_tests_properties(hopper.restart_bit_identical PROPERTIES LABELS hopper TIMEOUT 300)
+# The same for the plane-flow slot hopper: periodic boundaries across a kill -9 and a resume.
+add_test(NAME hopper.slot_restart_bit_identical
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/restart_test.sh $<TARGET_FILE:silo>
+          ${PROJECT_SOURCE_DIR}/studies/scenes/small_slot.toml ${CMAKE_BINARY_DIR}/slot_restart_test)
+set_tests_properties(hopper.slot_restart_bit_identical PROPERTIES LABELS hopper TIMEOUT 300)

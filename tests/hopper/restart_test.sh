@@ -29,7 +29,10 @@ awk -F, 'NR == 1 { n = NF } NF != n { bad = 1 } END { exit bad }' "$work/b/run/t
 killed_rows=$(wc -l < "$work/b/run/timeseries.csv")
 
 "$silo" dem run "$scene" --out "$work/b/run" --resume --quiet > "$work/b_resume.log"
-for f in timeseries.csv radial_profile.csv; do
+[ -f "$work/a/run/radial_profile.csv" ] || [ -f "$work/a/run/slot_profile.csv" ] ||
+  { echo "FAIL: no radial_profile.csv or slot_profile.csv"; exit 1; }
+for f in timeseries.csv radial_profile.csv slot_profile.csv; do
+  [ -f "$work/a/run/$f" ] || continue  # a cone writes radial_profile.csv, a slot slot_profile.csv
   cmp "$work/a/run/$f" "$work/b/run/$f" || { echo "FAIL: $f differs after resume"; exit 1; }
 done
 for f in "$work"/a/run/fields_t*.csv; do
