@@ -124,6 +124,47 @@ TEST(PlaneStripWall, SphereRollsDownAnInclinedStrip) {
   EXPECT_NEAR(moved.y, 0.0, 1e-15);
 }
 
+// A sphere resting in the V of a slot hopper's inclined strips (walls at +-theta from the
+// vertical, slot narrower than the sphere), frictionless so that the equilibrium is unique: each
+// wall carries N = m g / (2 sin(theta)) along its normal, so the Hertz overlap is
+// delta = (3 N / (4 Y* sqrt R))^(2/3) and the centre sits on the axis where its distance to a
+// wall, (b/2) cos(theta) + z sin(theta), is R - delta. Damped (e = 0.3) for 0.2 s, the normal
+// oscillation has decayed: tolerance 1e-3 relative on delta, 1e-9 m on x (symmetry), and the
+// sphere is at rest (|v| < 1e-6 m/s).
+TEST(PlaneStripWall, SphereRestsBetweenInclinedStrips) {
+  const Material m = MakeMaterial(5e7, 0.3, 2500);
+  MaterialTable t = testing::MakeTable(m, m, MakePair(0.3, 0.0), MakePair(0.3, 0.0));
+  SimulationOptions o;
+  o.time_step = 1e-6;
+  o.cohesion = CohesionChoice::kNone;
+  Simulation sim(std::move(t), o);
+  const double theta = 0.35, half_b = 0.6e-3, R = 1e-3;
+  for (const double side : {1.0, -1.0}) {
+    PlaneStripWall w;
+    w.origin = {side * half_b, 0, 0};
+    w.direction = {side * std::sin(theta), 0, std::cos(theta)};
+    w.length = 0.01;
+    w.start_edge = false;
+    w.material = 1;
+    sim.walls().Add(w, side > 0 ? "right" : "left");
+  }
+  const double rho = 2500, mass = rho * 4.0 / 3.0 * std::numbers::pi * R * R * R;
+  const double y_star = 1.0 / (2.0 * (1.0 - 0.3 * 0.3) / 5e7);
+  const double normal_force = mass * kStandardGravity / (2.0 * std::sin(theta));
+  const double overlap = std::pow(3.0 * normal_force / (4.0 * y_star * std::sqrt(R)), 2.0 / 3.0);
+  const double z_touch = (R - half_b * std::cos(theta)) / std::sin(theta);  // just touching
+  sim.particles().Add({0.0, 0.3, z_touch}, R, rho, 0);
+  sim.Initialize();
+  sim.Step(200000);
+  const Vec3 c = sim.particles().Position(0);
+  const double measured = R - (half_b * std::cos(theta) + c.z * std::sin(theta));
+  std::printf("[oracle] resting overlap %.6g m (Hertz with N = m g / (2 sin theta): %.6g m)\n", measured, overlap);
+  EXPECT_NEAR(measured, overlap, 1e-3 * overlap);
+  EXPECT_NEAR(c.x, 0.0, 1e-9);
+  EXPECT_LT(Norm(sim.particles().Velocity(0)), 1e-6);
+  EXPECT_EQ(sim.statistics().wall_contacts, 2u);
+}
+
 // The outlet edge of a slot: a strip starting at the outlet (x = b/2, z = 0) and rising outwards;
 // a sphere just below the outlet level, inside the slot, touches only the start edge: distance
 // to the edge line, normal from the edge to the centre (exact algebra, 1e-12). Switched off (the
