@@ -13,22 +13,70 @@
 
 namespace silo::calibration {
 
+const std::array<CohesionQuantity, 5>& CohesionQuantities() {
+  using R = CohesionRunResult;
+  using T = CohesionTarget;
+  static const std::array<CohesionQuantity, 5> quantities = {{
+      {"t76", &R::t76, &R::t76_stderr, &T::t76, &T::t76_sigma},
+      {"b_min", &R::b_min, &R::b_min_stderr, &T::b_min, &T::b_min_sigma},
+      {"v_st", &R::v_st, &R::v_st_stderr, &T::v_st, &T::v_st_sigma},
+      {"mass_flow", &R::mass_flow, &R::mass_flow_stderr, &T::mass_flow, &T::mass_flow_sigma},
+      {"mass_flow_bulk", &R::mass_flow_bulk, &R::mass_flow_bulk_stderr, &T::mass_flow_bulk,
+       &T::mass_flow_bulk_sigma},
+  }};
+  return quantities;
+}
+
 bool CohesionTarget::IsValid(std::string* error) const {
-  return Check(error, t76 || b_min || v_st || mass_flow, "target", 0,
-               "give at least one of t76, b_min, v_st, mass_flow") &&
-         Check(error, !t76 || t76_sigma > 0, "t76_sigma", t76_sigma, "must be > 0 [s]") &&
-         Check(error, !b_min || b_min_sigma > 0, "b_min_sigma", b_min_sigma, "must be > 0 [m]") &&
-         Check(error, !v_st || v_st_sigma > 0, "v_st_sigma", v_st_sigma, "must be > 0 [m/s]") &&
-         Check(error, !mass_flow || mass_flow_sigma > 0, "mass_flow_sigma", mass_flow_sigma,
-               "must be > 0 [kg/s]");
+  bool any = false;
+  for (const CohesionQuantity& q : CohesionQuantities()) {
+    if (!(this->*q.target)) continue;
+    any = true;
+    const std::string sigma_name = std::string(q.name) + "_sigma";
+    if (!Check(error, std::isfinite(*(this->*q.target)), q.name, *(this->*q.target), "must be finite") ||
+        !Check(error, this->*q.sigma > 0, sigma_name.c_str(), this->*q.sigma,
+               "must be > 0 (same unit as the quantity)"))
+      return false;
+  }
+  return Check(error, any, "target", 0, "give at least one of t76, b_min, v_st, mass_flow, mass_flow_bulk");
 }
 
 double CohesionTarget::Mismatch(const CohesionRunResult& r) const {
-  auto term = [](const std::optional<double>& target, double value, double sigma) {
-    return target ? std::pow((value - *target) / sigma, 2) : 0.0;
-  };
-  return term(t76, r.t76, t76_sigma) + term(b_min, r.b_min, b_min_sigma) +
-         term(v_st, r.v_st, v_st_sigma) + term(mass_flow, r.mass_flow, mass_flow_sigma);
+  double sum = 0;
+  for (const CohesionQuantity& q : CohesionQuantities()) {
+    if (!(this->*q.target)) continue;
+    const double sigma2 = std::pow(this->*q.sigma, 2) + std::pow(r.*q.stderr_of_mean, 2);
+    sum += std::pow(r.*q.value - *(this->*q.target), 2) / sigma2;
+  }
+  return sum;
+}
+
+CohesionRunResult AverageReplicates(const std::vector<CohesionRunResult>& runs) {
+  if (runs.empty()) throw CalibrationError("AverageReplicates: no runs");
+  CohesionRunResult mean;
+  mean.k = runs.front().k;
+  mean.replicates = static_cast<int>(runs.size());
+  for (const auto& r : runs) {
+    if (r.k != mean.k) throw CalibrationError("AverageReplicates: replicates at different k");
+    mean.arched_replicates += r.arched ? 1 : 0;
+  }
+  mean.arched = mean.arched_replicates == mean.replicates;
+  for (const CohesionQuantity& q : CohesionQuantities()) {
+    // An arched run has no TOMAS fit; it still has b_min = b and (zero) mass flows.
+    const bool tomas = q.value != &CohesionRunResult::mass_flow && q.value != &CohesionRunResult::mass_flow_bulk &&
+                       q.value != &CohesionRunResult::b_min;
+    std::vector<double> v;
+    for (const auto& r : runs)
+      if (!tomas || !r.arched || mean.arched) v.push_back(r.*q.value);
+    double m = 0;
+    for (double x : v) m += x / static_cast<double>(v.size());
+    double var = 0;
+    for (double x : v) var += (x - m) * (x - m);
+    mean.*q.value = m;
+    mean.*q.stderr_of_mean =
+        v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1) / static_cast<double>(v.size())) : 0.0;
+  }
+  return mean;
 }
 
 bool CohesionFitOptions::IsValid(std::string* error) const {
@@ -49,10 +97,10 @@ const CohesionRunResult& CachedCohesionRunner::Run(double k) {
     throw CalibrationError("the budget of " + std::to_string(budget_) + " DEM runs is spent");
   CohesionRunResult r = runner_(k);
   r.k = k;
-  for (double v : {r.t76, r.b_min, r.v_st, r.mass_flow})
-    if (!std::isfinite(v))
-      throw CalibrationError("the DEM run at k = " + std::to_string(k) +
-                             " J/m^3 returned a non-finite quantity");
+  for (const CohesionQuantity& q : CohesionQuantities())
+    if (!std::isfinite(r.*q.value) || !std::isfinite(r.*q.stderr_of_mean))
+      throw CalibrationError("the DEM run at k = " + std::to_string(k) + " J/m^3 returned a non-finite " +
+                             q.name);
   order_.push_back(k);
   return cache_.emplace(k, r).first->second;
 }
@@ -65,78 +113,159 @@ std::vector<CohesionRunResult> CachedCohesionRunner::History() const {
 
 namespace {
 
-// Least-squares polynomial of degree min(2, n-1) in x = log k, per quantity.
+// Weighted least-squares quadratic in x = log k (degree min(2, n-1)) per matched quantity, with
+// the covariance of its coefficients for the surrogate's prediction variance. Each run is
+// weighted by 1/stderr^2 (replicate scatter) times a Gaussian kernel in x around `centre` with
+// width `bandwidth`: infinite for the first, global fit; after check runs a local fit whose bias
+// shrinks as runs gather near the estimate while noise is still averaged over several runs.
+// The covariance is the sandwich A^-1 B A^-1 of the kernel-weighted fit, scaled by the residual
+// variance when no run has a replicate error.
 struct Surrogate {
-  std::vector<Eigen::Vector3d> coefficients;  // per quantity: c0 + c1 x + c2 x^2
-  std::vector<double CohesionRunResult::*> fields;
+  struct Model {
+    const CohesionQuantity* quantity;
+    double x0 = 0;                                  // centre: u = x - x0 keeps X well conditioned
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();   // c0 + c1 u + c2 u^2
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  };
+  std::vector<Model> models;
 
-  void Fit(const std::vector<CohesionRunResult>& runs, const CohesionTarget& target) {
-    fields.clear();
-    coefficients.clear();
-    if (target.t76) fields.push_back(&CohesionRunResult::t76);
-    if (target.b_min) fields.push_back(&CohesionRunResult::b_min);
-    if (target.v_st) fields.push_back(&CohesionRunResult::v_st);
-    if (target.mass_flow) fields.push_back(&CohesionRunResult::mass_flow);
+  void Fit(const std::vector<CohesionRunResult>& runs, const CohesionTarget& target, double centre,
+           double bandwidth) {
+    models.clear();
     const int n = static_cast<int>(runs.size());
-    const int degree = std::min(2, n - 1);
-    Eigen::MatrixXd X(n, degree + 1);
+    const int p = std::min(3, n);
+    Eigen::VectorXd kernel(n);
+    double x0 = 0, kernel_sum = 0;
+    for (int i = 0; i < n; ++i) {
+      const double d = (std::log(runs[i].k) - centre) / bandwidth;
+      kernel(i) = std::isfinite(bandwidth) ? std::exp(-0.5 * d * d) : 1.0;
+      x0 += kernel(i) * std::log(runs[i].k);
+      kernel_sum += kernel(i);
+    }
+    x0 /= kernel_sum;
+    Eigen::MatrixXd X(n, p);
     for (int i = 0; i < n; ++i)
-      for (int d = 0; d <= degree; ++d) X(i, d) = std::pow(std::log(runs[i].k), d);
-    for (auto field : fields) {
-      Eigen::VectorXd y(n);
-      for (int i = 0; i < n; ++i) y(i) = runs[i].*field;
-      const Eigen::VectorXd c = X.colPivHouseholderQr().solve(y);
-      Eigen::Vector3d full = Eigen::Vector3d::Zero();
-      full.head(degree + 1) = c;
-      coefficients.push_back(full);
+      for (int d = 0; d < p; ++d) X(i, d) = std::pow(std::log(runs[i].k) - x0, d);
+    for (const CohesionQuantity& q : CohesionQuantities()) {
+      if (!(target.*q.target)) continue;
+      // Runs without a replicate error (single runs) get the median of the others, or all equal
+      // errors when no run has one.
+      std::vector<double> known;
+      for (const auto& r : runs)
+        if (r.*q.stderr_of_mean > 0) known.push_back(r.*q.stderr_of_mean);
+      std::sort(known.begin(), known.end());
+      const double fallback = known.empty() ? 1.0 : known[known.size() / 2];
+      Eigen::VectorXd y(n), variance(n), w(n);
+      for (int i = 0; i < n; ++i) {
+        y(i) = runs[i].*q.value;
+        const double e = runs[i].*q.stderr_of_mean > 0 ? runs[i].*q.stderr_of_mean : fallback;
+        variance(i) = e * e;
+        w(i) = kernel(i) / variance(i);
+      }
+      const Eigen::MatrixXd A = X.transpose() * w.asDiagonal() * X;
+      const Eigen::MatrixXd B = X.transpose() * (w.array().square() * variance.array()).matrix().asDiagonal() * X;
+      const auto decomposition = A.completeOrthogonalDecomposition();
+      const Eigen::VectorXd c = decomposition.solve(X.transpose() * w.asDiagonal() * y);
+      Model m{&q, x0};
+      m.c.head(p) = c;
+      const Eigen::MatrixXd A_inv = decomposition.pseudoInverse();
+      Eigen::MatrixXd cov = A_inv * B * A_inv;
+      if (known.empty()) {
+        // No replicate errors: the weighted residual variance estimates the noise (needs n > p).
+        const double dof = kernel_sum - p;
+        const double rss = ((X * c - y).array().square() * w.array()).sum();
+        cov *= dof > 0 ? rss / dof : 0.0;
+      }
+      m.covariance.topLeftCorner(p, p) = cov;
+      models.push_back(m);
     }
   }
   template <class T>
-  T Value(std::size_t q, const T& x) const {
-    const Eigen::Vector3d& c = coefficients[q];
-    return c(0) + c(1) * x + c(2) * x * x;
+  static T Value(const Model& m, const T& x) {
+    const T u = x - m.x0;
+    return m.c(0) + m.c(1) * u + m.c(2) * u * u;
+  }
+  static double PredictionVariance(const Model& m, double x) {
+    const double u = x - m.x0;
+    const Eigen::Vector3d phi(1.0, u, u * u);
+    return std::max(0.0, phi.dot(m.covariance * phi));
   }
 };
 
 struct SurrogateResidual {
   const Surrogate* s;
-  std::vector<double> targets, sigmas;
+  const CohesionTarget* target;
   template <class T>
   bool operator()(T const* const* parameters, T* r) const {
     const T& log_k = parameters[0][0];
-    for (std::size_t q = 0; q < targets.size(); ++q) r[q] = (s->Value(q, log_k) - targets[q]) / sigmas[q];
+    for (std::size_t i = 0; i < s->models.size(); ++i) {
+      const CohesionQuantity& q = *s->models[i].quantity;
+      r[i] = (Surrogate::Value(s->models[i], log_k) - *(target->*q.target)) / (target->*q.sigma);
+    }
     return true;
   }
 };
 
-double FitThroughSurrogate(const Surrogate& s, const CohesionTarget& target,
-                           const CohesionFitOptions& o, double start_log_k) {
-  SurrogateResidual residual{&s, {}, {}};
-  auto add = [&](const std::optional<double>& v, double sigma) {
-    if (v) {
-      residual.targets.push_back(*v);
-      residual.sigmas.push_back(sigma);
+struct SurrogateEstimate {
+  double log_k = 0;
+  std::array<double, 2> one{0, 0}, two{0, 0};  // intervals in ln k
+  bool open = false;                           // an interval reaches the search range's end
+};
+
+// D(x) of the inverse-prediction interval (see CohesionFitResult).
+double PredictionDistance(const Surrogate& s, const CohesionTarget& target, double x) {
+  double d = 0;
+  for (const auto& m : s.models) {
+    const double sigma2 = std::pow(target.*(m.quantity->sigma), 2) + Surrogate::PredictionVariance(m, x);
+    d += std::pow(Surrogate::Value(m, x) - *(target.*(m.quantity->target)), 2) / sigma2;
+  }
+  return d;
+}
+
+// The connected set around x_hat where D(x) <= D(x_hat) + z^2, on a fine grid (D is cheap).
+std::array<double, 2> InversePredictionInterval(const Surrogate& s, const CohesionTarget& target,
+                                                double x_hat, double lo, double hi, double z, bool* open) {
+  const double limit = PredictionDistance(s, target, x_hat) + z * z;
+  const double h = (hi - lo) / 4000.0;
+  std::array<double, 2> interval{x_hat, x_hat};
+  for (int dir = 0; dir < 2; ++dir) {
+    const double step = dir == 0 ? -h : h;
+    double x = x_hat;
+    while (true) {
+      const double next = std::clamp(x + step, lo, hi);
+      if (next == x) {
+        *open = true;
+        break;
+      }
+      if (PredictionDistance(s, target, next) > limit) break;
+      x = next;
     }
-  };
-  add(target.t76, target.t76_sigma);
-  add(target.b_min, target.b_min_sigma);
-  add(target.v_st, target.v_st_sigma);
-  add(target.mass_flow, target.mass_flow_sigma);
-  double log_k = start_log_k;
+    interval[dir] = x;
+  }
+  return interval;
+}
+
+SurrogateEstimate FitThroughSurrogate(const Surrogate& s, const CohesionTarget& target,
+                                      const CohesionFitOptions& o, double start_log_k) {
+  SurrogateEstimate e;
+  e.log_k = start_log_k;
   ceres::Problem problem;
-  auto* cost = new ceres::DynamicAutoDiffCostFunction<SurrogateResidual>(new SurrogateResidual(residual));
+  auto* cost = new ceres::DynamicAutoDiffCostFunction<SurrogateResidual>(new SurrogateResidual{&s, &target});
   cost->AddParameterBlock(1);
-  cost->SetNumResiduals(static_cast<int>(residual.targets.size()));
-  problem.AddResidualBlock(cost, nullptr, &log_k);
-  problem.SetParameterLowerBound(&log_k, 0, std::log(o.k_min));
-  problem.SetParameterUpperBound(&log_k, 0, std::log(o.k_max));
+  cost->SetNumResiduals(static_cast<int>(s.models.size()));
+  problem.AddResidualBlock(cost, nullptr, &e.log_k);
+  problem.SetParameterLowerBound(&e.log_k, 0, std::log(o.k_min));
+  problem.SetParameterUpperBound(&e.log_k, 0, std::log(o.k_max));
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
   if (!summary.IsSolutionUsable())
     throw CalibrationError("the surrogate fit of k failed: " + summary.message);
-  return log_k;
+  const double lo = std::log(o.k_min), hi = std::log(o.k_max);
+  e.one = InversePredictionInterval(s, target, e.log_k, lo, hi, 1.0, &e.open);
+  e.two = InversePredictionInterval(s, target, e.log_k, lo, hi, 2.0, &e.open);
+  return e;
 }
 
 CohesionFitResult Finish(std::string strategy, CachedCohesionRunner& cached, double k,
@@ -150,6 +279,25 @@ CohesionFitResult Finish(std::string strategy, CachedCohesionRunner& cached, dou
   r.dem_runs = cached.runs();
   r.note = std::move(note);
   return r;
+}
+
+// The mismatch is a chi^2 in log k: near its minimum m(x) = m0 + (x - x0)^2 / s^2, so the standard
+// error s follows from the parabola through the best evaluated point and its two neighbours.
+double CurvatureStderr(const std::map<double, double>& seen, double best) {
+  const auto it = seen.find(best);
+  if (it == seen.begin() || std::next(it) == seen.end()) return 0.0;
+  const auto [x0, f0] = *std::prev(it);
+  const auto [x1, f1] = *it;
+  const auto [x2, f2] = *std::next(it);
+  const double curvature = 2.0 * ((f2 - f1) / (x2 - x1) - (f1 - f0) / (x1 - x0)) / (x2 - x0);  // m''
+  return curvature > 0 ? std::sqrt(2.0 / curvature) : 0.0;
+}
+
+void SetInterval(CohesionFitResult& r, const SurrogateEstimate& e) {
+  r.k_interval_1sigma = {std::exp(e.one[0]), std::exp(e.one[1])};
+  r.k_interval_2sigma = {std::exp(e.two[0]), std::exp(e.two[1])};
+  r.log_k_stderr = 0.5 * (e.one[1] - e.one[0]);
+  r.interval_reaches_range_end = e.open;
 }
 
 }  // namespace
@@ -169,23 +317,31 @@ CohesionFitResult FitCohesionSurrogate(const CohesionRunner& runner, const Cohes
     // First pass: a smooth global model through all initial runs. Refinements: a local quadratic
     // through the three runs nearest the last estimate, so the surrogate's bias shrinks as check
     // runs accumulate (each refinement is then a secant-like step).
-    std::vector<CohesionRunResult> runs = cached.History();
-    if (!first && runs.size() > 3) {
-      std::sort(runs.begin(), runs.end(), [&](const auto& l, const auto& r) {
-        return std::abs(std::log(l.k) - log_k) < std::abs(std::log(r.k) - log_k);
-      });
-      runs.resize(3);
+    const std::vector<CohesionRunResult> runs = cached.History();
+    double bandwidth = std::numeric_limits<double>::infinity();
+    if (!first) {
+      // Local refit: the kernel spans at least the four runs nearest the estimate and at least a
+      // quarter of the range, so a quadratic is never pinned to three close, noisy runs.
+      std::vector<double> distance;
+      for (const auto& r : runs) distance.push_back(std::abs(std::log(r.k) - log_k));
+      std::sort(distance.begin(), distance.end());
+      bandwidth = std::max(0.25 * (b - a), distance[std::min<std::size_t>(3, distance.size() - 1)]);
     }
+    s.Fit(runs, target, log_k, bandwidth);
     first = false;
-    s.Fit(runs, target);
-    log_k = FitThroughSurrogate(s, target, o, log_k);
+    const SurrogateEstimate estimate = FitThroughSurrogate(s, target, o, log_k);
+    log_k = estimate.log_k;
     const CohesionRunResult& check = cached.Run(std::exp(log_k));
     const double mismatch = target.Mismatch(check);
-    if (mismatch <= o.check_mismatch)
-      return Finish("surrogate", cached, std::exp(log_k), target, "check run within the target");
+    if (mismatch <= o.check_mismatch) {
+      CohesionFitResult r = Finish("surrogate", cached, std::exp(log_k), target, "check run within the target");
+      SetInterval(r, estimate);
+      return r;
+    }
     if (cached.remaining() <= 0) {
       CohesionFitResult r = Finish("surrogate", cached, std::exp(log_k), target,
                                    "budget spent before the check run met the target");
+      SetInterval(r, estimate);
       r.within_budget = false;
       return r;
     }
@@ -255,6 +411,12 @@ CohesionFitResult FitCohesionDirect(const CohesionRunner& runner, const Cohesion
   const double k = std::exp(best_seen->first);
   CohesionFitResult r = Finish("direct", cached, k, target, note);
   r.within_budget = within_budget;
+  const double sd = CurvatureStderr(seen, best_seen->first);
+  r.log_k_stderr = sd;
+  const double lo = std::log(o.k_min), hi = std::log(o.k_max), x = best_seen->first;
+  r.k_interval_1sigma = {std::exp(std::max(lo, x - sd)), std::exp(std::min(hi, x + sd))};
+  r.k_interval_2sigma = {std::exp(std::max(lo, x - 2 * sd)), std::exp(std::min(hi, x + 2 * sd))};
+  r.interval_reaches_range_end = sd == 0 || x - 2 * sd <= lo || x + 2 * sd >= hi;
   return r;
 }
 

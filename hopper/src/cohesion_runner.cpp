@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "silo/calibration/discharge_rate.hpp"
 #include "silo/calibration/outflow_curve.hpp"
 #include "silo/calibration/tomas_fit.hpp"
 #include "silo/core/atomic_file.hpp"
@@ -41,29 +42,48 @@ tomas::OutflowParameters TomasParametersOf(const HopperScene& scene, double poro
   return p;
 }
 
-calibration::CohesionRunner MakeDemCohesionRunner(const HopperScene& scene, CohesionRunnerOptions options) {
-  return [scene, options](double k) {
-    const HopperScene s = WithCohesion(scene, k, options.wall_cohesion_follows);
-    const std::string dir = RunOrReuse(s, options.cache_dir, options.threads, options.progress).dir;
-    const std::string summary_path = dir + "/summary.json";
-    const auto j = nlohmann::json::parse(ReadFile(summary_path));
-    calibration::CohesionRunResult r;
-    r.k = k;
-    r.arched = j.at("arched").get<bool>();
-    r.mass_flow = j.at("mass_flow_steady").get<double>();
-    if (r.arched) {
-      r.b_min = scene.geometry.outlet_diameter;  // no discharge: b_min >= b
-      return r;
-    }
-    std::string note;
-    const auto fitted = FitTomasToRun(s, dir, &note);
-    if (!fitted) throw calibration::CalibrationError("the DEM run at k = " + std::to_string(k) + ": " + note);
-    const calibration::TomasFitResult& fit = *fitted;
-    r.t76 = fit.t76;
-    r.b_min = fit.b_min;
-    r.v_st = fit.v_st;
-    if (r.mass_flow <= 0) r.mass_flow = 0.0;
+namespace {
+
+// One DEM run at k with the given fill seed, reduced to the quantities.
+calibration::CohesionRunResult RunOnce(const HopperScene& scene, double k, std::uint64_t seed,
+                                       const CohesionRunnerOptions& options) {
+  HopperScene s = WithCohesion(scene, k, options.wall_cohesion_follows);
+  s.fill.seed = seed;
+  if (seed != scene.fill.seed) s.name += fmt::format("_seed{}", seed);
+  const std::string dir = RunOrReuse(s, options.cache_dir, options.threads, options.progress).dir;
+  const auto j = nlohmann::json::parse(ReadFile(dir + "/summary.json"));
+  calibration::CohesionRunResult r;
+  r.k = k;
+  r.arched = j.at("arched").get<bool>();
+  r.mass_flow = std::max(0.0, j.at("mass_flow_steady").get<double>());
+  // A run that arched before discharging anything has a bulk rate of zero.
+  const calibration::DischargeCurve discharge = calibration::ReadDischargeCurve(dir + "/timeseries.csv");
+  const bool discharged = !discharge.mass.empty() && discharge.mass.back() > 0;
+  r.mass_flow_bulk = discharged ? calibration::BulkMassFlow(discharge, options.bulk_lower, options.bulk_upper).rate : 0.0;
+  if (r.arched) {
+    r.b_min = scene.geometry.outlet_diameter;  // no discharge: b_min >= b
     return r;
+  }
+  if (!options.fit_tomas) return r;
+  std::string note;
+  const auto fitted = FitTomasToRun(s, dir, &note);
+  if (!fitted) throw calibration::CalibrationError("the DEM run at k = " + std::to_string(k) + ": " + note);
+  r.t76 = fitted->t76;
+  r.b_min = fitted->b_min;
+  r.v_st = fitted->v_st;
+  return r;
+}
+
+}  // namespace
+
+calibration::CohesionRunner MakeDemCohesionRunner(const HopperScene& scene, CohesionRunnerOptions options) {
+  if (options.replicates < 1)
+    throw InvalidParameters("replicates = " + std::to_string(options.replicates) + ": must be >= 1");
+  return [scene, options](double k) {
+    std::vector<calibration::CohesionRunResult> runs;
+    for (int i = 0; i < options.replicates; ++i)
+      runs.push_back(RunOnce(scene, k, scene.fill.seed + static_cast<std::uint64_t>(i), options));
+    return calibration::AverageReplicates(runs);
   };
 }
 

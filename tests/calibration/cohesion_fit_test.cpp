@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <random>
 
 namespace silo::calibration {
 namespace {
@@ -86,6 +87,104 @@ TEST(CohesionFit, TargetOutsideTheRangeIsSaid) {
   o.k_max = 1.0e6;
   const CohesionFitResult r = FitCohesionDirect(runner, TargetAt(3e6), o);
   EXPECT_NE(r.note.find("widen"), std::string::npos) << r.note;
+}
+
+TEST(CohesionFit, ReplicatesAverageWithStandardErrors) {
+  CohesionRunResult a, b, c;
+  a.k = b.k = c.k = 5e4;
+  a.mass_flow_bulk = 5e-3;
+  b.mass_flow_bulk = 6e-3;
+  c.mass_flow_bulk = 7e-3;
+  a.t76 = 0.02;
+  b.t76 = 0.04;
+  c.arched = true;  // arched: no t76 of its own, b_min = b
+  c.b_min = 0.008;
+  const CohesionRunResult m = AverageReplicates({a, b, c});
+  EXPECT_EQ(m.replicates, 3);
+  EXPECT_EQ(m.arched_replicates, 1);
+  EXPECT_FALSE(m.arched);
+  EXPECT_DOUBLE_EQ(m.mass_flow_bulk, 6e-3);
+  EXPECT_NEAR(m.mass_flow_bulk_stderr, 1e-3 / std::sqrt(3.0), 1e-15);  // sd 1e-3 over 3 runs
+  EXPECT_DOUBLE_EQ(m.t76, 0.03);                                       // flowing runs only
+  EXPECT_NEAR(m.t76_stderr, 0.01, 1e-15);
+  EXPECT_NEAR(m.b_min, 0.008 / 3, 1e-15);
+  b.k = 6e4;
+  EXPECT_THROW(AverageReplicates({a, b}), CalibrationError);
+  EXPECT_THROW(AverageReplicates({}), CalibrationError);
+}
+
+TEST(CohesionFit, MismatchAddsRunScatterToTargetSigma) {
+  CohesionTarget target;
+  target.mass_flow_bulk = 5e-3;
+  target.mass_flow_bulk_sigma = 3e-4;
+  CohesionRunResult run;
+  run.mass_flow_bulk = 5.5e-3;
+  EXPECT_NEAR(target.Mismatch(run), std::pow(5e-4 / 3e-4, 2), 1e-12);
+  run.mass_flow_bulk_stderr = 4e-4;  // combined sigma 5e-4
+  EXPECT_NEAR(target.Mismatch(run), 1.0, 1e-12);
+}
+
+// A noisy stand-in with the size of the small hopper's response: the bulk rate falls
+// quadratically in log k (so the surrogate can represent it and only noise limits the fit),
+// each "DEM run" carries independent Gaussian scatter, a replicate average of three reports its
+// (known) standard error, as the DEM runner does from the replicate spread.
+struct NoisyStandIn {
+  double sd = 2.4e-4;  // per run [kg/s], ~4 % as measured at k = 80 kJ/m^3
+  int replicates = 3;
+  std::uint64_t seed = 1;
+  static double Rate(double k) {
+    const double x = std::log(k / 2e4);
+    return 6e-3 - 4e-4 * x - 1e-4 * x * x;
+  }
+  CohesionRunResult operator()(double k) const {
+    std::mt19937_64 rng(seed * 1000003u + static_cast<std::uint64_t>(k));
+    std::normal_distribution<double> noise(0.0, sd);
+    double sum = 0;
+    for (int i = 0; i < replicates; ++i) sum += Rate(k) + noise(rng);
+    CohesionRunResult r;
+    r.k = k;
+    r.replicates = replicates;
+    r.mass_flow_bulk = sum / replicates;
+    r.mass_flow_bulk_stderr = sd / std::sqrt(replicates);
+    return r;
+  }
+};
+
+TEST(CohesionFit, SurrogateStandardErrorOfKHasItsCoverage) {
+  // Over seeded replicates (noisy runs and a noisy three-curve target at k_true = 60 kJ/m^3) the
+  // true k lies within the reported one-sigma interval (inverse prediction) in about 68 % of the cases and within two
+  // sigma in about 95 %. Accepted: 55-82 % and >= 88 % of 200 trials (binomial spread of 200
+  // trials ~3 %, and the Gauss-Newton interval is only approximate for a curved surrogate).
+  CohesionFitOptions o;
+  o.k_min = 2e4;
+  o.k_max = 1.2e5;
+  o.max_runs = 12;
+  o.k_tolerance = 0.05;
+  const double k_true = 6e4;
+  const int trials = 200;
+  int one = 0, two = 0;
+  double mean_sigma = 0;
+  for (int s = 0; s < trials; ++s) {
+    NoisyStandIn model;
+    model.seed = 10 + s;
+    NoisyStandIn target_model = model;
+    target_model.seed = 100000 + s;
+    CohesionTarget target;
+    target.mass_flow_bulk = target_model(k_true).mass_flow_bulk;
+    target.mass_flow_bulk_sigma = model.sd / std::sqrt(3.0);
+    const CohesionFitResult r = FitCohesionSurrogate(model, target, o);
+    ASSERT_GT(r.log_k_stderr, 0.0) << "k " << r.k << " interval " << r.k_interval_1sigma[0] << " " << r.k_interval_1sigma[1] << " " << r.note << " runs " << r.dem_runs;
+    ASSERT_LE(r.k_interval_2sigma[0], r.k_interval_1sigma[0]);
+    ASSERT_GE(r.k_interval_2sigma[1], r.k_interval_1sigma[1]);
+    one += r.k_interval_1sigma[0] <= k_true && k_true <= r.k_interval_1sigma[1] ? 1 : 0;
+    two += r.k_interval_2sigma[0] <= k_true && k_true <= r.k_interval_2sigma[1] ? 1 : 0;
+    mean_sigma += r.log_k_stderr / trials;
+  }
+  std::cout << "[ cover  ] within 1 sigma " << one << ", 2 sigma " << two << " of " << trials
+            << "; mean sigma(ln k) " << mean_sigma << "\n";
+  EXPECT_GE(one, 0.55 * trials);
+  EXPECT_LE(one, 0.82 * trials);
+  EXPECT_GE(two, 0.88 * trials);
 }
 
 TEST(CohesionFit, RejectsEmptyTargetAndBadOptions) {

@@ -43,6 +43,24 @@ if(TARGET silo::hopper)
     "printf 'scene = \"nowhere.toml\"\\n' > ${CMAKE_BINARY_DIR}/cli_bad_study.toml; ${SILO} calibrate cohesion ${CMAKE_BINARY_DIR}/cli_bad_study.toml --target ${CURVE} 2>&1; true")
   set_tests_properties(cli.calibrate_cohesion_bad_study PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION
     "cli_bad_study.toml:1: key 'scene' = \"nowhere.toml\": no such file")
+  set(SMALL_SCENE ${PROJECT_SOURCE_DIR}/studies/scenes/small_free_flowing.toml)
+  add_test(NAME cli.calibrate_cohesion_budget_below_replicates COMMAND sh -c
+    "printf 'scene = \"${SMALL_SCENE}\"\\nreplicates = 3\\nmax_runs = 6\\n' > ${CMAKE_BINARY_DIR}/cli_budget.toml; ${SILO} calibrate cohesion ${CMAKE_BINARY_DIR}/cli_budget.toml --target ${CURVE} 2>&1; true")
+  set_tests_properties(cli.calibrate_cohesion_budget_below_replicates PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION
+    "cli_budget.toml:3: key 'max_runs' = 6: must allow \\(surrogate_points \\+ 1\\) x replicates = 15 DEM runs")
+  add_test(NAME cli.calibrate_cohesion_unknown_quantity COMMAND sh -c
+    "printf 'scene = \"${SMALL_SCENE}\"\\nmatch = \"t76,kappa\"\\n' > ${CMAKE_BINARY_DIR}/cli_match.toml; ${SILO} calibrate cohesion ${CMAKE_BINARY_DIR}/cli_match.toml --target ${CURVE} 2>&1; true")
+  set_tests_properties(cli.calibrate_cohesion_unknown_quantity PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION
+    "cli_match.toml:2: key 'match'.*unknown quantity 'kappa'")
+  # A velocity-only curve cannot give the bulk discharge rate: the missing column is named before any DEM run.
+  add_test(NAME cli.calibrate_cohesion_bulk_needs_discharged_mass COMMAND sh -c
+    "printf 'scene = \"${SMALL_SCENE}\"\\nmatch = \"mass_flow_bulk\"\\n' > ${CMAKE_BINARY_DIR}/cli_bulk.toml; ${SILO} calibrate cohesion ${CMAKE_BINARY_DIR}/cli_bulk.toml --target ${CURVE} --out ${CMAKE_BINARY_DIR}/cli_bulk_out 2>&1; test ! -d ${CMAKE_BINARY_DIR}/cli_bulk_out/runs")
+  set_tests_properties(cli.calibrate_cohesion_bulk_needs_discharged_mass PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION
+    "discharged_mass.*no such column; the file has: t, v_outlet")
+  add_test(NAME cli.calibrate_cohesion_needs_a_target COMMAND sh -c
+    "printf 'scene = \"${SMALL_SCENE}\"\\n' > ${CMAKE_BINARY_DIR}/cli_notarget.toml; ${SILO} calibrate cohesion ${CMAKE_BINARY_DIR}/cli_notarget.toml 2>&1; true")
+  set_tests_properties(cli.calibrate_cohesion_needs_a_target PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION
+    "give --target CURVE.csv \\(repeatable\\), --target-mass-flow or --target-b-min")
   add_test(NAME cli.study_bad_case COMMAND sh -c
     "printf 'scene = \"${PROJECT_SOURCE_DIR}/studies/scenes/small_free_flowing.toml\"\n[[case]]\nname = \"a\"\nkohesion = 1\n' > ${CMAKE_BINARY_DIR}/cli_bad_study2.toml; ${SILO} study ${CMAKE_BINARY_DIR}/cli_bad_study2.toml 2>&1; true")
   set_tests_properties(cli.study_bad_case PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION
