@@ -281,16 +281,20 @@ CohesionFitResult Finish(std::string strategy, CachedCohesionRunner& cached, dou
   return r;
 }
 
-// The mismatch is a chi^2 in log k: near its minimum m(x) = m0 + (x - x0)^2 / s^2, so the standard
-// error s follows from the parabola through the best evaluated point and its two neighbours.
-double CurvatureStderr(const std::map<double, double>& seen, double best) {
-  const auto it = seen.find(best);
-  if (it == seen.begin() || std::next(it) == seen.end()) return 0.0;
-  const auto [x0, f0] = *std::prev(it);
-  const auto [x1, f1] = *it;
-  const auto [x2, f2] = *std::next(it);
-  const double curvature = 2.0 * ((f2 - f1) / (x2 - x1) - (f1 - f0) / (x1 - x0)) / (x2 - x0);  // m''
-  return curvature > 0 ? std::sqrt(2.0 / curvature) : 0.0;
+// Direct search: the range of evaluated ln k whose mismatch is within z^2 of the best one, i.e.
+// the trial k that agree with the target as well as the best one within z sigma. Each mismatch
+// carries its own run's noise, so a curvature estimate at the best point (the textbook chi^2
+// interval) is noise-driven and far too narrow; this range is the honest summary of what the
+// search saw. Sets *open if it reaches the first or last evaluated point.
+std::array<double, 2> EvaluatedRange(const std::map<double, double>& seen, double best_value, double z, bool* open) {
+  std::array<double, 2> range{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  for (const auto& [x, m] : seen)
+    if (m <= best_value + z * z) {
+      range[0] = std::min(range[0], x);
+      range[1] = std::max(range[1], x);
+    }
+  if (range[0] == seen.begin()->first || range[1] == seen.rbegin()->first) *open = true;
+  return range;
 }
 
 void SetInterval(CohesionFitResult& r, const SurrogateEstimate& e) {
@@ -411,12 +415,13 @@ CohesionFitResult FitCohesionDirect(const CohesionRunner& runner, const Cohesion
   const double k = std::exp(best_seen->first);
   CohesionFitResult r = Finish("direct", cached, k, target, note);
   r.within_budget = within_budget;
-  const double sd = CurvatureStderr(seen, best_seen->first);
-  r.log_k_stderr = sd;
-  const double lo = std::log(o.k_min), hi = std::log(o.k_max), x = best_seen->first;
-  r.k_interval_1sigma = {std::exp(std::max(lo, x - sd)), std::exp(std::min(hi, x + sd))};
-  r.k_interval_2sigma = {std::exp(std::max(lo, x - 2 * sd)), std::exp(std::min(hi, x + 2 * sd))};
-  r.interval_reaches_range_end = sd == 0 || x - 2 * sd <= lo || x + 2 * sd >= hi;
+  bool open = false;
+  const auto one = EvaluatedRange(seen, best_seen->second, 1.0, &open);
+  const auto two = EvaluatedRange(seen, best_seen->second, 2.0, &open);
+  r.k_interval_1sigma = {std::exp(one[0]), std::exp(one[1])};
+  r.k_interval_2sigma = {std::exp(two[0]), std::exp(two[1])};
+  r.log_k_stderr = 0.5 * (one[1] - one[0]);
+  r.interval_reaches_range_end = open;
   return r;
 }
 

@@ -94,9 +94,10 @@ struct CohesionFitResult {
   /// Uncertainty of k. Surrogate: the inverse-prediction (calibration) interval, the connected set
   /// of k around the estimate where D(k) = sum_q (s_q(k) - q_target)^2 / (sigma_q^2 + var s_q(k))
   /// stays below D(k_hat) + z^2 (z = 1, 2), which accounts for the surrogate's own uncertainty,
-  /// including that of its slope. Direct: k_hat exp(+-z s) with s from the curvature of the
-  /// mismatch at the best evaluated point. Intervals are clipped to [k_min, k_max]; the flags say
-  /// when they reach an end (then the data do not bound k on that side).
+  /// including that of its slope. Direct: the range of evaluated k whose mismatch is within z^2
+  /// of the best (each mismatch carries its run's noise, so a curvature estimate would be
+  /// noise-driven). Intervals lie in [k_min, k_max]; the flag says when one reaches the end of
+  /// the range (surrogate) or of the evaluated points (direct): k is not bounded on that side.
   double log_k_stderr = 0;                       ///< half the width of the 1-sigma interval in ln k
   std::array<double, 2> k_interval_1sigma{0, 0};  ///< [J/m^3]
   std::array<double, 2> k_interval_2sigma{0, 0};  ///< [J/m^3]
