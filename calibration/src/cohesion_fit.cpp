@@ -41,6 +41,21 @@ bool CohesionTarget::IsValid(std::string* error) const {
   return Check(error, any, "target", 0, "give at least one of t76, b_min, v_st, mass_flow, mass_flow_bulk");
 }
 
+CohesionTarget CohesionTarget::WidenedBy(const std::vector<CohesionRunResult>& runs) const {
+  CohesionTarget t = *this;
+  if (curves < 1) return t;
+  for (const CohesionQuantity& q : CohesionQuantities()) {
+    if (!(t.*q.target)) continue;
+    std::vector<double> sd;  // per-run scatter sqrt(n) x stderr of each replicated evaluation
+    for (const auto& r : runs)
+      if (r.replicates >= 2) sd.push_back(r.*q.stderr_of_mean * std::sqrt(static_cast<double>(r.replicates)));
+    if (sd.empty()) continue;
+    std::nth_element(sd.begin(), sd.begin() + sd.size() / 2, sd.end());
+    t.*q.sigma = std::max(t.*q.sigma, sd[sd.size() / 2] / std::sqrt(static_cast<double>(curves)));
+  }
+  return t;
+}
+
 double CohesionTarget::Mismatch(const CohesionRunResult& r) const {
   double sum = 0;
   for (const CohesionQuantity& q : CohesionQuantities()) {
@@ -102,7 +117,30 @@ const CohesionRunResult& CachedCohesionRunner::Run(double k) {
       throw CalibrationError("the DEM run at k = " + std::to_string(k) + " J/m^3 returned a non-finite " +
                              q.name);
   order_.push_back(k);
-  return cache_.emplace(k, r).first->second;
+  raw_.emplace(k, r);
+  cache_.emplace(k, r);
+  if (pool_) PoolScatter();
+  return cache_.at(k);
+}
+
+// Three replicates give a standard error with two degrees of freedom, which is itself uncertain
+// by a factor of two or more (one benchmark evaluation reported 1.5e-5 where its neighbours had
+// 5-10e-5); the per-run scatter pooled over every evaluation so far has 2 x evaluations degrees
+// of freedom. It assumes the scatter does not change much with k (near arching it grows).
+void CachedCohesionRunner::PoolScatter() {
+  for (const CohesionQuantity& q : CohesionQuantities()) {
+    double sum = 0, dof = 0;
+    for (const auto& [k, r] : raw_) {
+      if (r.replicates < 2) continue;
+      const double n = r.replicates;
+      sum += std::pow(r.*q.stderr_of_mean, 2) * n * (n - 1);  // (n - 1) s^2
+      dof += n - 1;
+    }
+    if (dof == 0) continue;
+    const double pooled_sd = std::sqrt(sum / dof);
+    for (auto& [k, r] : cache_)
+      if (r.replicates >= 2) r.*q.stderr_of_mean = pooled_sd / std::sqrt(static_cast<double>(r.replicates));
+  }
 }
 
 std::vector<CohesionRunResult> CachedCohesionRunner::History() const {
@@ -274,7 +312,7 @@ CohesionFitResult Finish(std::string strategy, CachedCohesionRunner& cached, dou
   r.strategy = std::move(strategy);
   r.k = k;
   r.final_run = cached.Run(k);
-  r.mismatch = target.Mismatch(r.final_run);
+  r.mismatch = target.WidenedBy(cached.History()).Mismatch(r.final_run);
   r.runs = cached.History();
   r.dem_runs = cached.runs();
   r.note = std::move(note);
@@ -310,7 +348,7 @@ CohesionFitResult FitCohesionSurrogate(const CohesionRunner& runner, const Cohes
                                        const CohesionFitOptions& o) {
   RequireValid(target);
   RequireValid(o);
-  CachedCohesionRunner cached(runner, o.max_runs);
+  CachedCohesionRunner cached(runner, o.max_runs, o.pool_replicate_scatter);
   const double a = std::log(o.k_min), b = std::log(o.k_max);
   for (int i = 0; i < o.surrogate_points; ++i)
     cached.Run(std::exp(a + (b - a) * i / (o.surrogate_points - 1)));
@@ -331,12 +369,13 @@ CohesionFitResult FitCohesionSurrogate(const CohesionRunner& runner, const Cohes
       std::sort(distance.begin(), distance.end());
       bandwidth = std::max(0.25 * (b - a), distance[std::min<std::size_t>(3, distance.size() - 1)]);
     }
-    s.Fit(runs, target, log_k, bandwidth);
+    const CohesionTarget widened = target.WidenedBy(runs);
+    s.Fit(runs, widened, log_k, bandwidth);
     first = false;
-    const SurrogateEstimate estimate = FitThroughSurrogate(s, target, o, log_k);
+    const SurrogateEstimate estimate = FitThroughSurrogate(s, widened, o, log_k);
     log_k = estimate.log_k;
     const CohesionRunResult& check = cached.Run(std::exp(log_k));
-    const double mismatch = target.Mismatch(check);
+    const double mismatch = target.WidenedBy(cached.History()).Mismatch(check);
     if (mismatch <= o.check_mismatch) {
       CohesionFitResult r = Finish("surrogate", cached, std::exp(log_k), target, "check run within the target");
       SetInterval(r, estimate);
@@ -356,7 +395,7 @@ CohesionFitResult FitCohesionDirect(const CohesionRunner& runner, const Cohesion
                                     const CohesionFitOptions& o) {
   RequireValid(target);
   RequireValid(o);
-  CachedCohesionRunner cached(runner, o.max_runs);
+  CachedCohesionRunner cached(runner, o.max_runs, o.pool_replicate_scatter);
   const double a = std::log(o.k_min), b = std::log(o.k_max);
   // Exceptions must not cross GSL's C frames: a spent budget is flagged and the point rejected.
   bool budget_hit = false;
@@ -366,7 +405,8 @@ CohesionFitResult FitCohesionDirect(const CohesionRunner& runner, const Cohesion
       budget_hit = true;
       return std::numeric_limits<double>::max();
     }
-    const double m = target.Mismatch(cached.Run(std::exp(log_k)));
+    const CohesionRunResult& run = cached.Run(std::exp(log_k));
+    const double m = target.WidenedBy(cached.History()).Mismatch(run);
     seen[log_k] = m;
     return m;
   };
@@ -415,9 +455,14 @@ CohesionFitResult FitCohesionDirect(const CohesionRunner& runner, const Cohesion
   const double k = std::exp(best_seen->first);
   CohesionFitResult r = Finish("direct", cached, k, target, note);
   r.within_budget = within_budget;
+  // The interval from every evaluation's mismatch with the final pooled scatter.
+  std::map<double, double> final_mismatch;
+  const CohesionTarget widened = target.WidenedBy(cached.History());
+  for (const auto& run : cached.History()) final_mismatch[std::log(run.k)] = widened.Mismatch(run);
+  seen = final_mismatch;
   bool open = false;
-  const auto one = EvaluatedRange(seen, best_seen->second, 1.0, &open);
-  const auto two = EvaluatedRange(seen, best_seen->second, 2.0, &open);
+  const auto one = EvaluatedRange(seen, widened.Mismatch(r.final_run), 1.0, &open);
+  const auto two = EvaluatedRange(seen, widened.Mismatch(r.final_run), 2.0, &open);
   r.k_interval_1sigma = {std::exp(one[0]), std::exp(one[1])};
   r.k_interval_2sigma = {std::exp(two[0]), std::exp(two[1])};
   r.log_k_stderr = 0.5 * (one[1] - one[0]);

@@ -188,6 +188,7 @@ void Run(const Options& o) {
     target.*q.sigma = v.sigma;
     target_json[q.name] = {{"value", v.value}, {"sigma", v.sigma}, {"per_curve", v.per_curve}};
   }
+  target.curves = static_cast<int>(o.targets.size());
   auto given = [&](const std::optional<double>& value, const char* name) {
     if (!value) return;
     for (const auto& q : calibration::CohesionQuantities())

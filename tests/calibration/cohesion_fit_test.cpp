@@ -113,6 +113,35 @@ TEST(CohesionFit, ReplicatesAverageWithStandardErrors) {
   EXPECT_THROW(AverageReplicates({}), CalibrationError);
 }
 
+TEST(CohesionFit, CachePoolsReplicateScatterAndTargetWidensByIt) {
+  // Two evaluations of three replicates with sample sd 1e-4 and 3e-4: pooled sd sqrt(5e-8).
+  CohesionRunner runner = [](double k) {
+    CohesionRunResult r;
+    r.k = k;
+    r.replicates = 3;
+    r.mass_flow_bulk = 5e-3;
+    r.mass_flow_bulk_stderr = (k < 1.5e4 ? 1e-4 : 3e-4) / std::sqrt(3.0);
+    return r;
+  };
+  CachedCohesionRunner cached(runner, 5);
+  EXPECT_NEAR(cached.Run(1e4).mass_flow_bulk_stderr, 1e-4 / std::sqrt(3.0), 1e-18);  // one evaluation: itself
+  cached.Run(2e4);
+  const double pooled = std::sqrt(0.5 * (1e-8 + 9e-8));
+  for (const auto& r : cached.History()) EXPECT_NEAR(r.mass_flow_bulk_stderr, pooled / std::sqrt(3.0), 1e-15);
+  CachedCohesionRunner unpooled(runner, 5, false);
+  unpooled.Run(1e4);
+  EXPECT_NEAR(unpooled.Run(2e4).mass_flow_bulk_stderr, 3e-4 / std::sqrt(3.0), 1e-18);
+
+  CohesionTarget target;
+  target.mass_flow_bulk = 5e-3;
+  target.mass_flow_bulk_sigma = 1e-5;  // two or three curves can agree by chance
+  EXPECT_EQ(target.WidenedBy(cached.History()).mass_flow_bulk_sigma, 1e-5);  // curves = 0: as given
+  target.curves = 3;
+  EXPECT_NEAR(target.WidenedBy(cached.History()).mass_flow_bulk_sigma, pooled / std::sqrt(3.0), 1e-15);
+  target.mass_flow_bulk_sigma = 1e-3;
+  EXPECT_EQ(target.WidenedBy(cached.History()).mass_flow_bulk_sigma, 1e-3);  // never narrowed
+}
+
 TEST(CohesionFit, MismatchAddsRunScatterToTargetSigma) {
   CohesionTarget target;
   target.mass_flow_bulk = 5e-3;
@@ -126,10 +155,10 @@ TEST(CohesionFit, MismatchAddsRunScatterToTargetSigma) {
 
 // A noisy stand-in with the size of the small hopper's response: the bulk rate falls
 // quadratically in log k (so the surrogate can represent it and only noise limits the fit),
-// each "DEM run" carries independent Gaussian scatter, a replicate average of three reports its
-// (known) standard error, as the DEM runner does from the replicate spread.
+// each "DEM run" carries independent Gaussian scatter, and an evaluation averages three runs and
+// reports the sample standard error of their mean, as the DEM runner does.
 struct NoisyStandIn {
-  double sd = 2.4e-4;  // per run [kg/s], ~4 % as measured at k = 80 kJ/m^3
+  double sd = 2.4e-4;  // per run [kg/s], ~4 % (the benchmark measured ~1.5 %: this is harder)
   int replicates = 3;
   std::uint64_t seed = 1;
   static double Rate(double k) {
@@ -139,27 +168,30 @@ struct NoisyStandIn {
   CohesionRunResult operator()(double k) const {
     std::mt19937_64 rng(seed * 1000003u + static_cast<std::uint64_t>(k));
     std::normal_distribution<double> noise(0.0, sd);
-    double sum = 0;
-    for (int i = 0; i < replicates; ++i) sum += Rate(k) + noise(rng);
-    CohesionRunResult r;
-    r.k = k;
-    r.replicates = replicates;
-    r.mass_flow_bulk = sum / replicates;
-    r.mass_flow_bulk_stderr = sd / std::sqrt(replicates);
-    return r;
+    std::vector<CohesionRunResult> runs;
+    for (int i = 0; i < replicates; ++i) {
+      CohesionRunResult r;
+      r.k = k;
+      r.mass_flow_bulk = Rate(k) + noise(rng);
+      runs.push_back(r);
+    }
+    return AverageReplicates(runs);
   }
 };
 
-TEST(CohesionFit, SurrogateStandardErrorOfKHasItsCoverage) {
-  // Over seeded replicates (noisy runs and a noisy three-curve target at k_true = 60 kJ/m^3) the
-  // true k lies within the reported one-sigma interval (inverse prediction) in about 68 % of the cases and within two
-  // sigma in about 95 %. Accepted: 55-82 % and >= 88 % of 200 trials (binomial spread of 200
-  // trials ~3 %, and the Gauss-Newton interval is only approximate for a curved surrogate).
+// Over seeded replicates (noisy runs, and a target averaged from three noisy curves at k_true =
+// 60 kJ/m^3 whose sigma is their own sample standard error) the true k lies within the reported
+// one-sigma interval (inverse prediction) in about 68 % of the cases and within two sigma in
+// about 95 %. Accepted: 55-82 % and >= 88 % of 200 trials (binomial spread of 200 trials ~3 %;
+// the interval is approximate for a curved surrogate). `pool` and `widen` switch the pooled run
+// scatter and the target's widening by it.
+void ExpectCoverage(bool pool, bool widen, int* one_out, int* two_out) {
   CohesionFitOptions o;
   o.k_min = 2e4;
   o.k_max = 1.2e5;
   o.max_runs = 12;
   o.k_tolerance = 0.05;
+  o.pool_replicate_scatter = pool;
   const double k_true = 6e4;
   const int trials = 200;
   int one = 0, two = 0;
@@ -169,22 +201,36 @@ TEST(CohesionFit, SurrogateStandardErrorOfKHasItsCoverage) {
     model.seed = 10 + s;
     NoisyStandIn target_model = model;
     target_model.seed = 100000 + s;
+    const CohesionRunResult curves = target_model(k_true);
     CohesionTarget target;
-    target.mass_flow_bulk = target_model(k_true).mass_flow_bulk;
-    target.mass_flow_bulk_sigma = model.sd / std::sqrt(3.0);
+    target.mass_flow_bulk = curves.mass_flow_bulk;
+    target.mass_flow_bulk_sigma = curves.mass_flow_bulk_stderr;
+    target.curves = widen ? 3 : 0;
     const CohesionFitResult r = FitCohesionSurrogate(model, target, o);
-    ASSERT_GT(r.log_k_stderr, 0.0) << "k " << r.k << " interval " << r.k_interval_1sigma[0] << " " << r.k_interval_1sigma[1] << " " << r.note << " runs " << r.dem_runs;
+    ASSERT_GT(r.log_k_stderr, 0.0) << "k " << r.k << " " << r.note;
     ASSERT_LE(r.k_interval_2sigma[0], r.k_interval_1sigma[0]);
     ASSERT_GE(r.k_interval_2sigma[1], r.k_interval_1sigma[1]);
     one += r.k_interval_1sigma[0] <= k_true && k_true <= r.k_interval_1sigma[1] ? 1 : 0;
     two += r.k_interval_2sigma[0] <= k_true && k_true <= r.k_interval_2sigma[1] ? 1 : 0;
     mean_sigma += r.log_k_stderr / trials;
   }
-  std::cout << "[ cover  ] within 1 sigma " << one << ", 2 sigma " << two << " of " << trials
-            << "; mean sigma(ln k) " << mean_sigma << "\n";
-  EXPECT_GE(one, 0.55 * trials);
-  EXPECT_LE(one, 0.82 * trials);
-  EXPECT_GE(two, 0.88 * trials);
+  std::cout << "[ cover  ] pool " << pool << " widen " << widen << ": within 1 sigma " << one << ", 2 sigma "
+            << two << " of " << trials << "; mean sigma(ln k) " << mean_sigma << "\n";
+  *one_out = one;
+  *two_out = two;
+}
+
+TEST(CohesionFit, SurrogateIntervalOfKHasItsCoverage) {
+  int one = 0, two = 0;
+  ExpectCoverage(true, true, &one, &two);
+  EXPECT_GE(one, 0.55 * 200);
+  EXPECT_LE(one, 0.82 * 200);
+  EXPECT_GE(two, 0.88 * 200);
+  // Without pooling and widening, standard errors from three replicates (two degrees of freedom)
+  // make the intervals too narrow: the coverage this option exists to fix.
+  int one_raw = 0, two_raw = 0;
+  ExpectCoverage(false, false, &one_raw, &two_raw);
+  EXPECT_LT(two_raw, two);
 }
 
 TEST(CohesionFit, RejectsEmptyTargetAndBadOptions) {

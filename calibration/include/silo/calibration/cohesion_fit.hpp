@@ -57,7 +57,15 @@ struct CohesionTarget {
   std::optional<double> t76, b_min, v_st, mass_flow, mass_flow_bulk;  ///< [s], [m], [m/s], [kg/s]
   double t76_sigma = 0, b_min_sigma = 0, v_st_sigma = 0, mass_flow_sigma = 0;  ///< same units
   double mass_flow_bulk_sigma = 0;                                             ///< [kg/s]
+  /// Replicate curves the target values average (0: not replicates, e.g. a quantity given
+  /// directly). With curves >= 1 the fits widen each sigma to at least the DEM's own per-run
+  /// scatter / sqrt(curves) (WidenedBy), since a target made of few curves scatters at least as
+  /// much as the same number of DEM runs, and its own standard error from two or three curves is
+  /// unreliable.
+  int curves = 0;
   bool IsValid(std::string* error) const;
+  /// This target with sigma_q = max(sigma_q, median per-run scatter of `runs` / sqrt(curves)).
+  CohesionTarget WidenedBy(const std::vector<CohesionRunResult>& runs) const;
   /// Weighted squared mismatch of a run, with sigma_q^2 = target sigma^2 + run stderr^2 [-].
   double Mismatch(const CohesionRunResult& run) const;
 };
@@ -85,6 +93,9 @@ struct CohesionFitOptions {
   int max_runs = 12;             ///< hard budget of k evaluations per fit (each may be replicated)
   double k_tolerance = 0.01;     ///< relative tolerance on k for the direct search [-]
   double check_mismatch = 1.0;   ///< surrogate: accept when the check run's mismatch is below [-]
+  /// Replace each replicated evaluation's standard error by the per-run scatter pooled over all
+  /// evaluations / sqrt(replicates) (CachedCohesionRunner).
+  bool pool_replicate_scatter = true;
   bool IsValid(std::string* error) const;
 };
 
@@ -111,18 +122,25 @@ struct CohesionFitResult {
 };
 
 /// Caches runs by k and enforces the budget; throws CalibrationError when the budget is spent.
+/// With `pool`, the standard errors of replicated evaluations are the pooled per-run scatter of
+/// all evaluations so far / sqrt(replicates), updated after every new run.
 class CachedCohesionRunner {
  public:
-  CachedCohesionRunner(CohesionRunner runner, int budget) : runner_(std::move(runner)), budget_(budget) {}
+  CachedCohesionRunner(CohesionRunner runner, int budget, bool pool = true)
+      : runner_(std::move(runner)), budget_(budget), pool_(pool) {}
   const CohesionRunResult& Run(double k);
   int runs() const { return static_cast<int>(order_.size()); }
   int remaining() const { return budget_ - runs(); }
   std::vector<CohesionRunResult> History() const;
 
  private:
+  void PoolScatter();
+
   CohesionRunner runner_;
   int budget_;
-  std::map<double, CohesionRunResult> cache_;
+  bool pool_;
+  std::map<double, CohesionRunResult> raw_;    // as the runner returned them
+  std::map<double, CohesionRunResult> cache_;  // with pooled standard errors
   std::vector<double> order_;
 };
 
