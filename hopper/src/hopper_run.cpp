@@ -121,6 +121,9 @@ struct RunState {
   std::vector<double> pvd_times;
   std::string pvd_files;  // newline-separated
   double wall_time_before = 0;  // of earlier processes of this run [s]
+  // Sum over the steps this run executed of the particles present: the work actually done (a
+  // discharging hopper empties, and a reused packing's settle steps were done by another run).
+  double particle_steps = 0;
 };
 
 class HopperRunner {
@@ -180,7 +183,11 @@ class HopperRunner {
   bool StopRequested() const { return opts_.stop_requested && opts_.stop_requested->load(); }
   double Rate(Clock::time_point start) const {
     const double s = std::chrono::duration<double>(Clock::now() - start).count();
-    return s > 0 ? double(particles_) * double(sim_.step() - steps_at_start_) / s : 0.0;
+    return s > 0 ? (state_.particle_steps - particle_steps_at_start_) / s : 0.0;
+  }
+  void Advance(std::int64_t steps) {
+    state_.particle_steps += double(sim_.particles().size()) * double(steps);
+    sim_.Step(steps);
   }
 
   // --- checkpoints -----------------------------------------------------------------------
@@ -190,7 +197,8 @@ class HopperRunner {
     f.PutDoubles("run.scalars", std::vector<double>{double(s.phase), double(s.settled), s.settle_time,
                                                     double(s.settle_steps), s.t_open, s.initial_mass,
                                                     s.removed_before, s.next_checkpoint, double(s.next_field),
-                                                    s.next_snapshot, double(s.snapshot_index), s.wall_time_before});
+                                                    s.next_snapshot, double(s.snapshot_index), s.wall_time_before,
+                                                    s.particle_steps});
     f.PutDoubles("run.ts", s.ts);
     f.PutDoubles("run.v_out", s.v_out);
     f.PutDoubles("run.mass_flow", s.mass_flow);
@@ -239,6 +247,7 @@ class HopperRunner {
     s.next_snapshot = v.at(9);
     s.snapshot_index = std::uint64_t(v.at(10));
     s.wall_time_before = v.at(11);
+    s.particle_steps = v.size() > 12 ? v.at(12) : 0.0;  // absent in checkpoints before it was kept
     s.ts = f.Doubles("run.ts");
     s.v_out = f.Doubles("run.v_out");
     s.mass_flow = f.Doubles("run.mass_flow");
@@ -260,7 +269,7 @@ class HopperRunner {
       pvd_.Add(t, s.pvd_files.substr(pos, end - pos));
       pos = end + 1;
     }
-    steps_at_start_ = sim_.step();
+    particle_steps_at_start_ = state_.particle_steps;
   }
 
   // The settled packing of an identical fill, saved by an earlier run.
@@ -276,7 +285,7 @@ class HopperRunner {
     state_.phase = 0;
     state_.next_checkpoint = sim_.time() + scene_.output.checkpoint_interval;
     packing_reused_ = true;
-    steps_at_start_ = sim_.step();
+    particle_steps_at_start_ = state_.particle_steps;
     return true;
   }
 
@@ -309,7 +318,7 @@ class HopperRunner {
     const double limit = std::max(scene_.fill.max_settle_time, min_settle_time);
     while (sim_.time() < limit) {
       if (StopRequested()) return false;
-      sim_.Step(chunk);
+      Advance(chunk);
       const double ke = sim_.particles().KineticEnergy() / double(std::max<std::size_t>(1, sim_.particles().size()));
       progress_.Report("settle", sim_.time(), limit, 0.0, Rate(start));
       if (ke < scene_.fill.settle_kinetic_energy && sim_.time() >= min_settle_time) {
@@ -444,7 +453,7 @@ class HopperRunner {
         return true;
       }
       if (StopRequested()) return false;
-      sim_.Step(steps_per_sample_);
+      Advance(steps_per_sample_);
       Sample();
       if (state_.ts.size() % 50 == 0) WriteTimeseries();
       progress_.Report("discharge", sim_.time() - state_.t_open, scene_.discharge.max_time, counter_.total_mass(),
@@ -518,7 +527,8 @@ class HopperRunner {
     out.initial_mass = s.initial_mass;
     out.remaining_mass = sim_.particles().TotalMass();
     out.wall_time_s = wall;
-    out.particle_steps_per_second = wall > 0 ? double(particles_) * double(out.steps) / wall : 0.0;
+    out.particle_steps = s.particle_steps;
+    out.particle_steps_per_second = wall > 0 ? s.particle_steps / wall : 0.0;
 
     const auto& report = sim_.time_step_report();
     nlohmann::json j = {
@@ -543,6 +553,7 @@ class HopperRunner {
         {"settle_time", s.settle_time},
         {"packing_reused", packing_reused_},
         {"wall_time_s", out.wall_time_s},
+        {"particle_steps", out.particle_steps},
         {"particle_steps_per_second", out.particle_steps_per_second},
         {"threads", opts_.threads},
         {"initial_mass", out.initial_mass},
@@ -588,7 +599,8 @@ class HopperRunner {
   int bins_ = 10;
   double dt_ = 0, interval_ = 0;
   std::size_t particles_ = 0;
-  std::int64_t steps_per_sample_ = 1, steps_at_start_ = 0;
+  std::int64_t steps_per_sample_ = 1;
+  double particle_steps_at_start_ = 0;
   std::vector<double> field_times_;
 };
 

@@ -349,18 +349,21 @@ void MassFlowSection(HtmlReport& report, const RunFiles& run, const json& s, int
       source);
 }
 
-void RadialSection(HtmlReport& report, const RunFiles& run, int& plot_id) {
-  report.AddSection("Radial profile of the outlet velocity (paper Fig. 7)");
-  if (!run.Has("radial_profile.csv")) {
-    report.AddNote(
-        "radial_profile.csv is missing from the run folder (it is averaged over the stationary "
-        "window, so a run without one has no profile).");
+// The outlet-velocity profile: radial (annuli of r) for a cone, across the slot (strips of x over
+// the full width) for a plane-flow slot hopper.
+void ProfileSection(HtmlReport& report, const RunFiles& run, bool slot, int& plot_id) {
+  const std::string file = slot ? "slot_profile.csv" : "radial_profile.csv";
+  const std::string column = slot ? "x" : "r";
+  report.AddSection(slot ? "Profile of the outlet velocity across the slot (plane-flow counterpart of Fig. 7)"
+                         : "Radial profile of the outlet velocity (paper Fig. 7)");
+  if (!run.Has(file)) {
+    report.AddNote(file + " is missing from the run folder (it is averaged over the stationary "
+                   "window, so a run without one has no profile).");
     return;
   }
-  const CsvTable rp = CsvTable::Read(run.File("radial_profile.csv"));
-  const auto r = rp.ColumnValues("r", "radial_profile.csv"),
-             v = rp.ColumnValues("v_axial", "radial_profile.csv"),
-             n = rp.ColumnValues("samples", "radial_profile.csv");
+  const CsvTable rp = CsvTable::Read(run.File(file));
+  const auto r = rp.ColumnValues(column, file), v = rp.ColumnValues("v_axial", file),
+             n = rp.ColumnValues("samples", file);
   Series ser{"DEM, averaged over the stationary window",
              {},
              {},
@@ -373,21 +376,22 @@ void RadialSection(HtmlReport& report, const RunFiles& run, int& plot_id) {
       ser.y.push_back(v[i]);
     }
   if (ser.x.empty()) {
-    report.AddNote(
-        "radial_profile.csv has no annulus with samples (no stationary outflow was measured).");
+    report.AddNote(file + " has no bin with samples (no stationary outflow was measured).");
     return;
   }
-  Plot plot{
-      "Axial outlet velocity across the outlet", "r [mm]", "v axial [m/s]", {ser}, std::nullopt};
+  Plot plot{slot ? "Axial outlet velocity across the slot" : "Axial outlet velocity across the outlet",
+            column + " [mm]", "v axial [m/s]", {ser}, std::nullopt};
   report.AddFigure(RenderSvg(plot, fmt::format("p{}", ++plot_id)),
-                   "Mean axial velocity of the particles in the outlet zone in annuli of radius r "
-                   "(annuli without "
-                   "samples are left out).",
-                   "radial_profile.csv (r, v_axial, samples)");
+                   slot ? "Mean axial velocity of the particles in the outlet zone in strips of x across "
+                          "the slot, over its periodic depth (strips without samples are left out)."
+                        : "Mean axial velocity of the particles in the outlet zone in annuli of radius r "
+                          "(annuli without samples are left out).",
+                   file + " (" + column + ", v_axial, samples)");
 }
 
-void FieldSection(HtmlReport& report, const RunFiles& run, int& plot_id) {
+void FieldSection(HtmlReport& report, const RunFiles& run, bool slot, int& plot_id) {
   report.AddSection("Porosity and velocity in the hopper (paper Figs. 3, 5, 6)");
+  const std::string across = slot ? "x" : "r";
   const std::regex name_pattern(R"(fields_t([0-9.eE+-]+)\.csv)");
   std::vector<std::pair<double, std::string>> files;
   for (const auto& entry : fs::directory_iterator(run.dir)) {
@@ -413,7 +417,7 @@ void FieldSection(HtmlReport& report, const RunFiles& run, int& plot_id) {
     const std::string& name = file.second;
     Guarded(report, name, [&] {
       const CsvTable f = CsvTable::Read(run.File(name));
-      std::vector<double> r = f.ColumnValues("r", name), z = f.ColumnValues("z", name);
+      std::vector<double> r = f.ColumnValues(across, name), z = f.ColumnValues("z", name);
       for (double& x : r) x *= 1e3;
       for (double& x : z) x *= 1e3;
       if (r.empty()) throw Error(name + " has no rows");
@@ -426,17 +430,19 @@ void FieldSection(HtmlReport& report, const RunFiles& run, int& plot_id) {
       for (const Quantity& q :
            {Quantity{"porosity", "porosity [-]", "Porosity", std::nullopt, 1.0},
             Quantity{"speed", "speed [m/s]", "Particle speed", std::nullopt, std::nullopt}}) {
-        FieldMap map{r, z, f.ColumnValues(q.column, name), q.label, true, q.lo, q.hi};
-        Plot plot{fmt::format("{} at t = {:.4g} s", q.what, time), "r [mm]", "z [mm]", {}, map};
+        FieldMap map{r, z, f.ColumnValues(q.column, name), q.label, !slot, q.lo, q.hi};
+        Plot plot{fmt::format("{} at t = {:.4g} s", q.what, time), across + " [mm]", "z [mm]", {}, map};
         plot.equal_axes = true;
         plot.height = 520;
         report.AddFigure(
             RenderSvg(plot, fmt::format("p{}", ++plot_id)),
-            fmt::format("{} in an axial section of the hopper at t = {:.4g} s after opening "
-                        "(axisymmetric coarse-grained field, mirrored about the axis; outlet at "
-                        "z = 0; empty space has porosity 1 and speed 0).",
-                        q.what, time),
-            name + " (r, z, " + q.column + ")");
+            fmt::format("{} in {} at t = {:.4g} s after opening ({}; outlet at z = 0; empty space "
+                        "has porosity 1 and speed 0).",
+                        q.what, slot ? "the x-z plane of the slot hopper" : "an axial section of the hopper",
+                        time,
+                        slot ? "plane coarse-grained field, averaged over the periodic depth"
+                             : "axisymmetric coarse-grained field, mirrored about the axis"),
+            name + " (" + across + ", z, " + q.column + ")");
       }
     });
   }
@@ -526,8 +532,9 @@ void WriteRunReport(const std::string& run_dir, const std::string& html_path) {
   Guarded(report, "The summary", [&] { SummarySection(report, summary); });
   Guarded(report, "The outlet velocity", [&] { VelocitySection(report, run, summary, plot_id); });
   Guarded(report, "The mass flow", [&] { MassFlowSection(report, run, summary, plot_id); });
-  Guarded(report, "The radial profile", [&] { RadialSection(report, run, plot_id); });
-  Guarded(report, "The r-z fields", [&] { FieldSection(report, run, plot_id); });
+  const bool slot = Text(summary, "geometry", "cone") == "slot";
+  Guarded(report, "The outlet profile", [&] { ProfileSection(report, run, slot, plot_id); });
+  Guarded(report, "The fields", [&] { FieldSection(report, run, slot, plot_id); });
   Guarded(report, "The metadata", [&] { MetadataSection(report, run, summary); });
   report.Write(html_path);
 }

@@ -48,7 +48,8 @@ struct RunSummary {
   std::size_t particles = 0;     ///< inserted
   std::int64_t steps = 0;        ///< all phases
   double wall_time_s = 0;
-  double particle_steps_per_second = 0;
+  double particle_steps = 0;              ///< sum over executed steps of the particles present [-]
+  double particle_steps_per_second = 0;   ///< particle_steps / wall_time_s [1/s]
   double discharged_mass = 0;    ///< [kg]
   double initial_mass = 0;       ///< [kg]
   double remaining_mass = 0;     ///< [kg]
