@@ -206,5 +206,29 @@ TEST(RunReport, RealRunAsAPersonWouldSeeItInChromium) {
   EXPECT_GT(fs::file_size(screenshot), 50'000u) << "the screenshot looks blank";
 }
 
+TEST(RunReport, SlotRunShowsTheProfileAcrossTheSlotAndPlaneFields) {
+  TempDir dir("silo-report-slot");
+  std::string scene_text = ReadFile(std::string(SILO_SOURCE_DIR) + "/studies/scenes/small_slot.toml");
+  scene_text = std::regex_replace(scene_text, std::regex(R"(\nmax_time = [^\n]*)"), "\nmax_time = 0.08");
+  ASSERT_NE(scene_text.find("\nmax_time = 0.08"), std::string::npos);
+  const std::string scene_path = dir / "small_slot_0.08s.toml";
+  WriteFileAtomically(scene_path, scene_text);
+  hopper::RunOptions options;
+  options.out_dir = dir / "run";
+  options.progress = false;
+  hopper::RunHopper(hopper::ReadScene(scene_path), options);
+  ASSERT_TRUE(fs::exists(dir / "run/slot_profile.csv"));
+  const std::string html_path = dir / "run/report.html";
+  WriteRunReport(options.out_dir, html_path);
+  const std::string html = ReadFile(html_path);
+  EXPECT_NE(html.find("across the slot"), std::string::npos);
+  EXPECT_NE(html.find("Source: slot_profile.csv (x, v_axial, samples)"), std::string::npos);
+  EXPECT_NE(html.find("(x, z, porosity)"), std::string::npos);
+  EXPECT_EQ(html.find("radial_profile.csv is missing"), std::string::npos);
+  // velocity, residuals, mass flow, slot profile, porosity and speed
+  ExpectEveryFigureDrawn(html, 6);
+  ExpectNoBadValues(html);
+}
+
 }  // namespace
 }  // namespace silo::reports
