@@ -376,7 +376,8 @@ void ProfileSection(HtmlReport& report, const RunFiles& run, bool slot, int& plo
       ser.y.push_back(v[i]);
     }
   if (ser.x.empty()) {
-    report.AddNote(file + " has no bin with samples (no stationary outflow was measured).");
+    report.AddNote(file + (slot ? " has no strip" : " has no annulus") +
+                   " with samples (no stationary outflow was measured).");
     return;
   }
   Plot plot{slot ? "Axial outlet velocity across the slot" : "Axial outlet velocity across the outlet",
