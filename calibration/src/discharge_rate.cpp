@@ -8,28 +8,14 @@
 #include "silo/core/error.hpp"
 
 namespace silo::calibration {
-namespace {
-
-double Factor(const CsvTable& table, std::size_t column, const std::string& path,
-              const std::vector<std::pair<std::string, double>>& allowed) {
-  if (table.units.empty()) return 1.0;
-  for (const auto& [name, factor] : allowed)
-    if (table.units[column] == name) return factor;
-  std::string list;
-  for (const auto& [name, factor] : allowed) list += (list.empty() ? "" : ", ") + name;
-  throw InputError(InputLocation{path, 2}, table.columns[column], table.units[column],
-                   "unsupported unit; use one of: " + list);
-}
-
-}  // namespace
 
 DischargeCurve ReadDischargeCurve(const std::string& path, const std::string& time_column,
                                   const std::string& mass_column) {
   const CsvTable table = CsvTable::Read(path);
   const std::size_t jt = table.Column(time_column, path);
   const std::size_t jm = table.Column(mass_column, path);
-  const double ft = Factor(table, jt, path, {{"s", 1.0}, {"ms", 1e-3}});
-  const double fm = Factor(table, jm, path, {{"kg", 1.0}, {"g", 1e-3}});
+  const double ft = table.UnitFactor(jt, path, {{"s", 1.0}, {"ms", 1e-3}});
+  const double fm = table.UnitFactor(jm, path, {{"kg", 1.0}, {"g", 1e-3}});
   const int header_lines = table.units.empty() ? 1 : 2;
   DischargeCurve c;
   c.source = path;

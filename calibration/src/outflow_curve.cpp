@@ -8,33 +8,18 @@
 
 namespace silo::calibration {
 
-namespace {
-
-double UnitFactor(const CsvTable& table, std::size_t column, const std::string& path,
-                  const std::vector<std::pair<std::string, double>>& allowed) {
-  if (table.units.empty()) return 1.0;
-  const std::string& unit = table.units[column];
-  for (const auto& [name, factor] : allowed)
-    if (unit == name) return factor;
-  std::string list;
-  for (const auto& [name, factor] : allowed) list += (list.empty() ? "" : ", ") + name;
-  throw InputError(InputLocation{path, 2}, table.columns[column], unit,
-                   "unsupported unit; use one of: " + list);
-}
-
-}  // namespace
 
 OutflowCurveData ReadOutflowCurve(const std::string& path, const CurveColumns& c) {
   const CsvTable table = CsvTable::Read(path);
   const std::size_t jt = table.Column(c.time_column, path);
   const std::size_t jv = table.Column(c.velocity_column, path);
-  const double ft = UnitFactor(table, jt, path, {{"s", 1.0}, {"ms", 1e-3}});
-  const double fv = UnitFactor(table, jv, path, {{"m/s", 1.0}, {"mm/s", 1e-3}});
+  const double ft = table.UnitFactor(jt, path, {{"s", 1.0}, {"ms", 1e-3}});
+  const double fv = table.UnitFactor(jv, path, {{"m/s", 1.0}, {"mm/s", 1e-3}});
   std::optional<std::size_t> js;
   double fs = 1.0;
   if (c.sigma_column) {
     js = table.Column(*c.sigma_column, path);
-    fs = UnitFactor(table, *js, path, {{"m/s", 1.0}, {"mm/s", 1e-3}});
+    fs = table.UnitFactor(*js, path, {{"m/s", 1.0}, {"mm/s", 1e-3}});
   }
   OutflowCurveData data;
   data.source = path;

@@ -52,6 +52,17 @@ std::vector<double> CsvTable::ColumnValues(const std::string& name, const std::s
   return out;
 }
 
+double CsvTable::UnitFactor(std::size_t column, const std::string& file,
+                            const std::vector<std::pair<std::string, double>>& allowed) const {
+  if (units.empty()) return 1.0;
+  for (const auto& [name, factor] : allowed)
+    if (units.at(column) == name) return factor;
+  std::string list;
+  for (const auto& [name, factor] : allowed) list += (list.empty() ? "" : ", ") + name;
+  throw InputError(InputLocation{file, 2}, columns.at(column), units.at(column),
+                   "unsupported unit; use one of: " + list);
+}
+
 CsvTable CsvTable::Read(const std::string& path) { return Parse(ReadFile(path), path); }
 
 CsvTable CsvTable::Parse(const std::string& text, const std::string& source_name) {

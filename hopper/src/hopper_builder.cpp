@@ -36,6 +36,20 @@ double MeanParticleVolume(const ParticleSpec& p) {
   return std::numbers::pi / 6.0 * d3;
 }
 
+// Insertion of the fill, cone or slot: the scene's sizes, density and seed; a clearance of 2 % of
+// the smallest radius so inserted spheres start apart.
+dem::InsertionOptions FillOptions(const HopperScene& scene, std::uint16_t particle_id, double r_min, double r_max) {
+  dem::InsertionOptions ins;
+  ins.radius_min = r_min;
+  ins.radius_max = r_max;
+  ins.density = scene.materials[particle_id].density;
+  ins.material = particle_id;
+  ins.clearance = 0.02 * r_min;
+  ins.seed = scene.fill.seed;
+  ins.max_attempts = 2000;
+  return ins;
+}
+
 }  // namespace
 
 std::size_t EstimateParticleCount(const HopperScene& s, double height) {
@@ -120,14 +134,7 @@ HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string
   dem::Simulation& sim = *model.simulation;
   if (g.IsSlot()) {
     model.plug = slot::AddConvergingWallsAndPlug(sim.walls(), g, r_max, wall_id);
-    dem::InsertionOptions ins;
-    ins.radius_min = r_min;
-    ins.radius_max = r_max;
-    ins.density = scene.materials[particle_id].density;
-    ins.material = particle_id;
-    ins.clearance = 0.02 * r_min;
-    ins.seed = scene.fill.seed;
-    ins.max_attempts = 2000;
+    const dem::InsertionOptions ins = FillOptions(scene, particle_id, r_min, r_max);
     const std::size_t inserted = slot::Fill(sim.particles(), g, ins, model.requested_particles, r_max, &top);
     model.insertion_top = top;
     model.wall_top = std::max(hopper_height, top + 2 * r_max);
@@ -162,14 +169,7 @@ HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string
   // cone's slant) away from the walls.
   const double t = std::tan(g.half_angle);
   const double margin = r_max / std::cos(g.half_angle) + 0.05 * r_max;
-  dem::InsertionOptions ins;
-  ins.radius_min = r_min;
-  ins.radius_max = r_max;
-  ins.density = scene.materials[particle_id].density;
-  ins.material = particle_id;
-  ins.clearance = 0.02 * r_min;
-  ins.seed = scene.fill.seed;
-  ins.max_attempts = 2000;
+  dem::InsertionOptions ins = FillOptions(scene, particle_id, r_min, r_max);
   std::size_t inserted = 0;
   auto insert = [&](double z0, double z1, double rb, double rt) {
     if (inserted >= model.requested_particles || z1 <= z0 || rb <= 0 || rt <= 0) return;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace silo {
@@ -18,6 +19,10 @@ struct CsvTable {
   /// Index of a named column; throws silo::InputError listing the available columns.
   std::size_t Column(const std::string& name, const std::string& file = "") const;
   std::vector<double> ColumnValues(const std::string& name, const std::string& file = "") const;
+  /// SI factor of a column's unit from the unit row: 1 without a unit row, the factor of the
+  /// matching `allowed` unit, else silo::InputError (file, line 2, column, unit) listing them.
+  double UnitFactor(std::size_t column, const std::string& file,
+                    const std::vector<std::pair<std::string, double>>& allowed) const;
 
   static CsvTable Read(const std::string& path);
   static CsvTable Parse(const std::string& text, const std::string& source_name);
