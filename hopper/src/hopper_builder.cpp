@@ -50,6 +50,16 @@ dem::InsertionOptions FillOptions(const HopperScene& scene, std::uint16_t partic
   return ins;
 }
 
+// The last step of either builder: every requested particle must have found a place.
+HopperModel Initialized(HopperModel model, const HopperScene& scene, std::size_t inserted) {
+  if (inserted < model.requested_particles)
+    throw Error(fmt::format("{}: only {} of {} particles could be inserted without overlap", scene.source,
+                            inserted, model.requested_particles));
+  model.simulation->Initialize();
+  model.time_step = model.simulation->time_step_report();
+  return model;
+}
+
 }  // namespace
 
 std::size_t EstimateParticleCount(const HopperScene& s, double height) {
@@ -139,12 +149,7 @@ HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string
     model.insertion_top = top;
     model.wall_top = std::max(hopper_height, top + 2 * r_max);
     if (model.wall_top > g.cone_height) slot::AddVerticalWalls(sim.walls(), g, model.wall_top, wall_id);
-    if (inserted < model.requested_particles)
-      throw Error(fmt::format("{}: only {} of {} particles could be inserted without overlap", scene.source,
-                              inserted, model.requested_particles));
-    sim.Initialize();
-    model.time_step = sim.time_step_report();
-    return model;
+    return Initialized(std::move(model), scene, inserted);
   }
   dem::ConeFrustumWall cone;
   cone.z_bottom = 0.0;
@@ -199,12 +204,7 @@ HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string
   if (model.wall_top > g.cone_height)
     sim.walls().Add(dem::MakeCylinderWall(0, 0, g.TopRadius(), g.cone_height, model.wall_top, wall_id),
                     "cylinder");
-  if (inserted < model.requested_particles)
-    throw Error(fmt::format("{}: only {} of {} particles could be inserted without overlap", scene.source,
-                            inserted, model.requested_particles));
-  sim.Initialize();
-  model.time_step = sim.time_step_report();
-  return model;
+  return Initialized(std::move(model), scene, inserted);
 }
 
 }  // namespace silo::hopper
