@@ -61,6 +61,10 @@ if(TARGET silo::hopper)
     "printf 'scene = \"${SMALL_SCENE}\"\\n' > ${CMAKE_BINARY_DIR}/cli_notarget.toml; ${SILO} calibrate cohesion ${CMAKE_BINARY_DIR}/cli_notarget.toml 2>&1; true")
   set_tests_properties(cli.calibrate_cohesion_needs_a_target PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION
     "give --target CURVE.csv \\(repeatable\\), --target-mass-flow or --target-b-min")
+  add_test(NAME hopper.calibrate_cohesion_end_to_end
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/calibrate_cohesion_end_to_end.sh ${SILO} ${PROJECT_SOURCE_DIR}
+            ${CMAKE_BINARY_DIR}/calibrate_cohesion_e2e)
+  set_tests_properties(hopper.calibrate_cohesion_end_to_end PROPERTIES LABELS hopper TIMEOUT 300)
   add_test(NAME cli.study_bad_case COMMAND sh -c
     "printf 'scene = \"${PROJECT_SOURCE_DIR}/studies/scenes/small_free_flowing.toml\"\n[[case]]\nname = \"a\"\nkohesion = 1\n' > ${CMAKE_BINARY_DIR}/cli_bad_study2.toml; ${SILO} study ${CMAKE_BINARY_DIR}/cli_bad_study2.toml 2>&1; true")
   set_tests_properties(cli.study_bad_case PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION
