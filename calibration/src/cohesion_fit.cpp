@@ -17,12 +17,13 @@ const std::array<CohesionQuantity, 5>& CohesionQuantities() {
   using R = CohesionRunResult;
   using T = CohesionTarget;
   static const std::array<CohesionQuantity, 5> quantities = {{
-      {"t76", &R::t76, &R::t76_stderr, &T::t76, &T::t76_sigma},
-      {"b_min", &R::b_min, &R::b_min_stderr, &T::b_min, &T::b_min_sigma},
-      {"v_st", &R::v_st, &R::v_st_stderr, &T::v_st, &T::v_st_sigma},
-      {"mass_flow", &R::mass_flow, &R::mass_flow_stderr, &T::mass_flow, &T::mass_flow_sigma},
+      // An arched run has no TOMAS fit (no t76, v_st); it has b_min = b and (zero) mass flows.
+      {"t76", &R::t76, &R::t76_stderr, &T::t76, &T::t76_sigma, false},
+      {"b_min", &R::b_min, &R::b_min_stderr, &T::b_min, &T::b_min_sigma, true},
+      {"v_st", &R::v_st, &R::v_st_stderr, &T::v_st, &T::v_st_sigma, false},
+      {"mass_flow", &R::mass_flow, &R::mass_flow_stderr, &T::mass_flow, &T::mass_flow_sigma, true},
       {"mass_flow_bulk", &R::mass_flow_bulk, &R::mass_flow_bulk_stderr, &T::mass_flow_bulk,
-       &T::mass_flow_bulk_sigma},
+       &T::mass_flow_bulk_sigma, true},
   }};
   return quantities;
 }
@@ -77,12 +78,9 @@ CohesionRunResult AverageReplicates(const std::vector<CohesionRunResult>& runs) 
   }
   mean.arched = mean.arched_replicates == mean.replicates;
   for (const CohesionQuantity& q : CohesionQuantities()) {
-    // An arched run has no TOMAS fit; it still has b_min = b and (zero) mass flows.
-    const bool tomas = q.value != &CohesionRunResult::mass_flow && q.value != &CohesionRunResult::mass_flow_bulk &&
-                       q.value != &CohesionRunResult::b_min;
     std::vector<double> v;
     for (const auto& r : runs)
-      if (!tomas || !r.arched || mean.arched) v.push_back(r.*q.value);
+      if (q.defined_when_arched || !r.arched || mean.arched) v.push_back(r.*q.value);
     double m = 0;
     for (double x : v) m += x / static_cast<double>(v.size());
     double var = 0;
@@ -335,6 +333,14 @@ std::array<double, 2> EvaluatedRange(const std::map<double, double>& seen, doubl
   return range;
 }
 
+// The initial k of both strategies: surrogate_points log-spaced over [k_min, k_max], as ln k.
+std::vector<double> ScanPoints(const CohesionFitOptions& o) {
+  const double a = std::log(o.k_min), b = std::log(o.k_max);
+  std::vector<double> xs;
+  for (int i = 0; i < o.surrogate_points; ++i) xs.push_back(a + (b - a) * i / (o.surrogate_points - 1));
+  return xs;
+}
+
 void SetInterval(CohesionFitResult& r, const SurrogateEstimate& e) {
   r.k_interval_1sigma = {std::exp(e.one[0]), std::exp(e.one[1])};
   r.k_interval_2sigma = {std::exp(e.two[0]), std::exp(e.two[1])};
@@ -350,15 +356,14 @@ CohesionFitResult FitCohesionSurrogate(const CohesionRunner& runner, const Cohes
   RequireValid(o);
   CachedCohesionRunner cached(runner, o.max_runs, o.pool_replicate_scatter);
   const double a = std::log(o.k_min), b = std::log(o.k_max);
-  for (int i = 0; i < o.surrogate_points; ++i)
-    cached.Run(std::exp(a + (b - a) * i / (o.surrogate_points - 1)));
+  for (double x : ScanPoints(o)) cached.Run(std::exp(x));
   Surrogate s;
   double log_k = 0.5 * (a + b);
   bool first = true;
   while (true) {
-    // First pass: a smooth global model through all initial runs. Refinements: a local quadratic
-    // through the three runs nearest the last estimate, so the surrogate's bias shrinks as check
-    // runs accumulate (each refinement is then a secant-like step).
+    // First pass: a smooth global model through all initial runs. Refinements: a kernel-weighted
+    // local quadratic around the last estimate (Surrogate::Fit), so the surrogate's bias shrinks
+    // as check runs gather there.
     const std::vector<CohesionRunResult> runs = cached.History();
     double bandwidth = std::numeric_limits<double>::infinity();
     if (!first) {
@@ -396,7 +401,6 @@ CohesionFitResult FitCohesionDirect(const CohesionRunner& runner, const Cohesion
   RequireValid(target);
   RequireValid(o);
   CachedCohesionRunner cached(runner, o.max_runs, o.pool_replicate_scatter);
-  const double a = std::log(o.k_min), b = std::log(o.k_max);
   // Exceptions must not cross GSL's C frames: a spent budget is flagged and the point rejected.
   bool budget_hit = false;
   std::map<double, double> seen;
@@ -411,12 +415,10 @@ CohesionFitResult FitCohesionDirect(const CohesionRunner& runner, const Cohesion
     return m;
   };
   // Coarse scan (the surrogate's points, so both strategies start from the same information).
-  const int n = o.surrogate_points;
-  std::vector<double> xs, fs;
-  for (int i = 0; i < n; ++i) {
-    xs.push_back(a + (b - a) * i / (n - 1));
-    fs.push_back(f(xs.back()));
-  }
+  const std::vector<double> xs = ScanPoints(o);
+  const int n = static_cast<int>(xs.size());
+  std::vector<double> fs;
+  for (double x : xs) fs.push_back(f(x));
   const int best = static_cast<int>(std::min_element(fs.begin(), fs.end()) - fs.begin());
   if (best == 0 || best == n - 1) {
     return Finish("direct", cached, std::exp(xs[best]), target,

@@ -77,6 +77,7 @@ struct CohesionQuantity {
   double CohesionRunResult::*stderr_of_mean;
   std::optional<double> CohesionTarget::*target;
   double CohesionTarget::*sigma;
+  bool defined_when_arched;  ///< false: an arched run has no value (averaged over flowing runs)
 };
 /// t76, b_min, v_st, mass_flow, mass_flow_bulk, in that order.
 const std::array<CohesionQuantity, 5>& CohesionQuantities();
