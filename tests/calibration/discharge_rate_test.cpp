@@ -10,15 +10,12 @@
 
 #include "silo/calibration/tomas_fit.hpp"
 #include "silo/core/error.hpp"
+#include "temp_file.hpp"
 
 namespace silo::calibration {
 namespace {
 
-std::string Write(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / name;
-  std::ofstream(path) << text;
-  return path.string();
-}
+using testing::Write;
 
 // A discharge that starts after 20 ms, runs at 5 g/s and stops at 1 g (hopper empty).
 // `monotone` keeps the running maximum, as a cumulative mass is; the coverage test uses raw

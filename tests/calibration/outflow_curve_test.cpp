@@ -7,15 +7,12 @@
 #include <random>
 
 #include "silo/core/error.hpp"
+#include "temp_file.hpp"
 
 namespace silo::calibration {
 namespace {
 
-std::string Write(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / name;
-  std::ofstream(path) << text;
-  return path.string();
-}
+using testing::Write;
 
 TEST(OutflowCurve, ReadsDemTimeseriesColumnsAndWindow) {
   const std::string path = Write("silo_curve_a.csv", "t,v_outlet,mass_flow\n0,0,0\n0.1,0.2,1\n0.2,0.3,1\n");

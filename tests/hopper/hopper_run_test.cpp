@@ -11,18 +11,14 @@
 #include "silo/core/csv.hpp"
 #include "silo/hopper/scene_io.hpp"
 #include "silo/tomas/beverloo.hpp"
+#include "test_paths.hpp"
 
 namespace silo::hopper {
 namespace {
 
-const std::string kScenes = std::string(SILO_SOURCE_DIR) + "/studies/scenes/";
+using testing::kScenes;
+using testing::OutDir;
 
-// A fresh folder per test (no packing reused from an earlier test run).
-std::string OutDir(const std::string& name) {
-  const auto root = std::filesystem::temp_directory_path() / ("silo_hopper_test_" + name);
-  std::filesystem::remove_all(root);
-  return (root / "run").string();
-}
 
 TEST(HopperRun, FreeFlowingHopperDischargesInsideTheBeverlooBand) {
   const HopperScene scene = ReadScene(kScenes + "small_free_flowing.toml");

@@ -7,11 +7,12 @@
 #include <filesystem>
 
 #include "silo/core/error.hpp"
+#include "test_paths.hpp"
 
 namespace silo::hopper {
 namespace {
 
-const std::string kScenes = std::string(SILO_SOURCE_DIR) + "/studies/scenes/";
+using testing::kScenes;
 
 TEST(SceneIo, ShippedScenesParseAndValidate) {
   for (const auto& entry : std::filesystem::directory_iterator(kScenes)) {

@@ -13,17 +13,14 @@
 #include "silo/hopper/cohesion_runner.hpp"
 #include "silo/hopper/hopper_run.hpp"
 #include "silo/hopper/scene_io.hpp"
+#include "test_paths.hpp"
 
 namespace silo::hopper {
 namespace {
 
-const std::string kScenes = std::string(SILO_SOURCE_DIR) + "/studies/scenes/";
+using testing::kScenes;
+using testing::OutDir;
 
-std::string OutDir(const std::string& name) {
-  const auto root = std::filesystem::temp_directory_path() / ("silo_hopper_test_" + name);
-  std::filesystem::remove_all(root);
-  return (root / "run").string();
-}
 
 // Plane-flow Beverloo: W / L = C rho_b sqrt(g) (b - k d)^(3/2) [kg/(m s)] for a slot of width b
 // and length L (here the periodic depth: a slice of an infinitely long slot, no end walls).
