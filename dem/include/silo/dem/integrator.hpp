@@ -10,6 +10,19 @@
 
 namespace silo::dem {
 
+/// The half kick of particle i with h = dt/2: v += h (F/m + g), w += h T/J (inlined into the
+/// loops below, which stay one pass over the arrays).
+inline void KickOne(Particles& p, std::size_t i, double h, const Vec3& g) {
+  const double a = h * p.inv_mass[i];
+  p.vx[i] += a * p.fx[i] + h * g.x;
+  p.vy[i] += a * p.fy[i] + h * g.y;
+  p.vz[i] += a * p.fz[i] + h * g.z;
+  const double b = h * p.inv_inertia[i];
+  p.wx[i] += b * p.tx[i];
+  p.wy[i] += b * p.ty[i];
+  p.wz[i] += b * p.tz[i];
+}
+
 /// v += dt/2 (F/m + g), w += dt/2 T/J, x += dt v for particles [begin, end). Returns the largest
 /// squared displacement since (xb, yb, zb), the positions at the last neighbour-list build [m^2].
 inline double KickDrift(Particles& p, std::size_t begin, std::size_t end, double dt, const Vec3& g,
@@ -17,14 +30,7 @@ inline double KickDrift(Particles& p, std::size_t begin, std::size_t end, double
   const double h = 0.5 * dt;
   double max_d2 = 0.0;
   for (std::size_t i = begin; i < end; ++i) {
-    const double a = h * p.inv_mass[i];
-    p.vx[i] += a * p.fx[i] + h * g.x;
-    p.vy[i] += a * p.fy[i] + h * g.y;
-    p.vz[i] += a * p.fz[i] + h * g.z;
-    const double b = h * p.inv_inertia[i];
-    p.wx[i] += b * p.tx[i];
-    p.wy[i] += b * p.ty[i];
-    p.wz[i] += b * p.tz[i];
+    KickOne(p, i, h, g);
     p.x[i] += dt * p.vx[i];
     p.y[i] += dt * p.vy[i];
     p.z[i] += dt * p.vz[i];
@@ -38,16 +44,7 @@ inline double KickDrift(Particles& p, std::size_t begin, std::size_t end, double
 /// v += dt/2 (F/m + g), w += dt/2 T/J for particles [begin, end).
 inline void Kick(Particles& p, std::size_t begin, std::size_t end, double dt, const Vec3& g) {
   const double h = 0.5 * dt;
-  for (std::size_t i = begin; i < end; ++i) {
-    const double a = h * p.inv_mass[i];
-    p.vx[i] += a * p.fx[i] + h * g.x;
-    p.vy[i] += a * p.fy[i] + h * g.y;
-    p.vz[i] += a * p.fz[i] + h * g.z;
-    const double b = h * p.inv_inertia[i];
-    p.wx[i] += b * p.tx[i];
-    p.wy[i] += b * p.ty[i];
-    p.wz[i] += b * p.tz[i];
-  }
+  for (std::size_t i = begin; i < end; ++i) KickOne(p, i, h, g);
 }
 
 }  // namespace silo::dem
