@@ -25,6 +25,7 @@ find_package(CLI11 2 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(Threads REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(tomas)

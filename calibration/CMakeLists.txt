@@ -4,7 +4,9 @@ add_library(silo_calibration
   src/tomas_residuals.cpp
   src/tomas_fit.cpp
   src/cohesion_fit.cpp
-  src/discharge_rate.cpp)
+  src/discharge_rate.cpp
+  src/threshold_search.cpp
+  src/arching_cohesion.cpp)
 add_library(silo::calibration ALIAS silo_calibration)
 target_include_directories(silo_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

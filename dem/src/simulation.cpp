@@ -41,6 +41,11 @@ template <class Cohesion, class Rolling>
 using Model = ContactModel<Cohesion, Rolling>;
 }  // namespace
 
+void Simulation::SetPairProperties(std::uint16_t a, std::uint16_t b, const PairProperties& properties) {
+  materials_.SetPair(a, b, properties);
+  materials_.Finalize();
+}
+
 void Simulation::Initialize() {
   RequireValid(options_);
   materials_.Finalize();

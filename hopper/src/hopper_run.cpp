@@ -92,6 +92,10 @@ std::string FillKey(const HopperScene& scene) {
   s.source.clear();
   s.discharge = DischargeSpec{};
   s.output = OutputSpec{};
+  if (!s.fill.settle_with_cohesion) {  // settled without cohesion: one packing for every k
+    s.particle_particle.cohesion_energy_density = 0.0;
+    s.particle_wall.cohesion_energy_density = 0.0;
+  }
   // The format tag changes whenever the solver's state layout or physics changes, so that no
   // packing from an older build is reused.
   return fmt::format("{:016x}", Fnv1a64("silo packing v1\n" + DescribeScene(s)));
@@ -161,6 +165,7 @@ class HopperRunner {
     else if (!RestorePacking()) {
       state_.next_checkpoint = scene_.output.checkpoint_interval;
     }
+    SetCohesion(state_.phase == 1 || scene_.fill.settle_with_cohesion);
     WriteHopperVtp(dir_ + "/hopper.vtp", scene_, model_.wall_top);
     bool stopped = false;
     if (state_.phase == 0) stopped = !Settle(start);
@@ -314,7 +319,8 @@ class HopperRunner {
     const std::int64_t chunk = std::max<std::int64_t>(20, std::llround(2e-4 / dt_));
     // Particles are inserted at rest: the kinetic-energy criterion only means "settled" once
     // they have had time to fall through the insertion region (twice the free-fall time).
-    const double min_settle_time = 2.0 * std::sqrt(2.0 * model_.insertion_top / kStandardGravity);
+    const double min_settle_time =
+        scene_.fill.min_settle_fall_times * std::sqrt(2.0 * model_.insertion_top / kStandardGravity);
     const double limit = std::max(scene_.fill.max_settle_time, min_settle_time);
     while (sim_.time() < limit) {
       if (StopRequested()) return false;
@@ -333,7 +339,18 @@ class HopperRunner {
     return true;
   }
 
+  // The scene's particle-particle and particle-wall pairs, with or without their cohesion.
+  void SetCohesion(bool on) {
+    const auto particle = static_cast<std::uint16_t>(scene_.MaterialIndex(scene_.particles.material));
+    const auto wall = static_cast<std::uint16_t>(scene_.MaterialIndex(scene_.wall_material));
+    dem::PairProperties pp = scene_.particle_particle, pw = scene_.particle_wall;
+    if (!on) pp.cohesion_energy_density = pw.cohesion_energy_density = 0.0;
+    sim_.SetPairProperties(particle, particle, pp);
+    if (wall != particle) sim_.SetPairProperties(particle, wall, pw);
+  }
+
   void OpenOutlet() {
+    SetCohesion(true);
     sim_.walls().OpenOutlet(model_.plug);
     state_.phase = 1;
     state_.t_open = sim_.time();

@@ -12,14 +12,24 @@
 
 namespace silo::hopper {
 
-CachedRun RunOrReuse(const HopperScene& scene, const std::string& runs_dir, int threads, bool progress) {
+namespace {
+std::string KeyedDescription(const HopperScene& scene) {
   HopperScene keyed = scene;
   keyed.source.clear();  // where the scene came from does not change the run
-  const std::string description = DescribeScene(keyed);
-  CachedRun out;
+  return DescribeScene(keyed);
+}
+}  // namespace
+
+std::string RunDirOf(const HopperScene& scene, const std::string& runs_dir) {
   // The tag changes whenever the solver or the measurements change, so that no run from an older
   // build is reused (v2: stationary window = longest in-band stretch).
-  out.dir = runs_dir + "/" + fmt::format("{:016x}", Fnv1a64("silo run v2\n" + description));
+  return runs_dir + "/" + fmt::format("{:016x}", Fnv1a64("silo run v2\n" + KeyedDescription(scene)));
+}
+
+CachedRun RunOrReuse(const HopperScene& scene, const std::string& runs_dir, int threads, bool progress) {
+  const std::string description = KeyedDescription(scene);
+  CachedRun out;
+  out.dir = RunDirOf(scene, runs_dir);
   if (std::filesystem::exists(out.dir + "/summary.json")) {
     out.reused = true;
     return out;

@@ -40,7 +40,9 @@ bool FillSpec::IsValid(std::string* error) const {
          Check(error, !(count > 0 && height > 0), "fill", 0, "give count or height, not both") &&
          Check(error, settle_kinetic_energy > 0, "fill.settle_kinetic_energy", settle_kinetic_energy,
                "must be > 0 [J]") &&
-         Check(error, max_settle_time > 0, "fill.max_settle_time", max_settle_time, "must be > 0 [s]");
+         Check(error, max_settle_time > 0, "fill.max_settle_time", max_settle_time, "must be > 0 [s]") &&
+         Check(error, min_settle_fall_times >= 1 && min_settle_fall_times <= 10, "fill.min_settle_fall_times",
+               min_settle_fall_times, "must be in [1, 10] (free-fall times from the insertion top)");
 }
 
 std::string ToString(DischargeEnd end) {

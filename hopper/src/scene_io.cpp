@@ -174,6 +174,8 @@ HopperScene ReadScene(const InputTable& t) {
   s.fill.settle_kinetic_energy =
       ReadQuantity(fill, "settle_kinetic_energy", Dimension::kEnergy, s.fill.settle_kinetic_energy);
   s.fill.max_settle_time = ReadQuantity(fill, "max_settle_time", Dimension::kTime, s.fill.max_settle_time);
+  s.fill.settle_with_cohesion = fill.GetBool("settle_with_cohesion", s.fill.settle_with_cohesion);
+  s.fill.min_settle_fall_times = fill.GetDouble("min_settle_fall_times", s.fill.min_settle_fall_times);
   RequireValidAt(s.fill, fill);
   if (s.fill.height > g.cone_height + g.cylinder_height)
     fill.Fail("height", fmt::format("exceeds the hopper height {} m", g.cone_height + g.cylinder_height));
@@ -242,6 +244,10 @@ std::string DescribeScene(const HopperScene& s) {
   out += fmt::format("[fill]\ncount = {}\nheight = {:.17g}\nseed = {}\nsettle_kinetic_energy = {:.17g}\n"
                      "max_settle_time = {:.17g}\n", s.fill.count, s.fill.height, s.fill.seed,
                      s.fill.settle_kinetic_energy, s.fill.max_settle_time);
+  // Written only when not the default, so that the cache keys of existing scenes stay the same.
+  if (!s.fill.settle_with_cohesion) out += "settle_with_cohesion = false\n";
+  if (s.fill.min_settle_fall_times != 2.0)
+    out += fmt::format("min_settle_fall_times = {:.17g}\n", s.fill.min_settle_fall_times);
   const auto& d = s.discharge;
   out += fmt::format("[discharge]\nend = \"{}\"\nmax_time = {:.17g}\nempty_fraction = {:.17g}\n"
                      "stationary_duration = {:.17g}\nno_flow_velocity = {:.17g}\nno_flow_hold = {:.17g}\n",

@@ -18,11 +18,19 @@
 #include "silo/hopper/cohesion_runner.hpp"
 #include "silo/hopper/run_cache.hpp"
 #include "silo/hopper/run_fit.hpp"
+#include "silo/hopper/run_pool.hpp"
+#include "silo/tomas/outflow_prediction.hpp"
 #include "silo/hopper/scene_io.hpp"
 
 namespace silo::hopper {
 
 namespace fs = std::filesystem;
+
+namespace {
+const StudyCase& CaseNamed(const Study& study, const std::string& name) {
+  return *std::find_if(study.cases.begin(), study.cases.end(), [&](const StudyCase& x) { return x.name == name; });
+}
+}  // namespace
 
 Study ReadStudy(const std::string& path) {
   const InputTable t = InputTable::ParseFile(path);
@@ -35,6 +43,9 @@ Study ReadStudy(const std::string& path) {
   const auto threads = t.GetInt("threads", 1);
   if (threads < 1) t.Fail("threads", "must be >= 1");
   s.threads = static_cast<int>(threads);
+  const auto jobs = t.GetInt("jobs", 1);
+  if (jobs < 1 || jobs > 64) t.Fail("jobs", "must be in [1, 64] (DEM runs at once)");
+  s.jobs = static_cast<int>(jobs);
   for (const InputTable& c : t.TableArray("case")) {
     StudyCase sc;
     sc.name = c.RequireString("name");
@@ -55,25 +66,25 @@ Study ReadStudy(const std::string& path) {
     sc.fill_height = ReadOptionalQuantity(c, "fill_height", Dimension::kLength);
     if (sc.fill_height && !(*sc.fill_height > 0)) c.Fail("fill_height", "must be > 0 [m]");
     if (c.Has("drag")) sc.drag = c.GetBool("drag", true);
+    sc.label = c.GetString("label", "");
+    sc.group = c.GetString("group", "");
+    if (const auto v = c.OptionalDouble("paper_b_min_over_b")) {
+      if (!(*v > 0 && *v <= 1)) c.Fail("paper_b_min_over_b", "must be in (0, 1]");
+      sc.paper_b_min_over_b = *v;
+    }
+    sc.paper_cohesion_energy_density =
+        ReadOptionalQuantity(c, "paper_cohesion_energy_density", Dimension::kEnergyDensity);
+    sc.discharge = c.GetBool("discharge", true);
     s.cases.push_back(sc);
   }
   if (s.cases.empty()) throw InputError(t.Where(), "case", "", "at least one [[case]] is required");
   if (const auto b = t.OptionalTable("bmin")) {
-    BminSpec spec;
-    spec.cases = b->GetStringArray("cases");
+    BminSpec spec = ReadBminSpec(*b, true);
     for (const auto& name : spec.cases) {
       bool known = false;
       for (const auto& c : s.cases) known = known || c.name == name;
       if (!known) b->Fail("cases", "names no [[case]]: " + name);
     }
-    spec.lower_fraction = b->GetDouble("lower_fraction", spec.lower_fraction);
-    if (!(spec.lower_fraction > 0 && spec.lower_fraction < 1)) b->Fail("lower_fraction", "must be in (0, 1)");
-    spec.iterations = static_cast<int>(b->GetInt("iterations", spec.iterations));
-    if (spec.iterations < 0 || spec.iterations > 20) b->Fail("iterations", "must be in [0, 20]");
-    spec.no_flow_hold = ReadQuantity(*b, "no_flow_hold", Dimension::kTime, spec.no_flow_hold);
-    spec.max_time = ReadQuantity(*b, "max_time", Dimension::kTime, spec.max_time);
-    if (!(spec.no_flow_hold > 0) || !(spec.max_time > spec.no_flow_hold))
-      b->Fail("max_time", "must exceed no_flow_hold > 0 [s]");
     s.bmin = spec;
   }
   if (const auto v = t.OptionalTable("speed_vs_error")) {
@@ -88,6 +99,16 @@ Study ReadStudy(const std::string& path) {
   }
   t.RejectUnknownKeys();
   s.base = ReadScene(s.scene_path);
+  if (s.bmin && s.bmin->seed_from_previous) {  // the seeding relies on b_min growing with k
+    double previous = -1;
+    for (const auto& name : s.bmin->cases) {
+      const double k = ApplyCase(s.base, CaseNamed(s, name)).particle_particle.cohesion_energy_density;
+      if (k < previous)
+        throw InputError(InputLocation{path, 0}, "bmin.cases", name,
+                         "with seed_from_previous the cases must be in order of increasing cohesion energy density");
+      previous = k;
+    }
+  }
   for (const auto& c : s.cases) {
     std::string message;
     if (!ApplyCase(s.base, c).IsValid(&message))
@@ -133,149 +154,191 @@ HopperScene ApplyCase(const HopperScene& base, const StudyCase& c) {
 
 namespace {
 
-// A bisection run "arches" if the paper's no-flow criterion fired, or if within max_time less
-// than 10 % of the fill left the hopper (a trickle through a jammed outlet is not a discharge).
-bool Arched(const std::string& dir) {
-  const auto j = nlohmann::json::parse(ReadFile(dir + "/summary.json"));
-  const double initial = j.at("initial_mass").get<double>();
-  return j.at("arched").get<bool>() || j.at("discharged_mass").get<double>() < 0.1 * initial;
+using json = nlohmann::json;
+
+CaseResult ReadCaseResult(const StudyCase& c, const HopperScene& scene, const std::string& dir) {
+  CaseResult cr;
+  cr.name = c.name;
+  cr.run_dir = dir;
+  const auto j = json::parse(ReadFile(dir + "/summary.json"));
+  cr.arched = j.at("arched").get<bool>();
+  cr.v_outlet_steady = j.at("v_outlet_steady").get<double>();
+  cr.mass_flow_steady = j.at("mass_flow_steady").get<double>();
+  cr.outlet_porosity = j.at("outlet_porosity").get<double>();
+  cr.t76_measured = j.at("t76_measured").get<double>();
+  cr.wall_time_s = j.at("wall_time_s").get<double>();
+  cr.particle_steps_per_second = j.at("particle_steps_per_second").get<double>();
+  if (const auto fit = FitTomasToRun(scene, dir, &cr.fit_note)) {
+    cr.fitted = true;
+    cr.t76 = fit->t76;
+    cr.t76_stderr = fit->t76_stderr;
+    cr.b_min = fit->b_min;
+    cr.b_min_stderr = fit->b_min_stderr;
+    cr.rms = fit->rms;
+    cr.r2 = fit->r2;
+    cr.v_st_fit = fit->v_st;
+  }
+  return cr;
+}
+
+// Eq. (1) without fitting: b_min from the outlet reduction, the run's outlet porosity, t76 from
+// geometry and drag (what the paper's Fig. 4 lines are).
+void PredictWithoutFit(CaseResult& cr, const HopperScene& scene, const BminResult& br) {
+  if (cr.outlet_porosity <= 0 || br.b_min_over_b >= 1) return;
+  cr.b_min_reduction = br.b_min_over_b * br.outlet_diameter;
+  tomas::OutflowParameters p = TomasParametersOf(scene, std::clamp(cr.outlet_porosity, 0.3, 0.95));
+  p.b_min = cr.b_min_reduction;
+  const tomas::OutflowPrediction pred = tomas::Predict(p);
+  if (!pred.discharges) return;
+  cr.predicted = true;
+  cr.v_st_predicted = pred.v_st;
+  cr.t76_predicted = pred.t76.value_or(0.0);
+  cr.mass_flow_predicted = pred.mass_flow_st;
+}
+
+json CaseJson(const StudyCase& c, const HopperScene& scene, const CaseResult& cr) {
+  json j = {{"name", cr.name}, {"run_dir", cr.run_dir}, {"arched", cr.arched},
+            {"cohesion_energy_density", scene.particle_particle.cohesion_energy_density},
+            {"outlet_diameter", scene.geometry.outlet_diameter},
+            {"v_outlet_steady", cr.v_outlet_steady}, {"mass_flow_steady", cr.mass_flow_steady},
+            {"outlet_porosity", cr.outlet_porosity}, {"t76_measured", cr.t76_measured},
+            {"tomas_fit", cr.fitted ? json{{"t76", cr.t76}, {"t76_stderr", cr.t76_stderr},
+                                           {"b_min", cr.b_min}, {"b_min_stderr", cr.b_min_stderr},
+                                           {"b_min_over_b", cr.b_min / scene.geometry.outlet_diameter},
+                                           {"v_st", cr.v_st_fit}, {"rms", cr.rms}, {"r2", cr.r2}}
+                                    : json{{"note", cr.fit_note}}},
+            {"wall_time_s", cr.wall_time_s}, {"particle_steps_per_second", cr.particle_steps_per_second},
+            {"label", c.label}, {"group", c.group}};
+  if (c.paper_b_min_over_b) j["paper_b_min_over_b"] = *c.paper_b_min_over_b;
+  if (c.paper_cohesion_energy_density) j["paper_cohesion_energy_density"] = *c.paper_cohesion_energy_density;
+  if (cr.predicted)
+    j["tomas_predicted"] = {{"b_min", cr.b_min_reduction}, {"v_st", cr.v_st_predicted}, {"t76", cr.t76_predicted},
+                            {"mass_flow", cr.mass_flow_predicted},
+                            {"porosity", std::clamp(cr.outlet_porosity, 0.3, 0.95)},
+                            {"dem_over_predicted_v_st", cr.v_outlet_steady / cr.v_st_predicted}};
+  return j;
+}
+
+// Fig. 1's force-displacement curves of the cases' cohesion levels with the base material,
+// written as data so that the report only reads files.
+void WriteContactCurves(const Study& study, const std::string& out_dir) {
+  dem::ContactCurveOptions o;
+  o.material = study.base.materials.at(study.base.MaterialIndex(study.base.particles.material));
+  o.diameter = study.base.particles.MeanDiameter();
+  o.restitution = study.base.particle_particle.restitution;
+  o.model = study.base.cohesion_model == dem::CohesionChoice::kSjkr2 ? dem::CohesionChoice::kSjkr2
+                                                                     : dem::CohesionChoice::kSjkr;
+  o.max_overlap_fraction = 0.02;
+  o.cohesion.clear();
+  for (const StudyCase& c : study.cases) {
+    if (!c.discharge) continue;
+    const double k = ApplyCase(study.base, c).particle_particle.cohesion_energy_density;
+    if (std::find(o.cohesion.begin(), o.cohesion.end(), k) == o.cohesion.end()) o.cohesion.push_back(k);
+  }
+  CsvWriter csv({"cohesion", "branch", "overlap", "normal_force", "elastic_force", "damping_force", "cohesion_force"});
+  for (const auto& pt : dem::ComputeContactCurve(o))
+    csv.AddRow({pt.cohesion, double(pt.branch), pt.overlap, pt.normal_force, pt.elastic_force, pt.damping_force,
+                pt.cohesion_force});
+  csv.Write(out_dir + "/contact_curve.csv");
+}
+
+json BminJson(const BminResult& br, const StudyCase& c, const BminSpec& spec, double k) {
+  json runs = json::array();
+  for (const auto& [b, a] : br.runs) runs.push_back({{"outlet_diameter", b}, {"arched", a}});
+  json j = {{"name", br.name}, {"outlet_diameter", br.outlet_diameter}, {"b_min_over_b", br.b_min_over_b},
+            {"bracket", {br.bracket_low, br.bracket_high}}, {"note", br.note}, {"runs", runs},
+            {"non_monotone", br.non_monotone}, {"cohesion_energy_density", k},
+            {"fill_height_factor", spec.fill_height_factor}, {"scale", spec.log_scale ? "log" : "linear"},
+            {"label", c.label}, {"group", c.group}};
+  if (c.paper_b_min_over_b) j["paper_b_min_over_b"] = *c.paper_b_min_over_b;
+  if (c.paper_cohesion_energy_density) j["paper_cohesion_energy_density"] = *c.paper_cohesion_energy_density;
+  return j;
 }
 
 }  // namespace
 
 StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progress) {
   const auto start = std::chrono::steady_clock::now();
-  const std::string runs = out_dir + "/runs";
   StudyResult result;
-  auto run = [&](const HopperScene& scene) {
-    const CachedRun r = RunOrReuse(scene, runs, study.threads, progress);
-    (r.reused ? result.cached_runs : result.dem_runs) += 1;
-    return r.dir;
+  RunPoolOptions pool;
+  pool.runs_dir = out_dir + "/runs";
+  pool.jobs = study.jobs;
+  pool.threads = study.threads;
+  pool.progress = progress;
+  auto run_all = [&](const std::vector<HopperScene>& scenes) {
+    std::vector<CachedRun> runs = RunOrReuseAll(scenes, pool);
+    for (const CachedRun& r : runs) (r.reused ? result.cached_runs : result.dem_runs) += 1;
+    return runs;
   };
-  nlohmann::json cases = nlohmann::json::array();
-  for (const StudyCase& c : study.cases) {
-    const HopperScene scene = ApplyCase(study.base, c);
-    if (progress) std::cerr << fmt::format("study {}: case {}\n", study.name, c.name);
-    CaseResult cr;
-    cr.name = c.name;
-    cr.run_dir = run(scene);
-    const auto j = nlohmann::json::parse(ReadFile(cr.run_dir + "/summary.json"));
-    cr.arched = j.at("arched").get<bool>();
-    cr.v_outlet_steady = j.at("v_outlet_steady").get<double>();
-    cr.mass_flow_steady = j.at("mass_flow_steady").get<double>();
-    cr.outlet_porosity = j.at("outlet_porosity").get<double>();
-    cr.t76_measured = j.at("t76_measured").get<double>();
-    cr.wall_time_s = j.at("wall_time_s").get<double>();
-    cr.particle_steps_per_second = j.at("particle_steps_per_second").get<double>();
-    if (const auto fit = FitTomasToRun(scene, cr.run_dir, &cr.fit_note)) {
-      cr.fitted = true;
-      cr.t76 = fit->t76;
-      cr.t76_stderr = fit->t76_stderr;
-      cr.b_min = fit->b_min;
-      cr.b_min_stderr = fit->b_min_stderr;
-      cr.rms = fit->rms;
-      cr.r2 = fit->r2;
-      cr.v_st_fit = fit->v_st;
-    }
-    result.cases.push_back(cr);
-    cases.push_back({{"name", cr.name}, {"run_dir", cr.run_dir}, {"arched", cr.arched},
-                     {"cohesion_energy_density", scene.particle_particle.cohesion_energy_density},
-                     {"outlet_diameter", scene.geometry.outlet_diameter},
-                     {"v_outlet_steady", cr.v_outlet_steady}, {"mass_flow_steady", cr.mass_flow_steady},
-                     {"outlet_porosity", cr.outlet_porosity}, {"t76_measured", cr.t76_measured},
-                     {"tomas_fit", cr.fitted ? nlohmann::json{{"t76", cr.t76}, {"t76_stderr", cr.t76_stderr},
-                                                              {"b_min", cr.b_min}, {"b_min_stderr", cr.b_min_stderr},
-                                                              {"b_min_over_b", cr.b_min / scene.geometry.outlet_diameter},
-                                                              {"v_st", cr.v_st_fit}, {"rms", cr.rms}, {"r2", cr.r2}}
-                                             : nlohmann::json{{"note", cr.fit_note}}},
-                     {"wall_time_s", cr.wall_time_s}, {"particle_steps_per_second", cr.particle_steps_per_second}});
-  }
 
-  // Fig. 1's force-displacement curves of the cases' cohesion levels with the base material,
-  // written as data so that the report only reads files.
-  {
-    dem::ContactCurveOptions o;
-    o.material = study.base.materials.at(study.base.MaterialIndex(study.base.particles.material));
-    o.diameter = study.base.particles.MeanDiameter();
-    o.restitution = study.base.particle_particle.restitution;
-    o.model = study.base.cohesion_model == dem::CohesionChoice::kSjkr2 ? dem::CohesionChoice::kSjkr2
-                                                                       : dem::CohesionChoice::kSjkr;
-    o.max_overlap_fraction = 0.02;
-    o.cohesion.clear();
-    for (const StudyCase& c : study.cases) {
-      const double k = ApplyCase(study.base, c).particle_particle.cohesion_energy_density;
-      if (std::find(o.cohesion.begin(), o.cohesion.end(), k) == o.cohesion.end()) o.cohesion.push_back(k);
+  // The discharges of all cases, in parallel.
+  std::vector<const StudyCase*> discharged;
+  std::vector<HopperScene> scenes;
+  for (const StudyCase& c : study.cases)
+    if (c.discharge) {
+      discharged.push_back(&c);
+      scenes.push_back(ApplyCase(study.base, c));
     }
-    CsvWriter csv({"cohesion", "branch", "overlap", "normal_force", "elastic_force", "damping_force", "cohesion_force"});
-    for (const auto& pt : dem::ComputeContactCurve(o))
-      csv.AddRow({pt.cohesion, double(pt.branch), pt.overlap, pt.normal_force, pt.elastic_force, pt.damping_force,
-                  pt.cohesion_force});
-    csv.Write(out_dir + "/contact_curve.csv");
-  }
+  if (progress)
+    std::cerr << fmt::format("study {}: {} discharges, {} at a time\n", study.name, scenes.size(), study.jobs);
+  const std::vector<CachedRun> runs = run_all(scenes);
+  for (std::size_t i = 0; i < discharged.size(); ++i)
+    result.cases.push_back(ReadCaseResult(*discharged[i], scenes[i], runs[i].dir));
+  WriteContactCurves(study, out_dir);
 
-  nlohmann::json bmin = nlohmann::json::array();
+  json bmin = json::array();
   if (study.bmin) {
     const BminSpec& spec = *study.bmin;
+    // What the discharges already say about the full outlet: a case's own discharge, or, by
+    // monotonicity in k, a discharge of a more cohesive case that flowed.
+    std::vector<ReductionCase> reduced;
     for (const std::string& name : spec.cases) {
-      const StudyCase& c = *std::find_if(study.cases.begin(), study.cases.end(),
-                                         [&](const StudyCase& x) { return x.name == name; });
-      HopperScene scene = ApplyCase(study.base, c);
-      scene.discharge.end = DischargeEnd::kStationary;
-      scene.discharge.stationary_duration = 0.5 * spec.max_time;
-      scene.discharge.max_time = spec.max_time;
-      scene.discharge.no_flow_hold = spec.no_flow_hold;
-      scene.output.snapshot_interval = 0.0;
-      scene.output.field_times.clear();
-      BminResult br;
-      br.name = name;
-      br.outlet_diameter = scene.geometry.outlet_diameter;
-      const double b0 = br.outlet_diameter;
-      const double smallest = std::max(spec.lower_fraction * b0, 2.05 * scene.particles.diameter_max);
-      if (progress) std::cerr << fmt::format("study {}: b_min of {} (bisection)\n", study.name, name);
-      auto arched_at = [&](double b) {
-        const bool a = Arched(run(WithOutlet(scene, b)));
-        br.runs.emplace_back(b, a);
-        return a;
-      };
-      if (arched_at(b0)) {
-        br.flows_at = b0;
-        br.arches_at = b0;
-        br.b_min_over_b = 1.0;
-        br.bracket_low = br.bracket_high = 1.0;
-        br.note = "arches at the full outlet: b_min/b >= 1";
-      } else if (!arched_at(smallest)) {
-        br.flows_at = smallest;
-        br.arches_at = 0.0;
-        br.bracket_low = 0.0;
-        br.bracket_high = smallest / b0;
-        br.b_min_over_b = 0.5 * br.bracket_high;
-        br.note = fmt::format("still flows at the smallest outlet tried ({:.3g} m, > 2 particle diameters): "
-                              "b_min/b < {:.3g}", smallest, br.bracket_high);
-      } else {
-        double lo = smallest, hi = b0;  // lo arches, hi flows
-        for (int i = 0; i < spec.iterations; ++i) {
-          const double mid = 0.5 * (lo + hi);
-          (arched_at(mid) ? lo : hi) = mid;
+      ReductionCase rc{name, ApplyCase(study.base, CaseNamed(study, name)), std::nullopt, ""};
+      const double k = rc.scene.particle_particle.cohesion_energy_density;
+      for (std::size_t i = 0; i < discharged.size(); ++i) {
+        const double k_i = scenes[i].particle_particle.cohesion_energy_density;
+        if (scenes[i].geometry.outlet_diameter != rc.scene.geometry.outlet_diameter) continue;
+        const bool arched = ArchedInRun(runs[i].dir);
+        if (discharged[i]->name == name) {
+          rc.arches_at_full = arched;
+          rc.known_because = "its discharge run";
+          break;
         }
-        br.arches_at = lo;
-        br.flows_at = hi;
-        br.bracket_low = lo / b0;
-        br.bracket_high = hi / b0;
-        br.b_min_over_b = 0.5 * (lo + hi) / b0;
-        br.note = fmt::format("bisection, {} steps: arches at {:.4g} m, flows at {:.4g} m", spec.iterations, lo, hi);
+        if (!arched && k_i >= k && !rc.arches_at_full) {
+          rc.arches_at_full = false;
+          rc.known_because = "case " + discharged[i]->name + " (k >= this k) flows there";
+        }
       }
-      result.bmin.push_back(br);
-      nlohmann::json runs_json = nlohmann::json::array();
-      for (const auto& [b, a] : br.runs) runs_json.push_back({{"outlet_diameter", b}, {"arched", a}});
-      bmin.push_back({{"name", name}, {"outlet_diameter", b0}, {"b_min_over_b", br.b_min_over_b},
-                      {"bracket", {br.bracket_low, br.bracket_high}}, {"note", br.note}, {"runs", runs_json}});
+      reduced.push_back(rc);
+    }
+    const int points = spec.points_per_round > 0 ? spec.points_per_round : (spec.seed_from_previous ? study.jobs : 1);
+    if (progress) std::cerr << fmt::format("study {}: b_min by outlet reduction of {} cases\n", study.name, reduced.size());
+    result.bmin = ReduceOutlets(reduced, spec, points, [&](const std::vector<HopperScene>& batch) {
+      std::vector<bool> arched;
+      for (const CachedRun& r : run_all(batch)) arched.push_back(ArchedInRun(r.dir));
+      return arched;
+    });
+    for (std::size_t i = 0; i < result.bmin.size(); ++i) {
+      const StudyCase& c = CaseNamed(study, spec.cases[i]);
+      bmin.push_back(BminJson(result.bmin[i], c, spec, reduced[i].scene.particle_particle.cohesion_energy_density));
     }
   }
-  nlohmann::json speed = nlohmann::json::array();
+  // Eq. (1) predicted without a fit, where the case has an outlet reduction.
+  json cases = json::array();
+  for (std::size_t i = 0; i < discharged.size(); ++i) {
+    CaseResult& cr = result.cases[i];
+    for (const BminResult& br : result.bmin)
+      if (br.name == cr.name) PredictWithoutFit(cr, scenes[i], br);
+    cases.push_back(CaseJson(*discharged[i], scenes[i], cr));
+  }
+
+  json speed = json::array();
   if (study.speed_vs_error) {
     const auto& spec = *study.speed_vs_error;
-    const CaseResult& ref = *std::find_if(result.cases.begin(), result.cases.end(),
-                                          [&](const CaseResult& c) { return c.name == spec.reference; });
+    const auto ref_it = std::find_if(result.cases.begin(), result.cases.end(),
+                                     [&](const CaseResult& c) { return c.name == spec.reference; });
+    if (ref_it == result.cases.end()) throw Error("speed_vs_error: the reference case has discharge = false");
+    const CaseResult& ref = *ref_it;
     const double b = study.base.geometry.outlet_diameter;
     auto rel = [](double v, double r) { return r != 0 ? std::abs(v - r) / std::abs(r) : 0.0; };
     const SpeedVsErrorRow* best = nullptr;
@@ -283,8 +346,10 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
       SpeedVsErrorRow row;
       row.name = c.name;
       row.wall_time_s = c.wall_time_s;
-      const auto j = nlohmann::json::parse(ReadFile(c.run_dir + "/summary.json"));
-      row.particle_steps = double(j.at("particles").get<std::size_t>()) * double(j.at("steps").get<std::int64_t>());
+      const auto j = json::parse(ReadFile(c.run_dir + "/summary.json"));
+      row.particle_steps = j.contains("particle_steps") ? j.at("particle_steps").get<double>()
+                                                        : double(j.at("particles").get<std::size_t>()) *
+                                                              double(j.at("steps").get<std::int64_t>());
       row.comparable = !c.arched && !ref.arched && c.fitted && ref.fitted;
       if (row.comparable) {
         row.error_mass_flow = rel(c.mass_flow_steady, ref.mass_flow_steady);
@@ -309,11 +374,23 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
                        {"error_v_outlet", row.error_v_outlet}, {"error_t76", row.error_t76},
                        {"error_b_min_over_b", row.error_b_min}, {"worst_error", row.worst}});
   }
+  // The DEM work of every run this study uses (cached or not), from each run's summary.
+  double particle_steps = 0;
+  {
+    std::vector<std::string> dirs;
+    for (const auto& e : std::filesystem::directory_iterator(pool.runs_dir))
+      if (fs::exists(e.path() / "summary.json")) {
+        const auto j = json::parse(ReadFile((e.path() / "summary.json").string()));
+        particle_steps += j.value("particle_steps", 0.0);
+      }
+  }
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  nlohmann::json out = {{"study", study.name}, {"study_file", study.source}, {"scene", study.scene_path},
-                        {"cases", cases}, {"bmin", bmin}, {"dem_runs", result.dem_runs},
-                        {"cached_runs", result.cached_runs}, {"wall_time_s", result.wall_time_s},
-                        {"contact_curve", "contact_curve.csv"}};
+  json out = {{"study", study.name}, {"study_file", study.source}, {"scene", study.scene_path},
+              {"cases", cases}, {"bmin", bmin}, {"dem_runs", result.dem_runs},
+              {"cached_runs", result.cached_runs}, {"wall_time_s", result.wall_time_s},
+              {"jobs", study.jobs}, {"threads", study.threads},
+              {"particle_steps_in_run_folder", particle_steps},
+              {"contact_curve", "contact_curve.csv"}};
   if (study.speed_vs_error)
     out["speed_vs_error"] = {{"reference", study.speed_vs_error->reference},
                              {"tolerance", study.speed_vs_error->tolerance},

@@ -26,8 +26,11 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-// The paper's Table 2, by case name (k1, k2, k3 are Table 1's cohesion levels).
-double PaperBminOverB(const std::string& name) {
+// The paper's Table 2: from the case (paper_b_min_over_b), else by case name for study files that
+// predate that key (k1, k2, k3 are Table 1's cohesion levels).
+double PaperBminOverB(const json& c) {
+  if (c.contains("paper_b_min_over_b")) return c.at("paper_b_min_over_b").get<double>();
+  const std::string name = c.at("name").get<std::string>();
   if (name == "k1") return 0.075;
   if (name == "k2") return 0.080;
   if (name == "k3") return 0.730;
@@ -40,6 +43,128 @@ std::string Num(double v, int digits = 4) { return fmt::format("{:.{}g}", v, dig
 
 std::string RelativeTo(const std::string& path, const std::string& base) {
   return fs::relative(fs::path(path), fs::path(base)).generic_string();
+}
+
+
+// Eq. (1)'s convective term C = 2 (m + 1) tan(theta) / b [1/m].
+double ConvectiveTerm(const tomas::OutflowParameters& p) {
+  const double m = p.shape == tomas::HopperShape::kCone ? 1.0 : 0.0;
+  return 2.0 * (m + 1.0) * std::tan(p.hopper_half_angle) / p.outlet_width;
+}
+
+// The paper's Fig. 4 statement, measured: DEM against Eq. (1) fitted and predicted without fitting.
+void AddPredictionSection(HtmlReport& report, const std::vector<json>& cases, const Plot& predicted) {
+  Table t{"Steady outlet velocity and mass flow of the DEM against Eq. (1): fitted (t76, b_min free) and predicted "
+          "without fitting (b_min from the case's outlet reduction, t76 from geometry and drag, the run's outlet "
+          "porosity). The paper reports the DEM faster than Eq. (1); the ratio column measures by how much.",
+          "study.json (cases: v_outlet_steady, mass_flow_steady, tomas_fit, tomas_predicted)",
+          {"case", "v_st DEM [m/s]", "v_st Eq. 1 fitted", "v_st Eq. 1 predicted", "DEM / predicted",
+           "mass flow DEM [g/s]", "mass flow predicted [g/s]", "t76 fitted [ms]", "t76 predicted [ms]"}, {}};
+  for (const json& c : cases) {
+    const json& fit = c.at("tomas_fit");
+    const bool has_pred = c.contains("tomas_predicted");
+    const bool steady = !c.at("arched").get<bool>() && c.at("v_outlet_steady").get<double>() > 0;
+    const json none = json::object();
+    const json& pr = has_pred ? c.at("tomas_predicted") : none;
+    t.rows.push_back({c.at("name").get<std::string>(),
+                      steady ? Num(c.at("v_outlet_steady").get<double>(), 3) : "no stationary window",
+                      fit.contains("v_st") ? Num(fit.at("v_st").get<double>(), 3) : "no fit",
+                      has_pred ? Num(pr.at("v_st").get<double>(), 3) : "no outlet reduction",
+                      has_pred && steady ? Num(pr.at("dem_over_predicted_v_st").get<double>(), 3) : "-",
+                      steady ? Num(1e3 * c.at("mass_flow_steady").get<double>(), 3) : "-",
+                      has_pred ? Num(1e3 * pr.at("mass_flow").get<double>(), 3) : "-",
+                      fit.contains("t76") ? Num(1e3 * fit.at("t76").get<double>(), 3) : "no fit",
+                      has_pred ? Num(1e3 * pr.at("t76").get<double>(), 3) : "-"});
+  }
+  report.AddTable(t);
+  if (!predicted.series.empty())
+    report.AddFigure(RenderSvg(predicted, "spr"),
+                     "DEM outlet velocity (points) and Eq. (1) predicted without any fit (dashed): b_min from the "
+                     "outlet reduction, t76 = 1/sqrt(K^2 + C A) from geometry and drag.",
+                     "each run's timeseries.csv; study.json (tomas_predicted)");
+}
+
+std::string Reading(const json& c) {
+  const std::string group = c.value("group", ""), label = c.value("label", "");
+  if (group.empty()) return label.empty() ? "-" : label;
+  return label.empty() ? group : group + ": " + label;
+}
+
+// Table 2 with every outlet-reduction case (and discharged cases without one), grouped by reading.
+void AddTable2(HtmlReport& report, const json& study, const std::vector<json>& cases) {
+  report.AddSection("Minimum outlet b_min/b (paper Table 2)");
+  Table t2{"b_min/b from the outlet reduction (k-section at constant half-angle, with its bracket), from the TOMAS fit, "
+           "from Jenike, and the paper's published values. 'floor' is the non-cohesive case: the geometric limit "
+           "below which no cohesion level can be resolved. Cases of one reading of Table 1 share a group.",
+           "study.json (bmin, cases: tomas_fit); paper Tables 1 and 2",
+           {"case", "reading of Table 1", "k used [J/m^3]", "paper k [J/m^3]", "outlet reduction", "bracket",
+            "DEM runs", "TOMAS fit", "Jenike", "paper"}, {}};
+  auto fit_of = [&](const std::string& name) -> std::string {
+    for (const json& c : cases)
+      if (c.at("name") == name)
+        return c.at("tomas_fit").contains("b_min_over_b") ? Num(c.at("tomas_fit").at("b_min_over_b").get<double>(), 3)
+                                                           : "no fit";
+    return "not discharged";
+  };
+  auto paper_k = [](const json& c) {
+    return c.contains("paper_cohesion_energy_density") ? Num(c.at("paper_cohesion_energy_density").get<double>(), 3)
+                                                       : std::string("-");
+  };
+  std::vector<std::string> listed;
+  for (const json& bm : study.at("bmin")) {
+    const std::string name = bm.at("name").get<std::string>();
+    listed.push_back(name);
+    const double paper = PaperBminOverB(bm);
+    t2.rows.push_back({name, Reading(bm),
+                       bm.contains("cohesion_energy_density") ? Num(bm.at("cohesion_energy_density").get<double>(), 3) : "-",
+                       paper_k(bm), Num(bm.at("b_min_over_b").get<double>(), 3),
+                       fmt::format("[{}, {}]", Num(bm.at("bracket")[0].get<double>(), 3),
+                                   Num(bm.at("bracket")[1].get<double>(), 3)),
+                       std::to_string(bm.at("runs").size()), fit_of(name), "no shear-test data for these particles",
+                       paper >= 0 ? Num(paper, 3) : "-"});
+  }
+  for (const json& c : cases) {
+    const std::string name = c.at("name").get<std::string>();
+    if (std::find(listed.begin(), listed.end(), name) != listed.end()) continue;
+    const double paper = PaperBminOverB(c);
+    t2.rows.push_back({name, Reading(c), Num(c.at("cohesion_energy_density").get<double>(), 3), paper_k(c),
+                       "not studied", "-", "0", fit_of(name), "no shear-test data for these particles",
+                       paper >= 0 ? Num(paper, 3) : "-"});
+  }
+  report.AddTable(t2);
+  std::string notes;
+  for (const json& bm : study.at("bmin"))
+    notes += fmt::format("{}: {}. ", bm.at("name").get<std::string>(), bm.at("note").get<std::string>());
+  if (!notes.empty()) report.AddParagraph("How each bracket was found: " + notes);
+}
+
+void AddSpeedVsError(HtmlReport& report, const json& sve, const std::string& source) {
+  report.AddSection("Speed against error");
+  Table t{fmt::format("Each case against the reference case '{}': relative errors of the steady mass flow, the steady "
+                      "outlet velocity and the fitted t76, and |b_min - b_min,ref|/b; cost as wall time and "
+                      "particle-steps.", sve.at("reference").get<std::string>()),
+          source,
+          {"case", "wall time [s]", "particle-steps", "mass flow", "v_outlet", "t76", "b_min/b", "worst"}, {}};
+  Plot pareto{"Worst error against cost", "wall time [s]", "worst relative error [%]", {}, std::nullopt};
+  pareto.log_x = true;
+  int ci = 0;
+  for (const json& r : sve.at("rows")) {
+    const bool ok = r.at("comparable").get<bool>();
+    auto pct = [&](const char* key) { return ok ? fmt::format("{:.2f} %", 100 * r.at(key).get<double>()) : std::string("not comparable"); };
+    t.rows.push_back({r.at("name").get<std::string>(), Num(r.at("wall_time_s").get<double>(), 3),
+                      Num(r.at("particle_steps").get<double>(), 3), pct("error_mass_flow"), pct("error_v_outlet"),
+                      pct("error_t76"), pct("error_b_min_over_b"), pct("worst_error")});
+    if (ok && r.at("wall_time_s").get<double>() > 0)
+      pareto.series.push_back({r.at("name").get<std::string>(), {r.at("wall_time_s").get<double>()},
+                               {100 * r.at("worst_error").get<double>()}, SeriesStyle::kPoints, kColors[ci++ % 6], false});
+  }
+  report.AddTable(t);
+  if (!pareto.series.empty())
+    report.AddFigure(RenderSvg(pareto, "sp"), "Pareto plot: each case's worst error against its wall time (the reference sits at zero error).",
+                     source);
+  report.AddParagraph("Recommendation (within the stated tolerance of " +
+                      fmt::format("{:.0f} %", 100 * sve.at("tolerance").get<double>()) + "): " +
+                      sve.at("recommendation").get<std::string>() + ".");
 }
 
 }  // namespace
@@ -96,6 +221,7 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
   Plot velocity{"Outlet velocity for each cohesion level", "t [s]", "v outlet [m/s]", {}, std::nullopt};
   Plot massflow{"Mass flow through the outlet", "t [s]", "mass flow [g/s]", {}, std::nullopt};
   Plot radial{"Radial profile of the axial outlet velocity", "r [mm]", "v axial [m/s]", {}, std::nullopt};
+  Plot predicted{"Outlet velocity against Eq. (1) predicted without fitting", "t [s]", "v outlet [m/s]", {}, std::nullopt};
   int color = 0;
   for (const json& c : cases) {
     const std::string name = c.at("name").get<std::string>();
@@ -124,6 +250,23 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
       }
       velocity.series.push_back(curve);
     }
+    if (c.contains("tomas_predicted")) {  // Eq. (1) without fitting: b_min from the outlet reduction
+      const json& pr = c.at("tomas_predicted");
+      hopper::HopperScene scene = base;
+      tomas::OutflowParameters p = hopper::TomasParametersOf(scene, pr.at("porosity").get<double>());
+      p.b_min = pr.at("b_min").get<double>();
+      const tomas::RateEquation eq = tomas::BuildRateEquation(p);
+      Series curve{name + " Eq. (1) predicted", {}, {}, SeriesStyle::kLines, hue, true};
+      const double t_end = dem.x.empty() ? 0.0 : dem.x.back();
+      const double rate = std::sqrt(eq.K * eq.K + eq.A * ConvectiveTerm(p));
+      for (int i = 0; i <= 200 && eq.A > 0; ++i) {
+        const double t = t_end * i / 200.0;
+        curve.x.push_back(t);
+        curve.y.push_back(tomas::TomasVelocity(t, eq.A, eq.K, rate));
+      }
+      predicted.series.push_back(curve);
+      predicted.series.push_back(Series{name + " DEM", dem.x, dem.y, SeriesStyle::kPoints, hue, false});
+    }
     if (fs::exists(run + "/radial_profile.csv")) {
       const CsvTable rp = CsvTable::Read(run + "/radial_profile.csv");
       if (!rp.rows.empty()) {
@@ -137,6 +280,7 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
                    "Mean axial velocity of the particles in the outlet zone (points) and the TOMAS curve "
                    "fitted to each (dashed).",
                    "each run's timeseries.csv (t, v_outlet); fits from study.json (tomas_fit)");
+  AddPredictionSection(report, cases, predicted);
   report.AddSection("Mass flow over time (paper Fig. 8)");
   report.AddFigure(RenderSvg(massflow, "sm"), "Mass flow through the outlet plane, each particle counted once.",
                    "each run's timeseries.csv (t, mass_flow)");
@@ -180,56 +324,20 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
                      "contact_curve.csv (cohesion, branch, overlap, normal_force), written by silo study");
   }
 
-  // Table 2.
-  report.AddSection("Minimum outlet b_min/b (paper Table 2)");
-  Table t2{"b_min/b from the outlet reduction (bisection at constant half-angle, with its bracket), from the TOMAS fit, "
-           "from Jenike, and the paper's published values.",
-           "study.json (bmin, tomas_fit); paper Table 2", {"case", "outlet reduction", "bracket", "TOMAS fit", "Jenike", "paper"}, {}};
-  for (const json& c : cases) {
-    const std::string name = c.at("name").get<std::string>();
-    std::string reduction = "not studied", bracket = "-";
-    for (const json& bm : study.at("bmin"))
-      if (bm.at("name") == name) {
-        reduction = Num(bm.at("b_min_over_b").get<double>(), 3);
-        bracket = fmt::format("[{}, {}]", Num(bm.at("bracket")[0].get<double>(), 3), Num(bm.at("bracket")[1].get<double>(), 3));
-      }
-    const json& fit = c.at("tomas_fit");
-    const double paper = PaperBminOverB(name);
-    t2.rows.push_back({name, reduction, bracket,
-                       fit.contains("b_min_over_b") ? Num(fit.at("b_min_over_b").get<double>(), 3) : "no fit",
-                       "no shear-test data for these particles", paper >= 0 ? Num(paper, 3) : "-"});
-  }
-  report.AddTable(t2);
+  AddTable2(report, study, cases);
   if (study.contains("speed_vs_error")) {
-    const json& sve = study.at("speed_vs_error");
-    report.AddSection("Speed against error");
-    Table t{fmt::format("Each case against the reference case '{}': relative errors of the steady mass flow, the steady "
-                        "outlet velocity and the fitted t76, and |b_min - b_min,ref|/b; cost as wall time and "
-                        "particle-steps.", sve.at("reference").get<std::string>()),
-            "study.json (speed_vs_error)",
-            {"case", "wall time [s]", "particle-steps", "mass flow", "v_outlet", "t76", "b_min/b", "worst"}, {}};
-    Plot pareto{"Worst error against cost", "wall time [s]", "worst relative error [%]", {}, std::nullopt};
-    pareto.log_x = true;
-    int ci = 0;
-    for (const json& r : sve.at("rows")) {
-      const bool ok = r.at("comparable").get<bool>();
-      auto pct = [&](const char* key) { return ok ? fmt::format("{:.2f} %", 100 * r.at(key).get<double>()) : std::string("not comparable"); };
-      t.rows.push_back({r.at("name").get<std::string>(), Num(r.at("wall_time_s").get<double>(), 3),
-                        Num(r.at("particle_steps").get<double>(), 3), pct("error_mass_flow"), pct("error_v_outlet"),
-                        pct("error_t76"), pct("error_b_min_over_b"), pct("worst_error")});
-      if (ok && r.at("wall_time_s").get<double>() > 0)
-        pareto.series.push_back({r.at("name").get<std::string>(), {r.at("wall_time_s").get<double>()},
-                                 {100 * r.at("worst_error").get<double>()}, SeriesStyle::kPoints, kColors[ci++ % 6], false});
-    }
-    report.AddTable(t);
-    if (!pareto.series.empty())
-      report.AddFigure(RenderSvg(pareto, "sp"), "Pareto plot: each case's worst error against its wall time (the reference sits at zero error).",
-                       "study.json (speed_vs_error)");
-    report.AddParagraph("Recommendation (within the stated tolerance of " +
-                        fmt::format("{:.0f} %", 100 * sve.at("tolerance").get<double>()) + "): " +
-                        sve.at("recommendation").get<std::string>() + ".");
+    AddSpeedVsError(report, study.at("speed_vs_error"), "study.json (speed_vs_error)");
+  } else if (fs::exists(dir + "/speed_vs_error/study.json")) {
+    const json sve_study = json::parse(ReadFile(dir + "/speed_vs_error/study.json"));
+    report.AddParagraph(fmt::format("The speed-against-error study {} (study file {}, run by scripts/demo --full) "
+                                    "measured at the strong cohesion level:",
+                                    sve_study.at("study").get<std::string>(), sve_study.value("study_file", "?")));
+    if (sve_study.contains("speed_vs_error"))
+      AddSpeedVsError(report, sve_study.at("speed_vs_error"), "speed_vs_error/study.json (speed_vs_error)");
   } else {
-    report.AddNote("This study has no [speed_vs_error] section; studies/speed_vs_error.toml measures what cheaper settings cost in accuracy.");
+    report.AddNote("This study has no [speed_vs_error] section and no speed_vs_error/ folder; "
+                   "scripts/demo --full adds studies/speed_vs_error_strong.toml, which measures what cheaper "
+                   "settings cost in accuracy at the strong cohesion level.");
   }
 
   report.AddMetadata({{"study", study.at("study").get<std::string>()},

@@ -20,6 +20,7 @@
 #include "silo/core/input_table.hpp"
 #include "silo/core/units.hpp"
 #include "silo/core/validation.hpp"
+#include "silo/hopper/arching_calibration.hpp"
 #include "silo/hopper/cohesion_runner.hpp"
 #include "silo/hopper/scene_io.hpp"
 
@@ -100,7 +101,7 @@ CohesionStudy ReadStudy(const std::string& path) {
 struct Options {
   std::string study, out = "out/calibrate_cohesion";
   std::vector<std::string> targets;
-  std::optional<double> target_mass_flow, target_b_min;
+  std::optional<double> target_mass_flow, target_b_min, target_b_min_over_b;
   int threads = 1;
   bool json = false;
 };
@@ -146,7 +147,50 @@ nlohmann::json ResultJson(const calibration::CohesionFitResult& r, int replicate
           {"runs", runs}};
 }
 
+nlohmann::json BracketJson(const calibration::ArchingThreshold& t) {
+  nlohmann::json points = nlohmann::json::array();
+  for (const auto& [k, arched] : t.bracket.points) points.push_back({{"k", k}, {"arched", arched}});
+  return {{"outlet_fraction", t.outlet_fraction}, {"bracketed", t.bracketed}, {"note", t.note},
+          {"k_flows", t.bracket.low}, {"k_arches", t.bracket.high}, {"runs", points}};
+}
+
+// Target kind "b_min_by_outlet_reduction" (hopper/arching_calibration.hpp).
+void RunArching(const Options& o) {
+  hopper::ArchingCalibrationStudy study = hopper::ReadArchingCalibrationStudy(o.study);
+  if (o.target_b_min_over_b) study.target.b_min_over_b = *o.target_b_min_over_b;
+  std::string message;
+  if (!study.target.IsValid(&message)) throw InvalidParameters("--target-b-min-over-b: " + message);
+  const calibration::ArchingCohesionResult r =
+      hopper::CalibrateCohesionByOutletReduction(study, o.out + "/runs", o.threads, !o.json);
+  nlohmann::json thresholds = nlohmann::json::array();
+  for (const auto& t : r.thresholds) thresholds.push_back(BracketJson(t));
+  const nlohmann::json out = {
+      {"study", o.study}, {"scene", study.scene_path}, {"target_kind", "b_min_by_outlet_reduction"},
+      {"target", {{"b_min_over_b", study.target.b_min_over_b}, {"halfwidth", study.target.halfwidth}}},
+      {"outlet_diameter", study.scene.geometry.outlet_diameter},
+      {"fill_height_factor", study.reduction.fill_height_factor},
+      {"k", r.k}, {"k_interval", {r.k_low, r.k_high}}, {"interval_reaches_range_end", r.interval_reaches_range_end},
+      {"dem_runs", r.dem_runs}, {"non_monotone", r.non_monotone}, {"thresholds", thresholds}, {"note", r.note}};
+  WriteFileAtomically(o.out + "/cohesion_fit.json", out.dump(2) + "\n");
+  if (o.json) {
+    std::cout << out.dump(2) << "\n";
+    return;
+  }
+  std::cout << fmt::format("target b_min/b = {:.3g} +- {:.3g} by outlet reduction (b = {:.4g} m)\n",
+                           study.target.b_min_over_b, study.target.halfwidth, study.scene.geometry.outlet_diameter);
+  for (const auto& t : r.thresholds)
+    std::cout << fmt::format("  outlet {:.3g} b: {}\n", t.outlet_fraction,
+                             t.bracketed ? fmt::format("flows at k = {:.4g}, arches at k = {:.4g} J/m^3",
+                                                       t.bracket.low, t.bracket.high)
+                                         : t.note);
+  std::cout << fmt::format("  k = {:.4g} J/m^3 in [{:.4g}, {:.4g}] ({} DEM runs)\n", r.k, r.k_low, r.k_high, r.dem_runs);
+  std::cout << "  wrote " << o.out << "/cohesion_fit.json\n";
+}
+
 void Run(const Options& o) {
+  if (hopper::IsArchingCalibrationStudy(o.study)) return RunArching(o);
+  if (o.target_b_min_over_b)
+    throw InvalidParameters("--target-b-min-over-b needs a study with target = \"b_min_by_outlet_reduction\"");
   const CohesionStudy study = ReadStudy(o.study);
   const hopper::HopperScene scene = hopper::ReadScene(study.scene_path);
   if (o.targets.empty() && !o.target_mass_flow && !o.target_b_min)
@@ -245,7 +289,9 @@ void RegisterCalibrateCohesionCommand(CLI::App& calibrate) {
       "Find the cohesion energy density k [J/m^3] whose DEM discharge reproduces a target outflow:\n"
       "the target curves and every DEM run (averaged over `replicates` fill seeds) are reduced to\n"
       "the study's `match` quantities (TOMAS t76, b_min, v_st; bulk discharge rate mass_flow_bulk)\n"
-      "and matched by a surrogate fit and/or a direct derivative-free search with a hard run budget.");
+      "and matched by a surrogate fit and/or a direct derivative-free search with a hard run budget.\n"
+      "A study with target = \"b_min_by_outlet_reduction\" instead finds the k at which the paper's\n"
+      "outlet reduction gives a target b_min/b (a bisection in ln k at that outlet).");
   cmd->add_option("study", o->study, "calibration study (TOML): scene, k range, strategy, budget")
       ->required()
       ->check(CLI::ExistingFile);
@@ -257,6 +303,10 @@ void RegisterCalibrateCohesionCommand(CLI::App& calibrate) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--target-b-min", o->target_b_min, "target minimum outlet width b_min [m] (e.g. from Jenike)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--target-b-min-over-b", o->target_b_min_over_b,
+                  "target b_min/b by outlet reduction (overrides the study's b_min_over_b; study target kind\n"
+                  "\"b_min_by_outlet_reduction\": the k at which the outlet reduction gives this b_min/b)")
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--out", o->out, "output folder: runs/ (cached DEM runs) and cohesion_fit.json");
   cmd->add_option("--threads", o->threads, "OpenMP threads per DEM run")->check(CLI::Range(1, 1024));
   cmd->add_flag("--json", o->json, "print the results as JSON");

@@ -98,6 +98,10 @@ class Simulation {
   const SimulationOptions& options() const { return options_; }
 
   void Initialize();
+  /// Replaces the properties of the (a, b) material pair between steps (e.g. cohesion switched on
+  /// when a hopper opens after a non-cohesive settle). The time-step bound depends only on the
+  /// materials, so it is unchanged; the contact kernel was chosen by options().cohesion.
+  void SetPairProperties(std::uint16_t a, std::uint16_t b, const PairProperties& properties);
   void Step(std::int64_t steps = 1);
 
   std::int64_t step() const { return step_; }

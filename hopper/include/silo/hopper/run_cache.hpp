@@ -14,6 +14,9 @@ struct CachedRun {
   bool reused = false; ///< true: summary.json existed, nothing was run
 };
 
+/// The folder a run of `scene` lives in (a hash of its full description).
+std::string RunDirOf(const HopperScene& scene, const std::string& runs_dir);
+
 /// Runs `scene` (or reuses or resumes its run). Throws silo::Error if the run did not complete.
 CachedRun RunOrReuse(const HopperScene& scene, const std::string& runs_dir, int threads, bool progress);
 

@@ -64,6 +64,14 @@ struct FillSpec {
   std::uint64_t seed = 1;
   double settle_kinetic_energy = 1e-10;  ///< settled when KE per particle is below [J]
   double max_settle_time = 1.0;     ///< stop settling after this simulated time [s]
+  /// false: settle with k = 0 and switch the scene's cohesion on when the outlet opens, so that
+  /// every cohesion level of one geometry shares one settled packing (a study reduction; a
+  /// cohesive pour settles looser and slower, see docs/scenes.md for its measured effect).
+  bool settle_with_cohesion = true;
+  /// The settle criterion is only checked after this many free-fall times from the insertion top
+  /// (particles are inserted at rest, so the kinetic energy is zero at first). 2 is safe for any
+  /// fill; 1 suffices (the last particle has landed by then) and saves up to half the settle [-].
+  double min_settle_fall_times = 2.0;
   bool IsValid(std::string* error) const;
 };
 

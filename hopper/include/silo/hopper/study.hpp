@@ -10,7 +10,8 @@
 // Study file (TOML), paths relative to it:
 //   name = "paper_reduced"
 //   scene = "scenes/paper_small.toml"
-//   threads = 2
+//   threads = 1                    # OpenMP threads per DEM run
+//   jobs = 2                       # DEM runs at once (cases, points of a reduction round)
 //   [[case]]                       # one per cohesion level, outlet, ...
 //   name = "k1"
 //   cohesion_energy_density = 3.5e3   # J/m^3, particle-particle and particle-wall
@@ -21,12 +22,21 @@
 //   step_fraction = 0.2               # optional; dt as a fraction of the time-step bound
 //   fill_height = "15 mm"             # optional; fewer particles
 //   drag = false                      # optional; air drag on/off
+//   label = "calibrated to Table 2"   # optional; shown in the report
+//   group = "calibrated"              # optional; rows of one reading of Table 1 ("literal", "floor", ...)
+//   paper_b_min_over_b = 0.73         # optional; the paper's Table 2 value for this level
+//   paper_cohesion_energy_density = 3.3e6   # optional; the paper's Table 1 k [J/m^3]
+//   discharge = false                 # optional; only the outlet reduction of this case
 //   [bmin]                          # optional
 //   cases = ["k1", "k2", "k3"]
 //   lower_fraction = 0.05           # smallest outlet tried, as a fraction of the case's outlet
 //   iterations = 4                  # bisection steps after the bracket
 //   no_flow_hold = 0.05             # [s] the paper's criterion (paper: 10 s)
 //   max_time = 0.15                 # [s] per bisection run
+//   fill_height_factor = 2.5        # fill to 2.5 b' above the outlet (0: the case's fill)
+//   scale = "log"                   # bisect on ln b ("linear": on b)
+//   seed_from_previous = false      # start at the previous case's arching outlet
+//   points_per_round = 0            # outlets per round (0: jobs when seeded, else 1 per case)
 //   [speed_vs_error]                # optional: every other case against a reference case
 //   reference = "reference"
 //   tolerance = 0.05                # the error accepted for the recommendation [-]
@@ -36,6 +46,7 @@
 #include <string>
 #include <vector>
 
+#include "silo/hopper/outlet_reduction.hpp"
 #include "silo/hopper/scene.hpp"
 
 namespace silo::hopper {
@@ -49,6 +60,11 @@ struct StudyCase {
   std::optional<double> step_fraction;            ///< [-]
   std::optional<double> fill_height;              ///< [m]
   std::optional<bool> drag;
+  std::string label;                              ///< shown in the report (e.g. "calibrated to Table 2")
+  std::string group;                              ///< rows of one reading of Table 1 ("literal", ...)
+  std::optional<double> paper_b_min_over_b;       ///< the paper's Table 2 value for this level [-]
+  std::optional<double> paper_cohesion_energy_density;  ///< the paper's Table 1 k [J/m^3]
+  bool discharge = true;                          ///< false: only its outlet reduction is run
 };
 
 struct SpeedVsErrorSpec {
@@ -65,20 +81,14 @@ struct SpeedVsErrorRow {
   double worst = 0;        ///< largest of the errors [-]
 };
 
-struct BminSpec {
-  std::vector<std::string> cases;
-  double lower_fraction = 0.05;
-  int iterations = 4;
-  double no_flow_hold = 0.05;  ///< [s]
-  double max_time = 0.15;      ///< [s]
-};
 
 struct Study {
   std::string name = "study";
   std::string source;
   std::string scene_path;
   HopperScene base;
-  int threads = 1;
+  int threads = 1;                ///< OpenMP threads per DEM run
+  int jobs = 1;                   ///< DEM runs at once (run_pool.hpp)
   std::vector<StudyCase> cases;
   std::optional<BminSpec> bmin;
   std::optional<SpeedVsErrorSpec> speed_vs_error;
@@ -99,18 +109,14 @@ struct CaseResult {
   bool fitted = false;
   double t76 = 0, t76_stderr = 0, b_min = 0, b_min_stderr = 0, rms = 0, r2 = 0;  ///< TOMAS fit, SI
   double v_st_fit = 0;
+  /// TOMAS predicted without fitting: b_min from this case's outlet reduction, the measured outlet
+  /// porosity, t76 from geometry and drag (the paper's Fig. 4 lines).
+  bool predicted = false;
+  double b_min_reduction = 0, v_st_predicted = 0, t76_predicted = 0, mass_flow_predicted = 0;  ///< SI
   double wall_time_s = 0, particle_steps_per_second = 0;
   std::string fit_note;
 };
 
-struct BminResult {
-  std::string name;
-  double outlet_diameter = 0;             ///< the case's outlet b [m]
-  double flows_at = 0, arches_at = 0;     ///< bracket [m]: smallest flowing, largest arching
-  double b_min_over_b = 0, bracket_low = 0, bracket_high = 0;  ///< [-]
-  std::vector<std::pair<double, bool>> runs;  ///< (outlet [m], arched)
-  std::string note;
-};
 
 struct StudyResult {
   std::vector<CaseResult> cases;

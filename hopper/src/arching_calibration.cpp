@@ -1,0 +1,81 @@
+#include "silo/hopper/arching_calibration.hpp"
+
+#include <filesystem>
+
+#include "silo/core/error.hpp"
+#include "silo/core/input_table.hpp"
+#include "silo/core/units.hpp"
+#include "silo/core/validation.hpp"
+#include "silo/hopper/cohesion_runner.hpp"
+#include "silo/hopper/run_pool.hpp"
+#include "silo/hopper/scene_io.hpp"
+
+namespace silo::hopper {
+
+namespace fs = std::filesystem;
+
+namespace {
+constexpr const char* kTargetKind = "b_min_by_outlet_reduction";
+}
+
+bool IsArchingCalibrationStudy(const std::string& path) {
+  const InputTable t = InputTable::ParseFile(path);
+  return t.Has("target") && t.GetString("target", "") == kTargetKind;
+}
+
+ArchingCalibrationStudy ReadArchingCalibrationStudy(const std::string& path) {
+  const InputTable t = InputTable::ParseFile(path);
+  ArchingCalibrationStudy s;
+  s.source = path;
+  t.GetChoice("target", {kTargetKind}, kTargetKind);
+  s.scene_path = (fs::path(path).parent_path() / t.RequireString("scene")).string();
+  if (!fs::exists(s.scene_path)) t.Fail("scene", "no such file: " + s.scene_path);
+  s.target.b_min_over_b = t.GetDouble("b_min_over_b", s.target.b_min_over_b);
+  s.target.halfwidth = t.GetDouble("halfwidth", s.target.halfwidth);
+  s.fit.k_min = ReadQuantity(t, "k_min", Dimension::kEnergyDensity, s.fit.k_min);
+  s.fit.k_max = ReadQuantity(t, "k_max", Dimension::kEnergyDensity, s.fit.k_max);
+  s.fit.search.rounds = static_cast<int>(t.GetInt("rounds", s.fit.search.rounds));
+  const auto jobs = t.GetInt("jobs", 1);
+  if (jobs < 1 || jobs > 64) t.Fail("jobs", "must be in [1, 64] (DEM runs at once)");
+  s.jobs = static_cast<int>(jobs);
+  s.wall_cohesion_follows = t.GetBool("wall_cohesion_follows", s.wall_cohesion_follows);
+  if (const auto r = t.OptionalTable("outlet_reduction")) {
+    s.reduction = ReadBminSpec(*r, false);
+    r->RejectUnknownKeys();
+  }
+  t.RejectUnknownKeys();
+  std::string message;
+  auto check = [&](bool ok) {
+    if (ok) return;
+    const auto [field, rule] = SplitValidationMessage(message);
+    if (t.Has(field)) t.Fail(field, rule);
+    throw InputError(InputLocation{path, 0}, field, "", message);
+  };
+  check(s.target.IsValid(&message));
+  check(s.fit.IsValid(&message));
+  s.scene = ReadScene(s.scene_path);
+  return s;
+}
+
+calibration::ArchingCohesionResult CalibrateCohesionByOutletReduction(const ArchingCalibrationStudy& study,
+                                                                      const std::string& runs_dir, int threads,
+                                                                      bool progress) {
+  RunPoolOptions pool;
+  pool.runs_dir = runs_dir;
+  pool.jobs = study.jobs;
+  pool.threads = threads;
+  pool.progress = progress;
+  const double b = study.scene.geometry.outlet_diameter;
+  return calibration::CalibrateCohesionToArching(
+      study.target, study.fit, [&](const std::vector<std::pair<double, double>>& batch) {
+        std::vector<HopperScene> scenes;
+        for (const auto& [k, fraction] : batch)
+          scenes.push_back(OutletReductionScene(WithCohesion(study.scene, k, study.wall_cohesion_follows),
+                                                fraction * b, study.reduction));
+        std::vector<bool> arched;
+        for (const CachedRun& r : RunOrReuseAll(scenes, pool)) arched.push_back(ArchedInRun(r.dir));
+        return arched;
+      });
+}
+
+}  // namespace silo::hopper
