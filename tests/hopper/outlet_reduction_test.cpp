@@ -1,0 +1,137 @@
+// The outlet reduction's search logic against a model hopper with a known b_min(k) (no DEM): the
+// short-fill rule of each run, the end checks, the seeded chain of cases in order of k, and what
+// a known outcome at the full outlet saves.
+#include "silo/hopper/outlet_reduction.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "silo/hopper/scene_io.hpp"
+#include "silo/hopper/study.hpp"
+#include "test_paths.hpp"
+
+namespace silo::hopper {
+namespace {
+
+using testing::kScenes;
+
+// b_min = 5 mm + 3.5e-18 k^3 m (k in J/m^3): 14.6 mm = 0.73 x 20 mm at k = 1.4e5.
+struct ModelHopper {
+  int runs = 0, batches = 0;
+  std::vector<double> fills;
+  static double Bmin(double k) { return 0.005 + 3.5e-18 * k * k * k; }
+  std::vector<bool> operator()(const std::vector<HopperScene>& scenes) {
+    ++batches;
+    std::vector<bool> out;
+    for (const HopperScene& s : scenes) {
+      ++runs;
+      fills.push_back(s.fill.height);
+      out.push_back(s.geometry.outlet_diameter < Bmin(s.particle_particle.cohesion_energy_density));
+    }
+    return out;
+  }
+};
+
+HopperScene Base() { return ReadScene(kScenes + "paper_demo.toml"); }
+
+ReductionCase Case(const std::string& name, double k) {
+  HopperScene s = Base();
+  s.particle_particle.cohesion_energy_density = s.particle_wall.cohesion_energy_density = k;
+  return {name, s, std::nullopt, ""};
+}
+
+BminSpec Spec() {
+  BminSpec spec;
+  spec.lower_fraction = 0.2;
+  spec.iterations = 3;
+  spec.log_scale = true;
+  spec.fill_height_factor = 2.0;
+  return spec;
+}
+
+TEST(OutletReduction, ShortFillRunsFillTwoOutletWidthsAndStopOnceHalfHasLeft) {
+  const HopperScene base = Base();
+  const HopperScene s = OutletReductionScene(base, 0.012, Spec());
+  EXPECT_DOUBLE_EQ(s.geometry.outlet_diameter, 0.012);
+  EXPECT_NEAR(s.geometry.TopRadius(), base.geometry.TopRadius(), 1e-15);  // same cone top and angle
+  EXPECT_DOUBLE_EQ(s.fill.height, 0.024);
+  EXPECT_EQ(s.fill.count, 0u);
+  EXPECT_EQ(s.discharge.end, DischargeEnd::kEmpty);
+  EXPECT_DOUBLE_EQ(s.discharge.empty_fraction, 0.5);
+  EXPECT_TRUE(s.output.field_times.empty());
+  // Without the rule, the case's fill level is kept (the cone extends downwards).
+  BminSpec full = Spec();
+  full.fill_height_factor = 0;
+  const HopperScene f = OutletReductionScene(base, 0.012, full);
+  EXPECT_NEAR(f.fill.height - base.fill.height, f.geometry.cone_height - base.geometry.cone_height, 1e-15);
+  EXPECT_EQ(f.discharge.end, DischargeEnd::kStationary);
+}
+
+TEST(OutletReduction, JointBisectionBracketsEveryCase) {
+  ModelHopper hopper;
+  BminSpec spec = Spec();
+  spec.iterations = 5;
+  const auto r = ReduceOutlets({Case("floor", 0.0), Case("k3", 1.4e5)}, spec, 1, std::ref(hopper));
+  ASSERT_EQ(r.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const double truth = ModelHopper::Bmin(i == 0 ? 0.0 : 1.4e5);
+    EXPECT_LE(r[i].arches_at, truth) << r[i].note;
+    EXPECT_GE(r[i].flows_at, truth) << r[i].note;
+    EXPECT_NEAR(std::log(r[i].flows_at / r[i].arches_at), std::log(5.0) / 32.0, 1e-9);
+    EXPECT_EQ(r[i].runs.size(), 2u + 5u);
+  }
+  EXPECT_EQ(hopper.batches, 1 + 5);  // the end checks of both cases, then one batch per round
+}
+
+TEST(OutletReduction, SeededChainReusesTheBracketWhereTheCaseStillFlows) {
+  ModelHopper hopper;
+  BminSpec spec = Spec();
+  spec.seed_from_previous = true;
+  std::vector<ReductionCase> cases{Case("floor", 0.0), Case("weak", 2e3), Case("k3", 1.4e5)};
+  for (auto& c : cases) {  // a discharge of a more cohesive case flowed at the full outlet
+    c.arches_at_full = false;
+    c.known_because = "test";
+  }
+  const auto r = ReduceOutlets(cases, spec, 2, std::ref(hopper));
+  // floor: the smallest outlet, then 3 rounds of 2 points; weak: one run at floor's flowing outlet;
+  // k3: one run there (arches), then rounds until its bracket is as narrow as floor's.
+  EXPECT_EQ(r[0].runs.size(), 1u + 6u);
+  ASSERT_EQ(r[1].runs.size(), 1u);
+  EXPECT_DOUBLE_EQ(r[1].arches_at, r[0].arches_at);
+  EXPECT_DOUBLE_EQ(r[1].flows_at, r[0].flows_at);
+  EXPECT_NE(r[1].note.find("previous case's bracket holds"), std::string::npos) << r[1].note;
+  const double truth = ModelHopper::Bmin(1.4e5);
+  EXPECT_LE(r[2].arches_at, truth) << r[2].note;
+  EXPECT_GE(r[2].flows_at, truth) << r[2].note;
+  EXPECT_LE(r[2].flows_at / r[2].arches_at, r[0].flows_at / r[0].arches_at * (1 + 1e-9));
+  EXPECT_GT(r[2].b_min_over_b, 0.5);
+  EXPECT_EQ(hopper.runs, int(r[0].runs.size() + r[1].runs.size() + r[2].runs.size()));
+  for (double h : hopper.fills) EXPECT_LE(h, 2.0 * 0.02 + 1e-12);
+}
+
+TEST(OutletReduction, UnknownFullOutletIsRunAndAnArchingFullOutletEndsTheCase) {
+  ModelHopper hopper;
+  const auto r = ReduceOutlets({Case("solid", 4e5)}, Spec(), 1, std::ref(hopper));  // b_min = 45 mm > b
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_DOUBLE_EQ(r[0].b_min_over_b, 1.0);
+  EXPECT_NE(r[0].note.find("arches at the full outlet"), std::string::npos);
+  EXPECT_EQ(r[0].runs.size(), 2u);  // the full outlet and the smallest, in one batch
+}
+
+TEST(OutletReduction, BminTableRules) {
+  const auto bad = [](const std::string& body) {
+    const InputTable t = InputTable::ParseString(body, "bmin.toml");
+    return ReadBminSpec(t, false);
+  };
+  EXPECT_THROW(bad("fill_height_factor = 0.1\n"), InputError);
+  EXPECT_THROW(bad("scale = \"logarithmic\"\n"), InputError);
+  EXPECT_THROW(bad("points_per_round = 99\n"), InputError);
+  const BminSpec s = bad("fill_height_factor = 2.5\nscale = \"log\"\nseed_from_previous = true\n");
+  EXPECT_DOUBLE_EQ(s.fill_height_factor, 2.5);
+  EXPECT_TRUE(s.log_scale);
+  EXPECT_TRUE(s.seed_from_previous);
+}
+
+}  // namespace
+}  // namespace silo::hopper
