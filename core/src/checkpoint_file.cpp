@@ -76,8 +76,8 @@ void CheckpointFile::PutString(const std::string& name, const std::string& value
 
 const CheckpointFile::Section& CheckpointFile::Get(const std::string& name, Type type) const {
   const auto it = sections_.find(name);
-  if (it == sections_.end()) throw Error("checkpoint has no section '" + name + "'");
-  if (it->second.type != type) throw Error("checkpoint section '" + name + "' has another type");
+  if (it == sections_.end()) throw Error("checkpoint '" + source_ + "' has no section '" + name + "'");
+  if (it->second.type != type) throw Error("checkpoint '" + source_ + "': section '" + name + "' has another type");
   return it->second;
 }
 
@@ -135,6 +135,7 @@ CheckpointFile CheckpointFile::Deserialize(const std::string& bytes, const std::
                 "; this build reads version " + std::to_string(kVersion));
   const auto count = c.Take<std::uint32_t>("section count");
   CheckpointFile f;
+  f.source_ = source;
   for (std::uint32_t k = 0; k < count; ++k) {
     const auto name_length = c.Take<std::uint32_t>("section name length");
     const std::string name = c.TakeBytes(name_length, "section name");

@@ -1,5 +1,6 @@
 #include "silo/core/input_table.hpp"
 
+#include <cmath>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
@@ -124,7 +125,10 @@ void InputTable::Fail(std::string_view key, const std::string& rule) const {
 std::optional<double> InputTable::OptionalDouble(std::string_view key) const {
   const auto* node = static_cast<const toml::node*>(Lookup(key));
   if (node == nullptr) return std::nullopt;
-  if (auto v = node->value<double>(); v && (node->is_floating_point() || node->is_integer())) return *v;
+  if (auto v = node->value<double>(); v && (node->is_floating_point() || node->is_integer())) {
+    if (!std::isfinite(*v)) Fail(key, "not finite: must be a finite number");
+    return *v;
+  }
   Fail(key, "must be a number");
 }
 
@@ -147,6 +151,17 @@ std::optional<std::int64_t> InputTable::OptionalInt(std::string_view key) const 
 
 std::int64_t InputTable::GetInt(std::string_view key, std::int64_t default_value) const {
   return OptionalInt(key).value_or(default_value);
+}
+
+std::optional<std::int64_t> InputTable::OptionalInt(std::string_view key, std::int64_t min, std::int64_t max) const {
+  const auto v = OptionalInt(key);
+  if (v && (*v < min || *v > max)) Fail(key, "must be an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+  return v;
+}
+
+std::int64_t InputTable::GetInt(std::string_view key, std::int64_t default_value, std::int64_t min,
+                                std::int64_t max) const {
+  return OptionalInt(key, min, max).value_or(default_value);
 }
 
 bool InputTable::GetBool(std::string_view key, bool default_value) const {
@@ -192,6 +207,7 @@ std::vector<double> InputTable::GetDoubleArray(std::string_view key) const {
   if (arr == nullptr) Fail(key, "must be an array of numbers");
   for (const auto& el : *arr) {
     if (!(el.is_floating_point() || el.is_integer())) Fail(key, "must be an array of numbers");
+    if (!std::isfinite(*el.value<double>())) Fail(key, "not finite: every element must be a finite number");
     out.push_back(*el.value<double>());
   }
   return out;

@@ -49,7 +49,11 @@ std::optional<double> ParseQuantity(std::string_view text, Dimension dimension, 
   while (!text.empty() && text.front() == ' ') text.remove_prefix(1);
   double value = 0;
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc() || !std::isfinite(value)) {
+  if (ec == std::errc() && !std::isfinite(value)) {
+    *error = "not finite: must be a finite number";
+    return std::nullopt;
+  }
+  if (ec != std::errc()) {
     *error = "must be a number or \"<number> <unit>\" with unit one of: " + Accepted(dimension);
     return std::nullopt;
   }
@@ -57,7 +61,13 @@ std::optional<double> ParseQuantity(std::string_view text, Dimension dimension, 
   while (!unit.empty() && unit.front() == ' ') unit.remove_prefix(1);
   while (!unit.empty() && unit.back() == ' ') unit.remove_suffix(1);
   for (const auto& [name, factor] : Units(dimension))
-    if (unit == name) return value * factor;
+    if (unit == name) {
+      if (!std::isfinite(value * factor)) {  // "1e300 GPa": finite as written, inf in SI
+        *error = "not finite: overflows in SI units (" + std::string(name) + " x " + std::to_string(factor) + ")";
+        return std::nullopt;
+      }
+      return value * factor;
+    }
   *error = "wrong or unknown unit '" + std::string(unit) + "'; use one of: " + Accepted(dimension);
   return std::nullopt;
 }

@@ -1,5 +1,7 @@
 #include "silo/dem/insertion.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -39,7 +41,10 @@ struct Grid {
   std::vector<std::int32_t> head, next;
   int Coord(double v, double l, int d) const {
     if (box.Periodic(d)) v = box.Wrap(v, d);
-    return std::clamp(static_cast<int>((v - l) * inv[d]), 0, dims[d] - 1);
+    // Clamped in double first: a coordinate far outside (or NaN) must not overflow the cast.
+    const double c = (v - l) * inv[d];
+    if (!(c >= 0.0)) return 0;
+    return c >= double(dims[d] - 1) ? dims[d] - 1 : static_cast<int>(c);
   }
   std::size_t Cell(int i, int j, int k) const {
     return (static_cast<std::size_t>(k) * dims[1] + j) * dims[0] + i;
@@ -83,20 +88,31 @@ InsertionResult InsertParticles(Particles& p, const InsertionRegion& region,
   const Vec3 ext = (hi + Vec3{cell, cell, cell}) - grid.lo;
   const double ext_arr[3] = {ext.x, ext.y, ext.z};
   double* grid_lo[3] = {&grid.lo.x, &grid.lo.y, &grid.lo.z};
+  // Cells per axis counted in double first, so that a huge region is refused, not overflowed.
+  constexpr double kMaxCells = 200'000'000;
+  double cells_d = 1.0;
+  double dims_d[3];
+  for (int d = 0; d < 3; ++d) {
+    dims_d[d] = grid.box.Periodic(d) ? std::max(1.0, std::floor(grid.box.length[d] / cell))
+                                     : std::max(1.0, std::floor(ext_arr[d] / cell) + 1.0);
+    cells_d *= dims_d[d];
+  }
+  if (!(cells_d <= kMaxCells))
+    throw InvalidParameters(fmt::format(
+        "insertion region {:.4g} x {:.4g} x {:.4g} m needs {:.3g} cells of {:.4g} m (2 x the largest radius "
+        "{:.4g} m + clearance): more than {:.0e}; the region is too large for the particle size",
+        hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, cells_d, cell, o.radius_max, kMaxCells));
   std::size_t cells = 1;
   for (int d = 0; d < 3; ++d) {
+    grid.dims[d] = static_cast<int>(dims_d[d]);
     if (grid.box.Periodic(d)) {
       *grid_lo[d] = grid.box.lo[d];
-      grid.dims[d] = std::max(1, static_cast<int>(grid.box.length[d] / cell));
       grid.inv[d] = grid.dims[d] / grid.box.length[d];
     } else {
       grid.inv[d] = 1.0 / cell;
-      grid.dims[d] = std::max(1, static_cast<int>(ext_arr[d] * grid.inv[d]) + 1);
     }
     cells *= static_cast<std::size_t>(grid.dims[d]);
   }
-  if (cells > 200'000'000)
-    throw InvalidParameters("insertion region is too large for the particle size");
   grid.head.assign(cells, -1);
   const bool pxa = grid.box.Periodic(0), pya = grid.box.Periodic(1), pza = grid.box.Periodic(2);
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -111,6 +127,10 @@ InsertionResult InsertParticles(Particles& p, const InsertionRegion& region,
   InsertionResult result;
   result.requested = o.count;
   for (std::size_t k = 0; k < o.count; ++k) {
+    if (o.stop_requested != nullptr && o.stop_requested->load(std::memory_order_relaxed)) {
+      result.stopped = true;
+      break;
+    }
     bool placed = false;
     for (int attempt = 0; attempt < o.max_attempts && !placed; ++attempt) {
       const double r = o.radius_min + (o.radius_max - o.radius_min) * u01(rng);

@@ -560,15 +560,79 @@ void SaveList(CheckpointFile& f, const std::string& name, const ContactList& l) 
   f.PutDoubles(name + ".history", l.history);
 }
 
-void RestoreList(const CheckpointFile& f, const std::string& name, ContactList& l) {
+const char* const kArrayNames[kDoubleArrays] = {
+    "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "fx", "fy", "fz", "tx", "ty", "tz",
+    "radius", "mass", "inv_mass", "inv_inertia"};
+
+// Content checks of a state read from disk, before any of it is used: each rule one line naming
+// the section, the entry and the rule (CheckpointError). Nothing here runs in a parallel region.
+class StateCheck {
+ public:
+  explicit StateCheck(const CheckpointFile& f)
+      : source_(f.source().empty() ? std::string("(in memory)") : f.source()) {}
+  void That(bool ok, const std::string& section, const std::string& rule) const {
+    if (!ok) throw CheckpointError(source_, section, ": " + rule);
+  }
+  /// Every element of `values` [begin, end) satisfies `ok`; else names the first that does not.
+  template <class T, class Pred>
+  void Each(const std::vector<T>& values, std::size_t begin, std::size_t end, const std::string& section,
+            Pred ok, const std::string& rule) const {
+    for (std::size_t i = begin; i < end; ++i)
+      if (!ok(values[i]))
+        throw CheckpointError(source_, section, fmt::format(" [{}] = {}: {}", i - begin, values[i], rule));
+  }
+  template <class T, class Pred>
+  void Each(const std::vector<T>& values, const std::string& section, Pred ok, const std::string& rule) const {
+    Each(values, 0, values.size(), section, ok, rule);
+  }
+
+ private:
+  std::string source_;
+};
+
+bool Finite(double v) { return std::isfinite(v); }
+
+// A contact list in compressed-row form as Rebuild() leaves it: `owners` + 1 non-decreasing
+// offsets from 0 to the entry count, partners below `partner_limit` (never the owner itself for
+// pairs), each key the partner's persistent key, finite history.
+ContactList RestoreList(const CheckpointFile& f, const StateCheck& check, const std::string& name,
+                        int history_size, std::size_t owners, bool pairs,
+                        const std::vector<std::uint32_t>& ids, std::size_t walls) {
+  ContactList l;
+  l.history_size = history_size;
   l.offset = f.U32(name + ".offset");
   l.partner = f.U32(name + ".partner");
   l.key = f.U32(name + ".key");
   l.history = f.Doubles(name + ".history");
-  if (l.offset.empty() || l.partner.size() != l.key.size() ||
-      l.history.size() != l.partner.size() * static_cast<std::size_t>(l.history_size) ||
-      l.offset.back() != l.partner.size())
-    throw Error("DEM checkpoint: inconsistent contact list '" + name + "'");
+  check.That(l.offset.size() == owners + 1, name + ".offset",
+             fmt::format("{} offsets for {} particles: must be particles + 1", l.offset.size(), owners));
+  check.That(l.offset.front() == 0, name + ".offset", fmt::format("[0] = {}: must be 0", l.offset.front()));
+  for (std::size_t i = 0; i + 1 < l.offset.size(); ++i)
+    check.That(l.offset[i] <= l.offset[i + 1], name + ".offset",
+               fmt::format("[{}] = {} > [{}] = {}: offsets must be non-decreasing", i, l.offset[i], i + 1,
+                           l.offset[i + 1]));
+  check.That(l.offset.back() == l.partner.size(), name + ".offset",
+             fmt::format("last = {}: must equal the {} entries of {}.partner", l.offset.back(), l.partner.size(),
+                         name));
+  check.That(l.key.size() == l.partner.size(), name + ".key",
+             fmt::format("{} keys for {} partners: must be equal", l.key.size(), l.partner.size()));
+  check.That(l.history.size() == l.partner.size() * static_cast<std::size_t>(history_size), name + ".history",
+             fmt::format("{} values for {} entries: must be {} per entry", l.history.size(), l.partner.size(),
+                         history_size));
+  const std::size_t limit = pairs ? owners : walls;
+  check.Each(l.partner, name + ".partner", [&](std::uint32_t j) { return j < limit; },
+             fmt::format("must be < {} ({})", limit, pairs ? "particles" : "walls"));
+  for (std::size_t i = 0; i < owners; ++i)
+    for (std::uint32_t e = l.offset[i]; e < l.offset[i + 1]; ++e) {
+      const std::uint32_t j = l.partner[e];
+      check.That(!pairs || j != i, name + ".partner", fmt::format("[{}] = {}: a particle cannot touch itself", e, j));
+      const std::uint32_t expected = pairs ? ids[j] : j;
+      check.That(l.key[e] == expected, name + ".key",
+                 fmt::format("[{}] = {}: must be the partner's {} {}", e, l.key[e], pairs ? "id" : "wall index",
+                             expected));
+    }
+  check.Each(l.history, name + ".history", Finite, "must be finite");
+  return l;
 }
 }  // namespace
 
@@ -608,8 +672,10 @@ void Simulation::SaveState(CheckpointFile& f) const {
 
 void Simulation::RestoreState(const CheckpointFile& f) {
   if (!initialized_) throw Error("Simulation::RestoreState called before Initialize()");
+  // Everything is read and checked first; the simulation changes only once all of it passed.
+  const StateCheck check(f);
   const auto c = f.U64("dem.counters");
-  if (c.size() != 12) throw Error("DEM checkpoint: bad counters section");
+  check.That(c.size() == 12, "dem.counters", fmt::format("{} values: must be 12", c.size()));
   if (c[9] != static_cast<std::uint64_t>(history_size_) || c[10] != materials_.size() ||
       c[11] != walls_.size())
     throw Error(
@@ -621,14 +687,61 @@ void Simulation::RestoreState(const CheckpointFile& f) {
                  : std::vector<double>{};
   if ((f.Has("dem.periodic") ? f.Doubles("dem.periodic") : std::vector<double>{}) != box)
     throw Error("DEM checkpoint: written for different periodic boundaries");
+  constexpr std::uint64_t kMaxIndex = std::numeric_limits<std::int32_t>::max();
+  constexpr std::uint64_t kMaxCount = std::numeric_limits<std::int64_t>::max();
+  check.That(c[0] <= kMaxIndex, "dem.counters", fmt::format("particles = {}: must be < 2^31", c[0]));
   const std::size_t n = c[0];
+  check.That(c[5] <= kMaxIndex, "dem.counters", fmt::format("removed particles = {}: must be < 2^31", c[5]));
+  check.That(c[1] <= n + c[5], "dem.counters",
+             fmt::format("next id = {}: must be <= particles {} + removed {} (ids are handed out once)", c[1], n,
+                         c[5]));
+  for (int k : {2, 3, 4})
+    check.That(c[k] <= kMaxCount, "dem.counters", fmt::format("[{}] = {}: must be < 2^63", k, c[k]));
+  check.That(c[8] <= std::numeric_limits<std::uint32_t>::max(), "dem.counters",
+             fmt::format("max overlap particle = {}: must be a 32-bit id", c[8]));
   const auto arrays = f.Doubles("dem.particles.arrays");
   const auto ids = f.U32("dem.particles.id");
   const auto mats = f.U32("dem.particles.material");
   const auto xb = f.Doubles("dem.build_positions");
-  if (arrays.size() != kDoubleArrays * n || ids.size() != n || mats.size() != n ||
-      xb.size() != 3 * n)
-    throw Error("DEM checkpoint: particle arrays of inconsistent length");
+  check.That(arrays.size() == kDoubleArrays * n, "dem.particles.arrays",
+             fmt::format("{} values: must be {} x {} particles", arrays.size(), kDoubleArrays, n));
+  check.That(ids.size() == n, "dem.particles.id", fmt::format("{} ids for {} particles", ids.size(), n));
+  check.That(mats.size() == n, "dem.particles.material", fmt::format("{} materials for {} particles", mats.size(), n));
+  check.That(xb.size() == 3 * n, "dem.build_positions", fmt::format("{} values: must be 3 x {} particles", xb.size(), n));
+  const std::uint64_t next_id = c[1];
+  check.Each(ids, "dem.particles.id", [&](std::uint32_t id) { return id < next_id; },
+             fmt::format("must be < the next id {}", next_id));
+  {
+    std::vector<std::uint32_t> sorted = ids;
+    std::sort(sorted.begin(), sorted.end());
+    const auto dup = std::adjacent_find(sorted.begin(), sorted.end());
+    check.That(dup == sorted.end(), "dem.particles.id",
+               fmt::format("id {} appears twice: ids must be unique", dup == sorted.end() ? 0u : *dup));
+  }
+  check.Each(mats, "dem.particles.material", [&](std::uint32_t m) { return m < materials_.size(); },
+             fmt::format("must be < {} (materials in the table)", materials_.size()));
+  for (int k = 0; k < kDoubleArrays; ++k) {
+    const std::string section = std::string("dem.particles.arrays.") + kArrayNames[k];
+    const std::size_t b = k * n, e = (k + 1) * n;
+    if (k < 15) check.Each(arrays, b, e, section, Finite, "must be finite");
+    else check.Each(arrays, b, e, section, [](double v) { return std::isfinite(v) && v > 0; }, "must be finite and > 0");
+  }
+  check.Each(xb, "dem.build_positions", Finite, "must be finite");
+  const auto sc = f.Doubles("dem.scalars");
+  check.That(sc.size() == 4, "dem.scalars", fmt::format("{} values: must be 4", sc.size()));
+  check.That(std::isfinite(sc[0]) && sc[0] >= 0, "dem.scalars", fmt::format("time = {}: must be finite and >= 0", sc[0]));
+  check.That(std::isfinite(sc[1]) && sc[1] >= 0, "dem.scalars",
+             fmt::format("removed mass = {}: must be finite and >= 0", sc[1]));
+  check.That(std::isfinite(sc[2]) && sc[2] >= 0, "dem.scalars",
+             fmt::format("max overlap fraction = {}: must be finite and >= 0", sc[2]));
+  check.That(std::isfinite(sc[3]) && sc[3] >= 0, "dem.scalars", fmt::format("skin = {}: must be finite and >= 0", sc[3]));
+  const auto flags = f.U32("dem.wall_flags");
+  check.That(flags.size() == walls_.size(), "dem.wall_flags",
+             fmt::format("{} flags for {} walls", flags.size(), walls_.size()));
+  check.Each(flags, "dem.wall_flags", [](std::uint32_t v) { return v <= 7; }, "must be <= 7 (3 flag bits)");
+  ContactList pairs = RestoreList(f, check, "dem.pairs", history_size_, n, true, ids, walls_.size());
+  ContactList wall_list = RestoreList(f, check, "dem.walls", history_size_, n, false, ids, walls_.size());
+
   Particles p;
   for (auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz,
                   &p.tx, &p.ty, &p.tz, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia})
@@ -648,8 +761,6 @@ void Simulation::RestoreState(const CheckpointFile& f) {
   stats_.pair_contacts = c[6];
   stats_.wall_contacts = c[7];
   stats_.max_overlap_particle = static_cast<std::uint32_t>(c[8]);
-  const auto sc = f.Doubles("dem.scalars");
-  if (sc.size() != 4) throw Error("DEM checkpoint: bad scalars section");
   time_ = sc[0];
   stats_.removed_mass = sc[1];
   stats_.max_overlap_fraction = sc[2];
@@ -658,15 +769,10 @@ void Simulation::RestoreState(const CheckpointFile& f) {
   yb_.assign(xb.begin() + static_cast<std::ptrdiff_t>(n),
              xb.begin() + static_cast<std::ptrdiff_t>(2 * n));
   zb_.assign(xb.begin() + static_cast<std::ptrdiff_t>(2 * n), xb.end());
-  walls_.SetFlags(f.U32("dem.wall_flags"));
+  walls_.SetFlags(flags);
   walls_revision_ = walls_.revision();  // the saved lists already match these walls
-  pairs_ = ContactList{};
-  wall_list_ = ContactList{};
-  pairs_.history_size = wall_list_.history_size = history_size_;
-  RestoreList(f, "dem.pairs", pairs_);
-  RestoreList(f, "dem.walls", wall_list_);
-  if (pairs_.owners() != n || wall_list_.owners() != n)
-    throw Error("DEM checkpoint: contact lists do not match the particle count");
+  pairs_ = std::move(pairs);
+  wall_list_ = std::move(wall_list);
   UpdatePartition();
   if (!options_.watchdog.failure_dump_path.empty()) {
     last_good_ = {step_, time_, particles_};

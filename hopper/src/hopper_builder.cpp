@@ -60,7 +60,23 @@ HopperModel Initialized(HopperModel model, const HopperScene& scene, std::size_t
   return model;
 }
 
+// The settle phase runs at most this long: max_settle_time, or twice the free-fall time through
+// the insertion region if longer (hopper_run.cpp).
+double SettleLimit(const HopperScene& scene, double insertion_top) {
+  return std::max(scene.fill.max_settle_time, 2.0 * std::sqrt(2.0 * insertion_top / 9.80665));
+}
+
+// Stops the fill (silo::Interrupted) if a stop was requested while it ran.
+void ThrowIfStopped(const dem::InsertionResult& r, const HopperScene& scene) {
+  if (r.stopped) throw Interrupted(scene.source + ": stopped by signal during the fill (nothing to resume)");
+}
+
 }  // namespace
+
+double EstimateParticleSteps(const HopperScene& scene, std::size_t particles, double time_step,
+                             double insertion_top) {
+  return double(particles) * (SettleLimit(scene, insertion_top) + scene.discharge.max_time) / time_step;
+}
 
 std::size_t EstimateParticleCount(const HopperScene& s, double height) {
   return static_cast<std::size_t>(kSettledSolidFraction * HopperVolume(s.geometry, height) /
@@ -82,16 +98,25 @@ void WriteHopperVtp(const std::string& path, const HopperScene& scene, double wa
     dem::analysis::WriteRevolvedSurfaceVtp(path, HopperProfile(scene, wall_top));
 }
 
-HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string& failure_dump_path) {
+HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string& failure_dump_path,
+                        const BuildLimits& limits) {
   RequireValid(scene);
   const HopperGeometry& g = scene.geometry;
   HopperModel model;
 
   dem::MaterialTable materials;
   const auto particle_id = static_cast<std::uint16_t>(scene.MaterialIndex(scene.particles.material));
-  const auto wall_id = static_cast<std::uint16_t>(scene.MaterialIndex(scene.wall_material));
+  const auto named_wall_id = static_cast<std::uint16_t>(scene.MaterialIndex(scene.wall_material));
   for (const auto& m : scene.materials) materials.Add(m, scene.particle_particle);
   materials.SetPair(particle_id, particle_id, scene.particle_particle);
+  // Walls of the particles' own material with their own [contact.wall] values: the walls get a
+  // copy of the material, so that the particle-wall pair can differ from the particle pair.
+  auto wall_id = named_wall_id;
+  if (wall_id == particle_id && !(scene.particle_wall == scene.particle_particle)) {
+    dem::Material copy = scene.materials[particle_id];
+    copy.name += " (walls)";
+    wall_id = materials.Add(copy, scene.particle_particle);
+  }
   if (wall_id != particle_id) materials.SetPair(particle_id, wall_id, scene.particle_wall);
   materials.Finalize();
 
@@ -131,6 +156,16 @@ HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string
   while (kInsertionSolidFraction * HopperVolume(g, top) < particles_volume) top *= 1.05;
   model.insertion_top = top;
   model.wall_top = std::max(hopper_height, top + 2 * r_max);
+  // Refused before the fill: a scene that cannot finish (dt far below the bound, a fill or a
+  // discharge far beyond any run) is reported now, not after days.
+  const double cost = EstimateParticleSteps(scene, model.requested_particles, options.time_step, top);
+  if (!(cost <= limits.max_particle_steps))
+    throw InvalidParameters(fmt::format(
+        "{}: the run needs about {:.3g} particle-steps ({} particles x {:.3g} steps of dt = {:.3g} s for settling "
+        "up to {:.3g} s and discharging up to {:.3g} s): more than the limit {:.3g} (about a month on one core); "
+        "coarsen the scene or run with --force",
+        scene.source, cost, model.requested_particles, cost / std::max<double>(1, double(model.requested_particles)),
+        options.time_step, SettleLimit(scene, top), scene.discharge.max_time, limits.max_particle_steps));
 
   // Removal below the outlet: particles that fell 10 diameters are discharged.
   const double reach = g.TopRadius() + 0.1;
@@ -144,8 +179,11 @@ HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string
   dem::Simulation& sim = *model.simulation;
   if (g.IsSlot()) {
     model.plug = slot::AddConvergingWallsAndPlug(sim.walls(), g, r_max, wall_id);
-    const dem::InsertionOptions ins = FillOptions(scene, particle_id, r_min, r_max);
-    const std::size_t inserted = slot::Fill(sim.particles(), g, ins, model.requested_particles, r_max, &top);
+    dem::InsertionOptions ins = FillOptions(scene, particle_id, r_min, r_max);
+    ins.stop_requested = limits.stop_requested;
+    bool stopped = false;
+    const std::size_t inserted = slot::Fill(sim.particles(), g, ins, model.requested_particles, r_max, &top, &stopped);
+    if (stopped) throw Interrupted(scene.source + ": stopped by signal during the fill (nothing to resume)");
     model.insertion_top = top;
     model.wall_top = std::max(hopper_height, top + 2 * r_max);
     if (model.wall_top > g.cone_height) slot::AddVerticalWalls(sim.walls(), g, model.wall_top, wall_id);
@@ -175,6 +213,7 @@ HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string
   const double t = std::tan(g.half_angle);
   const double margin = r_max / std::cos(g.half_angle) + 0.05 * r_max;
   dem::InsertionOptions ins = FillOptions(scene, particle_id, r_min, r_max);
+  ins.stop_requested = limits.stop_requested;
   std::size_t inserted = 0;
   auto insert = [&](double z0, double z1, double rb, double rt) {
     if (inserted >= model.requested_particles || z1 <= z0 || rb <= 0 || rt <= 0) return;
@@ -185,7 +224,9 @@ HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string
     region.r_bottom = rb;
     region.r_top = rt;
     ins.count = model.requested_particles - inserted;
-    inserted += dem::InsertParticles(sim.particles(), region, ins).inserted;
+    const dem::InsertionResult r = dem::InsertParticles(sim.particles(), region, ins);
+    ThrowIfStopped(r, scene);
+    inserted += r.inserted;
     ins.seed += 7919;  // next region draws other numbers, reproducibly
   };
   const double z_cone_top = std::min(top, g.cone_height);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "silo/core/atomic_file.hpp"
@@ -46,6 +47,13 @@ ParticleView View(const dem::Particles& p) {
   v.wy = p.wy;
   v.wz = p.wz;
   return v;
+}
+
+// Bins of the coarse-graining grids: one per `bin` over `extent`, at least 4, at most 4000 (the
+// scene's bounds keep real hoppers far below; the cap keeps the grid's size bounded regardless).
+int GridBins(double extent, double bin) {
+  const double bins = extent / bin;
+  return bins >= 4000.0 ? 4000 : std::max(4, static_cast<int>(bins >= 0 ? bins : 0.0));
 }
 
 double MeanAxialVelocity(const dem::Particles& p) {
@@ -121,6 +129,9 @@ struct RunState {
   std::vector<double> pvd_times;
   std::string pvd_files;  // newline-separated
   double wall_time_before = 0;  // of earlier processes of this run [s]
+  // Steps of the current settle chunk or sample interval not yet run (a stop between two
+  // kStopPollSteps slices leaves some for the resumed run).
+  std::int64_t pending_steps = 0;
   // Sum over the steps this run executed of the particles present: the work actually done (a
   // discharging hopper empties, and a reused packing's settle steps were done by another run).
   double particle_steps = 0;
@@ -132,7 +143,9 @@ class HopperRunner {
       : scene_(scene),
         opts_(opts),
         dir_(opts.out_dir),
-        model_(BuildHopper(scene, opts.threads, opts.out_dir + "/last_good_state.csv")),
+        model_(BuildHopper(scene, opts.threads, opts.out_dir + "/last_good_state.csv",
+                           BuildLimits{opts.force ? std::numeric_limits<double>::infinity() : kMaxParticleSteps,
+                                       opts.stop_requested})),
         sim_(*model_.simulation),
         zone_{0.0, scene.geometry.OutletRadius(), scene.output.zone_height * scene.particles.MeanDiameter(),
               scene.geometry.IsSlot() ? dem::analysis::OutletShape::kSlot : dem::analysis::OutletShape::kDisc,
@@ -145,7 +158,8 @@ class HopperRunner {
     bins_ = scene.geometry.IsSlot() ? 2 * scene.output.radial_bins : scene.output.radial_bins;
     dt_ = sim_.options().time_step;
     particles_ = sim_.particles().size();
-    steps_per_sample_ = std::max<std::int64_t>(1, std::llround(scene.output.timeseries_interval / dt_));
+    steps_per_sample_ = StepsIn(scene.output.timeseries_interval);
+    settle_chunk_ = std::max<std::int64_t>(20, StepsIn(2e-4));
     interval_ = double(steps_per_sample_) * dt_;
     field_times_ = scene.output.field_times;
     std::sort(field_times_.begin(), field_times_.end());
@@ -185,9 +199,30 @@ class HopperRunner {
     const double s = std::chrono::duration<double>(Clock::now() - start).count();
     return s > 0 ? (state_.particle_steps - particle_steps_at_start_) / s : 0.0;
   }
+  // Whole steps of dt in `duration` (at least 1), rounded; bounded before the conversion (the
+  // scene's bounds and the cost limit keep real values far below).
+  std::int64_t StepsIn(double duration) const {
+    const double steps = std::round(duration / dt_);
+    if (!(steps <= 1e15))
+      throw InvalidParameters(fmt::format("{}: {:.4g} s is {:.4g} steps of dt = {:.4g} s: more than 1e15",
+                                          scene_.source, duration, steps, dt_));
+    return std::max<std::int64_t>(1, static_cast<std::int64_t>(steps));
+  }
   void Advance(std::int64_t steps) {
     state_.particle_steps += double(sim_.particles().size()) * double(steps);
     sim_.Step(steps);
+  }
+  // Runs state_.pending_steps in slices of kStopPollSteps, reading the stop flag before each;
+  // returns false when stopped (what is left stays in pending_steps, saved in the checkpoint).
+  // Step(a) then Step(b) is bit for bit Step(a + b), so slicing changes no result.
+  bool RunPending() {
+    while (state_.pending_steps > 0) {
+      if (StopRequested()) return false;
+      const std::int64_t n = std::min(state_.pending_steps, kStopPollSteps);
+      Advance(n);
+      state_.pending_steps -= n;
+    }
+    return true;
   }
 
   // --- checkpoints -----------------------------------------------------------------------
@@ -198,7 +233,7 @@ class HopperRunner {
                                                     double(s.settle_steps), s.t_open, s.initial_mass,
                                                     s.removed_before, s.next_checkpoint, double(s.next_field),
                                                     s.next_snapshot, double(s.snapshot_index), s.wall_time_before,
-                                                    s.particle_steps});
+                                                    s.particle_steps, double(s.pending_steps)});
     f.PutDoubles("run.ts", s.ts);
     f.PutDoubles("run.v_out", s.v_out);
     f.PutDoubles("run.mass_flow", s.mass_flow);
@@ -233,21 +268,36 @@ class HopperRunner {
     if (f.String("run.scene_key") != SceneKey(scene_))
       throw Error("--resume: " + path + " was written for another scene (the scene file changed)");
     sim_.RestoreState(f);
-    RunState& s = state_;
+    RunState s;  // checked in full before it replaces state_
     const auto v = f.Doubles("run.scalars");
-    s.phase = int(v.at(0));
-    s.settled = v.at(1) != 0;
-    s.settle_time = v.at(2);
-    s.settle_steps = std::int64_t(v.at(3));
-    s.t_open = v.at(4);
-    s.initial_mass = v.at(5);
-    s.removed_before = v.at(6);
-    s.next_checkpoint = v.at(7);
-    s.next_field = std::uint64_t(v.at(8));
-    s.next_snapshot = v.at(9);
-    s.snapshot_index = std::uint64_t(v.at(10));
-    s.wall_time_before = v.at(11);
-    s.particle_steps = v.size() > 12 ? v.at(12) : 0.0;  // absent in checkpoints before it was kept
+    auto check = [&](bool ok, const std::string& section, const std::string& rule) {
+      if (!ok) throw CheckpointError(path, section, ": " + rule);
+    };
+    check(v.size() >= 12 && v.size() <= 14, "run.scalars", fmt::format("{} values: must be 12 to 14", v.size()));
+    for (std::size_t i = 0; i < v.size(); ++i)
+      check(std::isfinite(v[i]) && v[i] >= 0, "run.scalars", fmt::format("[{}] = {}: must be finite and >= 0", i, v[i]));
+    auto whole = [&](std::size_t i, double max, const char* what) {
+      check(v[i] == std::floor(v[i]) && v[i] <= max, "run.scalars",
+            fmt::format("{} = {}: must be a whole number <= {}", what, v[i], max));
+      return v[i];
+    };
+    s.phase = int(whole(0, 1, "phase (0 settling, 1 discharging)"));
+    s.settled = whole(1, 1, "settled (0 or 1)") != 0;
+    s.settle_time = v[2];
+    s.settle_steps = std::int64_t(whole(3, 9.0e15, "settle steps"));
+    s.t_open = v[4];
+    check(s.t_open <= sim_.time(), "run.scalars", fmt::format("t_open = {}: must be <= the time {}", s.t_open, sim_.time()));
+    s.initial_mass = v[5];
+    s.removed_before = v[6];
+    s.next_checkpoint = v[7];
+    s.next_field = std::uint64_t(whole(8, double(field_times_.size()), "next field (index into field_times)"));
+    s.next_snapshot = v[9];
+    s.snapshot_index = std::uint64_t(whole(10, 99999, "snapshot index"));
+    s.wall_time_before = v[11];
+    s.particle_steps = v.size() > 12 ? v[12] : 0.0;  // absent in checkpoints before it was kept
+    s.pending_steps = v.size() > 13
+                          ? std::int64_t(whole(13, double(std::max(steps_per_sample_, settle_chunk_)), "pending steps"))
+                          : 0;
     s.ts = f.Doubles("run.ts");
     s.v_out = f.Doubles("run.v_out");
     s.mass_flow = f.Doubles("run.mass_flow");
@@ -260,13 +310,47 @@ class HopperRunner {
     s.profile_n = f.Doubles("run.profile_n");
     s.pvd_times = f.Doubles("run.pvd_times");
     s.pvd_files = f.String("run.pvd_files");
-    counter_.Restore(f.U32("run.crossed"), f.U32("run.above"), f.Double("run.crossed_mass"));
+    check(s.phase == 1 || s.ts.empty(), "run.ts", fmt::format("{} samples while settling: must be none", s.ts.size()));
+    const std::pair<const char*, const std::vector<double>*> columns[] = {
+        {"run.ts", &s.ts},         {"run.v_out", &s.v_out}, {"run.mass_flow", &s.mass_flow},
+        {"run.discharged", &s.discharged}, {"run.left", &s.left},   {"run.solid", &s.solid},
+        {"run.v_mean", &s.v_mean}, {"run.in_zone", &s.in_zone}, {"run.profile_sum", &s.profile_sum},
+        {"run.profile_n", &s.profile_n}, {"run.pvd_times", &s.pvd_times}};
+    for (const auto& [name, values] : columns) {
+      const std::size_t expected = std::string_view(name).starts_with("run.profile") ? s.ts.size() * std::size_t(bins_)
+                                   : std::string_view(name) == "run.pvd_times"   ? values->size()
+                                                                                 : s.ts.size();
+      check(values->size() == expected, name,
+            fmt::format("{} values: must be {} (as many as run.ts{})", values->size(), expected,
+                        std::string_view(name).starts_with("run.profile") ? " x radial bins" : ""));
+      for (std::size_t i = 0; i < values->size(); ++i)
+        check(std::isfinite((*values)[i]), name, fmt::format("[{}] = {}: must be finite", i, (*values)[i]));
+    }
+    for (std::size_t i = 1; i < s.ts.size(); ++i)
+      check(s.ts[i] >= s.ts[i - 1], "run.ts", fmt::format("[{}] = {} < [{}]: times must not decrease", i, s.ts[i], i - 1));
+    check(std::size_t(std::count(s.pvd_files.begin(), s.pvd_files.end(), '\n')) == s.pvd_times.size(), "run.pvd_files",
+          fmt::format("must name one file per line for the {} times of run.pvd_times", s.pvd_times.size()));
+    check(s.pvd_files.find('/') == std::string::npos, "run.pvd_files", "file names must not contain '/'");
+    const auto crossed = f.U32("run.crossed"), above = f.U32("run.above");
+    const std::uint32_t next_id = sim_.particles().next_id;
+    for (const auto* ids : {&crossed, &above})
+      for (std::size_t i = 0; i < ids->size(); ++i)
+        check((*ids)[i] < next_id, ids == &crossed ? "run.crossed" : "run.above",
+              fmt::format("[{}] = {}: must be < the next particle id {}", i, (*ids)[i], next_id));
+    const double crossed_mass = f.Double("run.crossed_mass");
+    check(std::isfinite(crossed_mass) && crossed_mass >= 0, "run.crossed_mass",
+          fmt::format("{}: must be finite and >= 0", crossed_mass));
     const auto nf = f.Doubles("run.no_flow");
-    no_flow_.Restore(nf.at(0) != 0 ? std::optional<double>(nf.at(1)) : std::nullopt, nf.at(2) != 0);
+    check(nf.size() == 3, "run.no_flow", fmt::format("{} values: must be 3", nf.size()));
+    check((nf[0] == 0 || nf[0] == 1) && (nf[2] == 0 || nf[2] == 1) && std::isfinite(nf[1]), "run.no_flow",
+          fmt::format("({}, {}, {}): flags must be 0 or 1, the time finite", nf[0], nf[1], nf[2]));
+    counter_.Restore(crossed, above, crossed_mass);
+    no_flow_.Restore(nf[0] != 0 ? std::optional<double>(nf[1]) : std::nullopt, nf[2] != 0);
+    state_ = std::move(s);
     std::size_t pos = 0;
-    for (double t : s.pvd_times) {
-      const std::size_t end = s.pvd_files.find('\n', pos);
-      pvd_.Add(t, s.pvd_files.substr(pos, end - pos));
+    for (double t : state_.pvd_times) {
+      const std::size_t end = state_.pvd_files.find('\n', pos);
+      pvd_.Add(t, state_.pvd_files.substr(pos, end - pos));
       pos = end + 1;
     }
     particle_steps_at_start_ = state_.particle_steps;
@@ -279,9 +363,14 @@ class HopperRunner {
     const CheckpointFile f = CheckpointFile::Read(path);
     sim_.RestoreState(f);
     const auto v = f.Doubles("packing.scalars");
-    state_.settled = v.at(0) != 0;
-    state_.settle_time = v.at(1);
-    state_.settle_steps = std::int64_t(v.at(2));
+    if (!(v.size() == 3 && (v[0] == 0 || v[0] == 1) && std::isfinite(v[1]) && v[1] >= 0 && v[2] >= 0 &&
+          v[2] <= 9e15 && v[2] == std::floor(v[2])))
+      throw CheckpointError(path, "packing.scalars",
+                            ": must be 3 values: settled (0 or 1), settle time (finite, >= 0), settle steps "
+                            "(a whole number >= 0)");
+    state_.settled = v[0] != 0;
+    state_.settle_time = v[1];
+    state_.settle_steps = std::int64_t(v[2]);
     state_.phase = 0;
     state_.next_checkpoint = sim_.time() + scene_.output.checkpoint_interval;
     packing_reused_ = true;
@@ -300,8 +389,14 @@ class HopperRunner {
   void MaybeCheckpoint() {
     if (scene_.output.checkpoint_interval <= 0) return;
     if (sim_.time() + 1e-12 < state_.next_checkpoint) return;
-    while (state_.next_checkpoint <= sim_.time() + 1e-12) state_.next_checkpoint += scene_.output.checkpoint_interval;
+    state_.next_checkpoint = NextMultipleAfter(sim_.time() + 1e-12, scene_.output.checkpoint_interval);
     WriteCheckpoint();
+  }
+  // The first multiple of `interval` after t, computed directly (a loop of += never advances when
+  // the interval is below t's resolution), and always > t.
+  static double NextMultipleAfter(double t, double interval) {
+    const double next = (std::floor(t / interval) + 1.0) * interval;
+    return next > t ? next : std::nextafter(t, std::numeric_limits<double>::infinity());
   }
 
   // --- phases ----------------------------------------------------------------------------
@@ -311,14 +406,17 @@ class HopperRunner {
       state_.phase = 0;
       return true;
     }
-    const std::int64_t chunk = std::max<std::int64_t>(20, std::llround(2e-4 / dt_));
     // Particles are inserted at rest: the kinetic-energy criterion only means "settled" once
     // they have had time to fall through the insertion region (twice the free-fall time).
     const double min_settle_time = 2.0 * std::sqrt(2.0 * model_.insertion_top / kStandardGravity);
     const double limit = std::max(scene_.fill.max_settle_time, min_settle_time);
-    while (sim_.time() < limit) {
-      if (StopRequested()) return false;
-      Advance(chunk);
+    while (true) {
+      if (state_.pending_steps == 0) {  // a resumed chunk goes on where it stopped
+        if (!(sim_.time() < limit)) break;
+        if (StopRequested()) return false;
+        state_.pending_steps = settle_chunk_;
+      }
+      if (!RunPending()) return false;
       const double ke = sim_.particles().KineticEnergy() / double(std::max<std::size_t>(1, sim_.particles().size()));
       progress_.Report("settle", sim_.time(), limit, 0.0, Rate(start));
       if (ke < scene_.fill.settle_kinetic_energy && sim_.time() >= min_settle_time) {
@@ -363,6 +461,8 @@ class HopperRunner {
     if (scene_.output.snapshot_interval > 0 && t >= state_.next_snapshot - 1e-12) {
       WriteSnapshot(t);
       state_.next_snapshot += scene_.output.snapshot_interval;
+      if (!(state_.next_snapshot > t - 1e-12))  // an interval below t's resolution: the next multiple
+        state_.next_snapshot = NextMultipleAfter(t, scene_.output.snapshot_interval);
     }
     while (state_.next_field < field_times_.size() &&
            t >= field_times_[state_.next_field] - 0.5 * interval_) {
@@ -376,10 +476,10 @@ class HopperRunner {
       dem::analysis::AxisymmetricGrid grid;
       grid.r_max = scene_.geometry.TopRadius();
       grid.width = scene_.output.field_width * d;
-      grid.r_bins = std::max(4, static_cast<int>(grid.r_max / (0.5 * d)));
+      grid.r_bins = GridBins(grid.r_max, 0.5 * d);
       grid.z_min = 0.0;
       grid.z_max = std::max(model_.wall_top, 4 * grid.width);
-      grid.z_bins = std::max(4, static_cast<int>(grid.z_max / (0.5 * d)));
+      grid.z_bins = GridBins(grid.z_max, 0.5 * d);
       dem::analysis::CoarseGrain(View(sim_.particles()), grid).WriteCsv(path);
       ++state_.next_field;
     }
@@ -392,10 +492,10 @@ class HopperRunner {
     grid.x_max = scene_.geometry.TopRadius();
     grid.x_min = -grid.x_max;
     grid.width = scene_.output.field_width * d;
-    grid.x_bins = std::max(4, static_cast<int>((grid.x_max - grid.x_min) / (0.5 * d)));
+    grid.x_bins = GridBins(grid.x_max - grid.x_min, 0.5 * d);
     grid.z_min = 0.0;
     grid.z_max = std::max(model_.wall_top, 4 * grid.width);
-    grid.z_bins = std::max(4, static_cast<int>(grid.z_max / (0.5 * d)));
+    grid.z_bins = GridBins(grid.z_max, 0.5 * d);
     grid.depth = scene_.geometry.depth;
     dem::analysis::CoarseGrainPlane(View(sim_.particles()), grid).WriteCsv(path);
   }
@@ -444,16 +544,19 @@ class HopperRunner {
 
   bool Discharge(Clock::time_point start) {
     while (true) {
-      const double t = sim_.time() - state_.t_open;
-      WriteOutputsAt(t);
-      const std::string end = EndCondition(t);
-      if (!end.empty()) {
-        summary_.end_reason = end;
-        summary_.completed = true;
-        return true;
+      if (state_.pending_steps == 0) {  // a resumed sample interval goes on where it stopped
+        const double t = sim_.time() - state_.t_open;
+        WriteOutputsAt(t);
+        const std::string end = EndCondition(t);
+        if (!end.empty()) {
+          summary_.end_reason = end;
+          summary_.completed = true;
+          return true;
+        }
+        if (StopRequested()) return false;
+        state_.pending_steps = steps_per_sample_;
       }
-      if (StopRequested()) return false;
-      Advance(steps_per_sample_);
+      if (!RunPending()) return false;
       Sample();
       if (state_.ts.size() % 50 == 0) WriteTimeseries();
       progress_.Report("discharge", sim_.time() - state_.t_open, scene_.discharge.max_time, counter_.total_mass(),
@@ -600,6 +703,7 @@ class HopperRunner {
   double dt_ = 0, interval_ = 0;
   std::size_t particles_ = 0;
   std::int64_t steps_per_sample_ = 1;
+  std::int64_t settle_chunk_ = 20;
   double particle_steps_at_start_ = 0;
   std::vector<double> field_times_;
 };

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "silo/core/error.hpp"
@@ -128,6 +129,8 @@ HopperScene ReadScene(const InputTable& t) {
   if (const auto contact = t.OptionalTable("contact")) {
     s.particle_particle = ReadPair(*contact, s.particle_particle);
     s.particle_wall = s.particle_particle;
+    // With wall_material = the particle material, the walls get a copy of it (hopper_builder.cpp),
+    // so these particle-wall values apply all the same.
     if (const auto wall = contact->OptionalTable("wall")) s.particle_wall = ReadPair(*wall, s.particle_wall);
     const std::string cohesion = contact->GetChoice("cohesion_model", {"none", "sjkr", "sjkr2"}, "sjkr");
     s.cohesion_model = cohesion == "none"   ? dem::CohesionChoice::kNone
@@ -163,13 +166,9 @@ HopperScene ReadScene(const InputTable& t) {
   }
 
   const InputTable fill = t.RequireTable("fill");
-  if (const auto count = fill.OptionalInt("count")) {
-    if (*count <= 0) fill.Fail("count", "must be > 0");
-    s.fill.count = static_cast<std::size_t>(*count);
-  }
+  if (const auto count = fill.OptionalInt("count", 1, 1'000'000'000)) s.fill.count = static_cast<std::size_t>(*count);
   s.fill.height = ReadQuantity(fill, "height", Dimension::kLength, 0.0);
-  const std::int64_t seed = fill.GetInt("seed", 1);
-  if (seed < 0) fill.Fail("seed", "must be >= 0");
+  const std::int64_t seed = fill.GetInt("seed", 1, 0, std::numeric_limits<std::int64_t>::max());
   s.fill.seed = static_cast<std::uint64_t>(seed);
   s.fill.settle_kinetic_energy =
       ReadQuantity(fill, "settle_kinetic_energy", Dimension::kEnergy, s.fill.settle_kinetic_energy);
@@ -200,7 +199,7 @@ HopperScene ReadScene(const InputTable& t) {
     out.snapshot_interval = ReadQuantity(*o, "snapshot_interval", Dimension::kTime, out.snapshot_interval);
     out.field_times = o->GetDoubleArray("field_times");
     out.checkpoint_interval = ReadQuantity(*o, "checkpoint_interval", Dimension::kTime, out.checkpoint_interval);
-    out.radial_bins = static_cast<int>(o->GetInt("radial_bins", out.radial_bins));
+    out.radial_bins = static_cast<int>(o->GetInt("radial_bins", out.radial_bins, 1, 10000));
     out.zone_height = o->GetDouble("zone_height", out.zone_height);
     out.field_width = o->GetDouble("field_width", out.field_width);
     RequireValidAt(out, *o);

@@ -56,24 +56,29 @@ void AddVerticalWalls(dem::Walls& walls, const HopperGeometry& g, double wall_to
 }
 
 std::size_t Fill(dem::Particles& particles, const HopperGeometry& g, dem::InsertionOptions ins,
-                 std::size_t count, double r_max, double* top) {
+                 std::size_t count, double r_max, double* top, bool* stopped) {
   const double t = std::tan(g.half_angle);
   // A centre at height z clears the inclined wall if x <= half-width(z) - r / cos(theta).
   const double margin = r_max / std::cos(g.half_angle) + 0.05 * r_max;
   ins.periodic = PeriodicBox(g);
   std::size_t inserted = 0;
   auto insert = [&](double z0, double z1, double half_width) {
-    if (inserted >= count || z1 - z0 < 2.0 * r_max || half_width <= r_max) return;
+    if (*stopped || inserted >= count || z1 - z0 < 2.0 * r_max || half_width <= r_max) return;
     dem::InsertionRegion region;
     region.lo = {-half_width, -0.5 * g.depth, z0};
     region.hi = {half_width, 0.5 * g.depth, z1};
     ins.count = count - inserted;
-    inserted += dem::InsertParticles(particles, region, ins).inserted;
+    const dem::InsertionResult r = dem::InsertParticles(particles, region, ins);
+    inserted += r.inserted;
+    *stopped = r.stopped;
     ins.seed += 7919;  // the next region draws other numbers, reproducibly
   };
   const double layer = 4.0 * r_max;
   const double z_converging = std::min(*top, g.cone_height);
-  for (double z0 = r_max; z0 + 2.0 * r_max <= z_converging; z0 += layer) {  // r_max above the plug
+  // Bounded by the layer count too: z0 += layer never advances when a layer is below z's resolution.
+  const double layers = std::floor((z_converging - 3.0 * r_max) / layer) + 2.0;
+  double k = 0;
+  for (double z0 = r_max; z0 + 2.0 * r_max <= z_converging && k < layers && !*stopped; z0 += layer, ++k) {
     const double z1 = std::min(z0 + layer, z_converging);
     // The half-width at the lowest centre (z0 + r) bounds the layer; a box edge is r beyond a centre.
     insert(z0, z1, g.OutletRadius() + (z0 + r_max) * t - margin + r_max);

@@ -28,9 +28,9 @@ void AddVerticalWalls(dem::Walls& walls, const HopperGeometry& g, double wall_to
 /// Inserts up to `count` particles below `top` [m], in layers of boxes two diameters high, each
 /// narrowed so that its spheres clear the inclined walls; then in boxes of the vertical section
 /// above until all are in (at most 80 more). Returns how many were inserted; *top becomes the top
-/// of the last region used [m].
+/// of the last region used [m]; *stopped is set if ins.stop_requested stopped it.
 std::size_t Fill(dem::Particles& particles, const HopperGeometry& g, dem::InsertionOptions ins,
-                 std::size_t count, double r_max, double* top);
+                 std::size_t count, double r_max, double* top, bool* stopped);
 /// The two wall profiles (x, z) for VTK: left and right, each from the outlet to wall_top.
 std::vector<std::vector<std::pair<double, double>>> WallProfiles(const HopperGeometry& g, double wall_top);
 

@@ -60,6 +60,8 @@ void RegisterDemRunCommand(CLI::App& dem) {
   cmd->add_option("--threads", o->run.threads, "OpenMP threads (default 1)")->check(CLI::Range(1, 1024));
   cmd->add_flag("--resume", o->run.resume, "continue from the last checkpoint in --out");
   cmd->add_flag("--quiet", o->quiet, "no progress output");
+  cmd->add_flag("--force", o->run.force,
+                "run even if the estimated cost exceeds 1e13 particle-steps (about a month on one core)");
   cmd->callback([o] { Run(*o); });
 }
 

@@ -33,6 +33,9 @@ int main(int argc, char** argv) {
   } catch (const silo::InvalidParameters& e) {
     std::fprintf(stderr, "silo: invalid parameters: %s\n", e.what());
     return 2;
+  } catch (const silo::Interrupted& e) {
+    std::fprintf(stderr, "silo: %s\n", e.what());
+    return 130;
   } catch (const silo::Error& e) {
     std::fprintf(stderr, "silo: error: %s\n", e.what());
     return 1;

@@ -131,10 +131,11 @@ ShearTest FromCsv(const CsvTable& csv, const std::string& source) {
     const auto& row = csv.rows[r];
     const std::string at = "row " + std::to_string(r + 1);
     const double lv = row[c_level], pt = row[c_point];
-    if (lv < 0 || lv != std::floor(lv))
-      FailAt(where, at + " level", Num(lv), "must be an integer >= 0");
-    if (pt < 0 || pt != std::floor(pt))
-      FailAt(where, at + " point", Num(pt), "must be an integer >= 0");
+    // Checked before the conversion to int: 2147483648 must not wrap to -2147483648.
+    if (!(lv >= 0 && lv <= 1e6 && lv == std::floor(lv)))
+      FailAt(where, at + " level", Num(lv), "must be an integer in [0, 1000000]");
+    if (!(pt >= 0 && pt <= 1e6 && pt == std::floor(pt)))
+      FailAt(where, at + " point", Num(pt), "must be an integer in [0, 1000000]");
     const StressPoint p{row[c_sigma] * unit_sigma, row[c_tau] * unit_tau};
     const int l = static_cast<int>(lv), k = static_cast<int>(pt);
     if (l == 0) {

@@ -36,6 +36,9 @@ class CheckpointFile {
   std::string String(const std::string& name) const;
   double Double(const std::string& name) const;
 
+  /// The file it was read from ("" for one built in memory): named by content errors.
+  const std::string& source() const { return source_; }
+
   std::string Serialize() const;
   static CheckpointFile Deserialize(const std::string& bytes, const std::string& source);
   void Write(const std::string& path) const;  ///< atomic
@@ -50,6 +53,7 @@ class CheckpointFile {
   };
   const Section& Get(const std::string& name, Type type) const;
   std::map<std::string, Section> sections_;
+  std::string source_;
 };
 
 /// 64-bit FNV-1a hash of bytes (checksums, cache keys).

@@ -37,6 +37,29 @@ class InputError : public Error {
   std::string key_, value_, rule_;
 };
 
+/// A checkpoint or packing file whose container is sound (checksum, version) but whose content is
+/// not: an index out of range, arrays of unequal length, a non-finite time. A file on disk is
+/// input like any other, so its content is validated before any of it is used.
+class CheckpointError : public Error {
+ public:
+  /// `source`: the file; `section`: the section (field) at fault; `rule`: "[3] = 7: must be < 2".
+  CheckpointError(const std::string& source, std::string section, const std::string& rule);
+  const std::string& section() const { return section_; }
+
+ private:
+  std::string section_;
+};
+
+/// A run stopped on request (SIGINT/SIGTERM) at a point with nothing to resume from (the fill).
+class Interrupted : public Error {
+ public:
+  using Error::Error;
+};
+
+/// Cuts a value quoted in a message to `max_chars` characters (plus "..." and the length), so a
+/// 2 MB line gives a short message.
+std::string Abbreviate(const std::string& value, std::size_t max_chars = 80);
+
 /// A numerical routine (ODE solver, root finder, fit) failed; the message names it and the cause.
 class NumericalError : public Error {
  public:

@@ -32,12 +32,16 @@ class InputTable {
   const std::string& path() const { return path_; }
   const std::string& file() const;
 
-  // Scalars. Integers are accepted where a double is asked for.
+  // Scalars. Integers are accepted where a double is asked for; nan and inf are refused ("not
+  // finite") wherever a number is read.
   double GetDouble(std::string_view key, double default_value) const;
   std::optional<double> OptionalDouble(std::string_view key) const;
   double RequireDouble(std::string_view key) const;
   std::int64_t GetInt(std::string_view key, std::int64_t default_value) const;
   std::optional<std::int64_t> OptionalInt(std::string_view key) const;
+  /// An integer in [min, max], checked before any narrowing: the error names the range.
+  std::int64_t GetInt(std::string_view key, std::int64_t default_value, std::int64_t min, std::int64_t max) const;
+  std::optional<std::int64_t> OptionalInt(std::string_view key, std::int64_t min, std::int64_t max) const;
   bool GetBool(std::string_view key, bool default_value) const;
   std::string GetString(std::string_view key, const std::string& default_value) const;
   std::optional<std::string> OptionalString(std::string_view key) const;

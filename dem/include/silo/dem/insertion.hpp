@@ -8,6 +8,7 @@
 // region, which is then the periodic box.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 
@@ -37,6 +38,8 @@ struct InsertionOptions {
   int max_attempts = 1000;  ///< candidates per particle before giving up (>= 1)
   Vec3 velocity;            ///< initial velocity [m/s]
   PeriodicOptions periodic;  ///< the simulation's periodic axes (box regions only)
+  /// Read before each particle: set (SIGINT/SIGTERM), the insertion stops early (result.stopped).
+  const std::atomic<bool>* stop_requested = nullptr;
   bool IsValid(std::string* error) const;
 };
 
@@ -44,6 +47,7 @@ struct InsertionResult {
   std::size_t inserted = 0;
   std::size_t requested = 0;
   double mass = 0.0;  ///< inserted mass [kg]
+  bool stopped = false;  ///< stopped by options.stop_requested
 };
 
 /// Inserts up to options.count spheres; returns how many fitted (the caller decides whether fewer

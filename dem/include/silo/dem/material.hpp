@@ -33,6 +33,7 @@ struct PairProperties {
   double rolling_friction = 0.0;         ///< mu_r [-] (>= 0), used only by rolling models
   double cohesion_energy_density = 0.0;  ///< k of Eq. (6) [J/m^3] (>= 0)
   bool IsValid(std::string* error) const;
+  bool operator==(const PairProperties&) const = default;
 };
 
 /// Derived parameters of one material pair, read by the contact kernel.

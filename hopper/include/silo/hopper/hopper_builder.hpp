@@ -11,6 +11,7 @@
 // (warning above 20 %, refusal above 100 % unless force).
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,11 +33,28 @@ struct HopperModel {
 /// Number of particles that fill the hopper to `height` at a settled solid fraction of 0.58.
 std::size_t EstimateParticleCount(const HopperScene& scene, double height);
 
+/// Largest estimated cost of a run, in particle-steps, built without `force`: about a month of one
+/// core at the solver's 5e6 particle-steps/s.
+inline constexpr double kMaxParticleSteps = 1e13;
+
+struct BuildLimits {
+  /// Refuse a scene whose estimated particles x (settle + discharge steps) exceeds this.
+  double max_particle_steps = kMaxParticleSteps;
+  /// Read during the fill: set, BuildHopper throws silo::Interrupted.
+  const std::atomic<bool>* stop_requested = nullptr;
+};
+
+/// Estimated cost of a run [particle-steps]: particles x (longest settle + max_time) / dt.
+double EstimateParticleSteps(const HopperScene& scene, std::size_t particles, double time_step,
+                             double insertion_top);
+
 /// Builds and initialises the simulation with `threads` OpenMP threads. Throws InvalidParameters
-/// or InputError-free silo::Error with the reason (e.g. the fill does not fit).
+/// or InputError-free silo::Error with the reason (e.g. the fill does not fit, or the estimated
+/// cost exceeds limits.max_particle_steps), silo::Interrupted when stopped during the fill.
 /// If `failure_dump_path` is set, the watchdog writes the last good state there (CSV) when a run
 /// fails.
-HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string& failure_dump_path = "");
+HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string& failure_dump_path = "",
+                        const BuildLimits& limits = {});
 
 /// The hopper wall profile (r, z) for VTK output (a slot: the right wall's (x, z)).
 std::vector<std::pair<double, double>> HopperProfile(const HopperScene& scene, double wall_top);

@@ -30,9 +30,15 @@ struct RunOptions {
   bool progress = true;         ///< progress bar on a terminal, plain lines otherwise
   std::string packing_cache;    ///< folder of cached settled packings ("" = out_dir/../packings)
                                 ///< checkpoint.bin in out_dir every checkpoint_interval
-  /// Set asynchronously (SIGINT/SIGTERM): the run writes a checkpoint and stops cleanly.
+  /// Set asynchronously (SIGINT/SIGTERM): the run writes a checkpoint and stops cleanly. Read
+  /// every kStopPollSteps steps and before each particle of the fill.
   const std::atomic<bool>* stop_requested = nullptr;
+  /// Run even if the estimated cost exceeds hopper::kMaxParticleSteps (`silo dem run --force`).
+  bool force = false;
 };
+
+/// Steps between two reads of RunOptions::stop_requested.
+inline constexpr std::int64_t kStopPollSteps = 64;
 
 struct RunSummary {
   bool completed = false;        ///< false when stopped by a signal (resumable)
