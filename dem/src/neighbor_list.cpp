@@ -35,16 +35,19 @@ void CellList::Build(const Particles& p, double cell_size, const PeriodicBox& bo
     if (box_.Periodic(d)) lo_[d] = box_.lo[d];
   // Enlarge cells until the grid has at most kMaxCellsPerParticle cells per particle.
   double size = cell_size;
+  // Counted in double and converted only once they fit: a particle far away must not overflow.
   for (;;) {
-    std::size_t cells = 1;
+    double cells = 1, dims[3];
     for (int d = 0; d < 3; ++d) {
-      dims_[d] = box_.Periodic(d)
-                     ? std::max(1, static_cast<int>(std::floor(box_.length[d] / size)))
-                     : std::max(1, static_cast<int>(std::floor((hi[d] - lo_[d]) / size)) + 1);
-      cells *= static_cast<std::size_t>(dims_[d]);
+      dims[d] = box_.Periodic(d) ? std::max(1.0, std::floor(box_.length[d] / size))
+                                 : std::max(1.0, std::floor((hi[d] - lo_[d]) / size) + 1.0);
+      cells *= dims[d];
     }
-    if (cells <= kMaxCellsPerParticle * n + 27) break;
-    size *= 1.26;
+    if (cells <= double(kMaxCellsPerParticle * n + 27)) {
+      for (int d = 0; d < 3; ++d) dims_[d] = static_cast<int>(dims[d]);
+      break;
+    }
+    size *= cells > 1e30 ? std::cbrt(cells / double(kMaxCellsPerParticle * n + 27)) : 1.26;
   }
   for (int d = 0; d < 3; ++d)
     inv_cell_[d] = box_.Periodic(d) ? dims_[d] / box_.length[d] : 1.0 / size;
@@ -54,7 +57,8 @@ void CellList::Build(const Particles& p, double cell_size, const PeriodicBox& bo
   for (std::size_t i = 0; i < n; ++i) {
     int ijk[3];
     for (int d = 0; d < 3; ++d)
-      ijk[d] = std::clamp(static_cast<int>(((*c[d])[i] - lo_[d]) * inv_cell_[d]), 0, dims_[d] - 1);
+      ijk[d] = static_cast<int>(std::clamp(std::floor(((*c[d])[i] - lo_[d]) * inv_cell_[d]), 0.0,
+                                           double(dims_[d] - 1)));
     const std::uint32_t cell =
         static_cast<std::uint32_t>((ijk[2] * dims_[1] + ijk[1]) * dims_[0] + ijk[0]);
     cell_of_[i] = cell;

@@ -11,4 +11,5 @@ silo_add_test(dem
     scene_components_test.cpp
     periodic_test.cpp
     wall_plane_strip_test.cpp
+    checkpoint_validation_test.cpp
   LIBS silo::dem)
