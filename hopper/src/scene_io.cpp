@@ -24,6 +24,10 @@ void RequireValidAt(const T& value, const InputTable& table) {
   auto [field, rule] = SplitValidationMessage(message);
   if (const auto dot = field.rfind('.'); dot != std::string::npos) field = field.substr(dot + 1);
   if (table.Has(field)) table.Fail(field, rule);
+  // A slot's width read from outlet_width: point at it.
+  if (field == "outlet_diameter" && table.Has("outlet_width")) table.Fail("outlet_width", rule);
+  // diameter_min/max given as one `diameter`: point at it.
+  if (field.starts_with("diameter_") && table.Has("diameter")) table.Fail("diameter", rule);
   throw InputError(table.Where(), table.path().empty() ? field : table.path() + "." + field, "",
                    rule + " (value from the defaults)");
 }
@@ -207,7 +211,17 @@ HopperScene ReadScene(const InputTable& t) {
   t.RejectUnknownKeys();
 
   std::string message;
-  if (!s.IsValid(&message)) throw InputError(InputLocation{t.file(), 0}, "", "", message);
+  if (!s.IsValid(&message)) {
+    // A rule across sections ("hopper.cylinder_height ..."): at the key's line where it was given.
+    const auto [field, rule] = SplitValidationMessage(message);
+    if (const auto dot = field.find('.'); dot != std::string::npos && t.Has(field.substr(0, dot))) {
+      const InputTable section = t.RequireTable(field.substr(0, dot));
+      const std::string key = field.substr(dot + 1);
+      if (section.Has(key)) section.Fail(key, rule);
+      if (key == "outlet_diameter" && section.Has("outlet_width")) section.Fail("outlet_width", rule);
+    }
+    throw InputError(InputLocation{t.file(), 0}, field, "", rule);
+  }
   return s;
 }
 

@@ -1,0 +1,259 @@
+// The reproducers of the bad-input campaign (issue 16), each a test: scenes that never ended or
+// could not be stopped are refused at once with the key and the reason, numbers out of range are
+// refused before they narrow or overflow, and a run's checkpoint or packing with a valid checksum
+// but wrong content is refused naming the section. Every refusal here comes before any DEM step.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <regex>
+
+#include "silo/core/checkpoint_file.hpp"
+#include "silo/core/error.hpp"
+#include "silo/core/input_table.hpp"
+#include "silo/hopper/hopper_builder.hpp"
+#include "silo/hopper/hopper_run.hpp"
+#include "silo/hopper/scene_io.hpp"
+#include "test_paths.hpp"
+
+namespace silo::hopper {
+namespace {
+
+// A hopper of 40 particles that settles and discharges in about a second of wall time.
+const std::string kTiny = R"(name = "tiny"
+[hopper]
+outlet_diameter = "6 mm"
+half_angle = 20.0
+cone_height = "8 mm"
+wall_material = "wall"
+[particles]
+diameter = "1 mm"
+material = "particle"
+[[material]]
+name = "particle"
+youngs_modulus = "10 MPa"
+poisson_ratio = 0.3
+density = 1190
+[[material]]
+name = "wall"
+youngs_modulus = "10 MPa"
+poisson_ratio = 0.3
+density = 1190
+[contact]
+restitution = 0.5
+friction = 0.5
+cohesion_model = "none"
+[fluid]
+model = "none"
+[time]
+step_fraction = 0.15
+[fill]
+count = 40
+max_settle_time = 0.02
+[discharge]
+end = "time"
+max_time = 0.02
+[output]
+timeseries_interval = "2 ms"
+checkpoint_interval = 0.005
+)";
+
+// kTiny with `key = value` replaced (or added to [section] when absent).
+std::string With(const std::string& section, const std::string& key, const std::string& value) {
+  std::string text = kTiny;
+  const std::regex line("\n" + key + " = [^\n]*");
+  const std::size_t at = text.find("\n[" + section + "]");
+  const std::size_t end = text.find("\n[", at + 1);
+  std::string body = text.substr(at, end == std::string::npos ? std::string::npos : end - at);
+  if (std::regex_search(body, line)) body = std::regex_replace(body, line, "\n" + key + " = " + value);
+  else body += "\n" + key + " = " + value;
+  return text.substr(0, at) + body + (end == std::string::npos ? "" : text.substr(end));
+}
+
+HopperScene Parse(const std::string& text) { return ReadScene(InputTable::ParseString(text, "tiny.toml")); }
+
+// The scene is refused while read, naming `key` and a rule containing `rule`.
+void ExpectRefused(const std::string& text, const std::string& key, const std::string& rule) {
+  try {
+    Parse(text);
+    ADD_FAILURE() << key << ": accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("tiny.toml:"), std::string::npos) << e.what();
+    EXPECT_NE(e.key().find(key), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(rule), std::string::npos) << e.what();
+    EXPECT_LT(std::string(e.what()).size(), 600u) << "message not cut";
+  }
+}
+
+TEST(Hardening, TinySceneIsValid) { EXPECT_NO_THROW(Parse(kTiny)); }
+
+TEST(Hardening, ScenesThatNeverEndAreRefusedWithTheirReason) {
+  ExpectRefused(With("output", "checkpoint_interval", "1e-20"), "checkpoint_interval", ">= 1e-6 s");
+  ExpectRefused(With("particles", "diameter", "1e-308"), "diameter", ">= 1e-6 m");
+  std::string slot = With("hopper", "shape", "\"slot\"");
+  slot = std::regex_replace(slot, std::regex("outlet_diameter = [^\n]*"), "outlet_width = \"6 mm\"\ndepth = \"4 mm\"");
+  EXPECT_NO_THROW(Parse(slot));
+  ExpectRefused(std::regex_replace(slot, std::regex("diameter = \"1 mm\""), "diameter = 1e-308"), "diameter",
+                ">= 1e-6 m");
+  ExpectRefused(std::regex_replace(slot, std::regex("outlet_width = \"6 mm\""), "outlet_width = 1e308"),
+                "outlet_width", "<= 1000 m");
+  ExpectRefused(With("hopper", "cone_height", "1e19"), "cone_height", "<= 1000 m");
+  ExpectRefused(With("hopper", "cylinder_height", "1e308"), "cylinder_height", "<= 1000 m");
+  ExpectRefused(With("hopper", "cylinder_height", "\"20 m\""), "cylinder_height", "1e4 particle diameters");
+  ExpectRefused(With("time", "step_fraction", "1e-308"), "step_fraction", ">= 1e-4");
+  ExpectRefused(With("output", "timeseries_interval", "1e20"), "timeseries_interval", "max_time");
+  ExpectRefused(With("output", "snapshot_interval", "1e-20"), "snapshot_interval", ">= timeseries_interval");
+}
+
+TEST(Hardening, NumbersOutOfRangeAreRefusedBeforeNarrowing) {
+  ExpectRefused(With("output", "radial_bins", "4294967297"), "radial_bins", "[1, 10000]");
+  ExpectRefused(With("fill", "count", "4294967296"), "count", "[1, 1000000000]");
+  ExpectRefused(With("fill", "seed", "-1"), "seed", "[0, ");
+  // Overflow in SI units says "not finite", not "must be > 0".
+  ExpectRefused(std::regex_replace(kTiny, std::regex("youngs_modulus = \"10 MPa\""), "youngs_modulus = \"1e300 GPa\""),
+                "youngs_modulus", "not finite");
+  ExpectRefused(With("discharge", "max_time", "inf"), "max_time", "not finite");
+  ExpectRefused(With("discharge", "max_time", "nan"), "max_time", "not finite");
+  // A 2 MB value gives a short message.
+  ExpectRefused(With("hopper", "wall_material", "\"" + std::string(2'000'000, 'w') + "\""), "wall_material", "names no");
+}
+
+TEST(Hardening, ACostBeyondTheLimitIsRefusedBeforeTheFill) {
+  const HopperScene scene = Parse(std::regex_replace(kTiny, std::regex("step_fraction = 0.15"), "step = 1e-14"));
+  RunOptions o;
+  o.out_dir = testing::OutDir("cost");
+  o.progress = false;
+  try {
+    RunHopper(scene, o);
+    ADD_FAILURE() << "accepted";
+  } catch (const InvalidParameters& e) {
+    EXPECT_NE(std::string(e.what()).find("particle-steps"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--force"), std::string::npos) << e.what();
+  }
+  // With force the limit is lifted (the model is built; not run here).
+  EXPECT_NO_THROW(BuildHopper(scene, 1, "", BuildLimits{std::numeric_limits<double>::infinity(), nullptr}));
+}
+
+TEST(Hardening, AStopDuringTheFillEndsCleanly) {
+  const HopperScene scene = Parse(kTiny);
+  std::atomic<bool> stop{true};
+  EXPECT_THROW(BuildHopper(scene, 1, "", BuildLimits{kMaxParticleSteps, &stop}), Interrupted);
+}
+
+TEST(Hardening, WallValuesApplyWhenTheWallsShareTheParticleMaterial) {
+  std::string text = std::regex_replace(kTiny, std::regex("wall_material = \"wall\""), "wall_material = \"particle\"");
+  text = std::regex_replace(text, std::regex("cohesion_model = \"none\""),
+                            "cohesion_model = \"none\"\n[contact.wall]\nfriction = 0.1\nrestitution = 0.3");
+  const HopperScene scene = Parse(text);
+  const HopperModel model = BuildHopper(scene, 1);
+  const dem::Simulation& sim = *model.simulation;
+  const std::uint16_t wall = sim.walls()[0].material();
+  EXPECT_NE(wall, 0);  // a copy of the particle material for the walls
+  EXPECT_EQ(sim.materials().properties(0, wall).friction, 0.1);
+  EXPECT_EQ(sim.materials().properties(0, wall).restitution, 0.3);
+  EXPECT_EQ(sim.materials().properties(0, 0).friction, 0.5);
+}
+
+// --- a run's checkpoint and packing ---------------------------------------------------------
+
+class RunCheckpoint : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scene_ = new HopperScene(Parse(kTiny));
+    dir_ = new std::string(testing::OutDir("corrupt_checkpoint"));
+    RunOptions o;
+    o.out_dir = *dir_;
+    o.progress = false;
+    const RunSummary s = RunHopper(*scene_, o);
+    ASSERT_TRUE(s.completed) << s.end_reason;
+    good_ = new CheckpointFile(CheckpointFile::Read(*dir_ + "/checkpoint.bin"));
+  }
+  static void TearDownTestSuite() {
+    delete scene_;
+    delete dir_;
+    delete good_;
+  }
+  // Resuming from the good checkpoint changed by `edit` is refused naming `section`.
+  void ExpectRefused(const std::string& section, const std::function<void(CheckpointFile&)>& edit) {
+    CheckpointFile bad = *good_;
+    edit(bad);
+    bad.Write(*dir_ + "/checkpoint.bin");  // a valid checksum
+    RunOptions o;
+    o.out_dir = *dir_;
+    o.progress = false;
+    o.resume = true;
+    try {
+      RunHopper(*scene_, o);
+      ADD_FAILURE() << section << ": accepted";
+    } catch (const CheckpointError& e) {
+      EXPECT_EQ(e.section(), section) << e.what();
+      EXPECT_NE(std::string(e.what()).find("checkpoint.bin"), std::string::npos) << e.what();
+    }
+  }
+  static HopperScene* scene_;
+  static std::string* dir_;
+  static CheckpointFile* good_;
+};
+HopperScene* RunCheckpoint::scene_ = nullptr;
+std::string* RunCheckpoint::dir_ = nullptr;
+CheckpointFile* RunCheckpoint::good_ = nullptr;
+
+void SetScalar(CheckpointFile& f, std::size_t i, double v) {
+  auto s = f.Doubles("run.scalars");
+  s.at(i) = v;
+  f.PutDoubles("run.scalars", s);
+}
+
+TEST_F(RunCheckpoint, WrongContentIsRefusedNamingTheSection) {
+  ASSERT_GT(good_->Doubles("run.ts").size(), 2u);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  ExpectRefused("run.scalars", [](auto& f) { SetScalar(f, 0, 7); });      // unknown phase
+  ExpectRefused("run.scalars", [&](auto& f) { SetScalar(f, 4, nan); });   // NaN t_open
+  ExpectRefused("run.scalars", [](auto& f) { SetScalar(f, 7, -1); });     // negative next checkpoint
+  ExpectRefused("run.scalars", [](auto& f) { SetScalar(f, 8, 1e9); });    // field index past field_times
+  ExpectRefused("run.scalars", [](auto& f) { SetScalar(f, 13, 1e12); });  // pending steps
+  ExpectRefused("run.ts", [&](auto& f) {
+    auto v = f.Doubles("run.ts");
+    v.at(1) = nan;
+    f.PutDoubles("run.ts", v);
+  });
+  ExpectRefused("run.v_out", [](auto& f) {
+    auto v = f.Doubles("run.v_out");
+    v.pop_back();
+    f.PutDoubles("run.v_out", v);
+  });
+  ExpectRefused("run.profile_sum", [](auto& f) { f.PutDoubles("run.profile_sum", std::vector<double>{1.0}); });
+  ExpectRefused("run.crossed", [](auto& f) { f.PutU32("run.crossed", std::vector<std::uint32_t>{1000000}); });
+  ExpectRefused("run.pvd_files", [](auto& f) { f.PutString("run.pvd_files", "a.vtu\nb.vtu\n"); });
+  ExpectRefused("run.no_flow", [](auto& f) { f.PutDoubles("run.no_flow", std::vector<double>{2, 0, 0}); });
+  ExpectRefused("dem.particles.id", [](auto& f) {
+    auto v = f.U32("dem.particles.id");
+    v.at(0) = 1000000;
+    f.PutU32("dem.particles.id", v);
+  });
+  // The good checkpoint still resumes.
+  good_->Write(*dir_ + "/checkpoint.bin");
+  RunOptions o;
+  o.out_dir = *dir_;
+  o.progress = false;
+  o.resume = true;
+  EXPECT_TRUE(RunHopper(*scene_, o).completed);
+}
+
+TEST_F(RunCheckpoint, ACorruptPackingIsRefused) {
+  const std::filesystem::path packings = std::filesystem::path(*dir_).parent_path() / "packings";
+  std::filesystem::path packing;
+  for (const auto& e : std::filesystem::directory_iterator(packings)) packing = e.path();
+  ASSERT_FALSE(packing.empty());
+  CheckpointFile f = CheckpointFile::Read(packing.string());
+  f.PutDoubles("packing.scalars", std::vector<double>{1, std::numeric_limits<double>::quiet_NaN(), 10});
+  f.Write(packing.string());
+  RunOptions o;
+  o.out_dir = (std::filesystem::path(*dir_).parent_path() / "second").string();
+  o.progress = false;
+  EXPECT_THROW(RunHopper(*scene_, o), CheckpointError);
+}
+
+}  // namespace
+}  // namespace silo::hopper
