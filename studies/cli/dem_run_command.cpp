@@ -4,10 +4,12 @@
 #include <atomic>
 #include <csignal>
 #include <iostream>
+#include <limits>
 #include <memory>
 
 #include "commands.hpp"
 #include "silo/core/error.hpp"
+#include "silo/hopper/hopper_builder.hpp"
 #include "silo/hopper/hopper_run.hpp"
 #include "silo/hopper/scene_io.hpp"
 
@@ -21,10 +23,23 @@ struct DemRunOptions {
   std::string scene;
   hopper::RunOptions run;
   bool quiet = false;
+  bool check = false;
 };
+
+// --check: read and build (fill included), report the estimated cost, run nothing.
+void Check(const DemRunOptions& o, const hopper::HopperScene& scene) {
+  hopper::BuildLimits limits;
+  if (o.run.force) limits.max_particle_steps = std::numeric_limits<double>::infinity();
+  const hopper::HopperModel model = hopper::BuildHopper(scene, o.run.threads, "", limits);
+  std::cout << fmt::format("{}: ok: {} particles, dt = {:.4g} s, estimated {:.3g} particle-steps\n", scene.name,
+                           model.simulation->particles().size(), model.simulation->options().time_step,
+                           hopper::EstimateParticleSteps(scene, model.simulation->particles().size(),
+                                                         model.simulation->options().time_step, model.insertion_top));
+}
 
 void Run(const DemRunOptions& o) {
   const hopper::HopperScene scene = hopper::ReadScene(o.scene);
+  if (o.check) return Check(o, scene);
   hopper::RunOptions run = o.run;
   run.progress = !o.quiet;
   run.stop_requested = &g_stop;
@@ -60,6 +75,7 @@ void RegisterDemRunCommand(CLI::App& dem) {
   cmd->add_option("--threads", o->run.threads, "OpenMP threads (default 1)")->check(CLI::Range(1, 1024));
   cmd->add_flag("--resume", o->run.resume, "continue from the last checkpoint in --out");
   cmd->add_flag("--quiet", o->quiet, "no progress output");
+  cmd->add_flag("--check", o->check, "read the scene and build the filled hopper, print the estimated cost, run nothing");
   cmd->add_flag("--force", o->run.force,
                 "run even if the estimated cost exceeds 1e13 particle-steps (about a month on one core)");
   cmd->callback([o] { Run(*o); });
