@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "silo/core/error.hpp"
@@ -23,6 +24,10 @@ void RequireValidAt(const T& value, const InputTable& table) {
   auto [field, rule] = SplitValidationMessage(message);
   if (const auto dot = field.rfind('.'); dot != std::string::npos) field = field.substr(dot + 1);
   if (table.Has(field)) table.Fail(field, rule);
+  // A slot's width read from outlet_width: point at it.
+  if (field == "outlet_diameter" && table.Has("outlet_width")) table.Fail("outlet_width", rule);
+  // diameter_min/max given as one `diameter`: point at it.
+  if (field.starts_with("diameter_") && table.Has("diameter")) table.Fail("diameter", rule);
   throw InputError(table.Where(), table.path().empty() ? field : table.path() + "." + field, "",
                    rule + " (value from the defaults)");
 }
@@ -128,6 +133,8 @@ HopperScene ReadScene(const InputTable& t) {
   if (const auto contact = t.OptionalTable("contact")) {
     s.particle_particle = ReadPair(*contact, s.particle_particle);
     s.particle_wall = s.particle_particle;
+    // With wall_material = the particle material, the walls get a copy of it (hopper_builder.cpp),
+    // so these particle-wall values apply all the same.
     if (const auto wall = contact->OptionalTable("wall")) s.particle_wall = ReadPair(*wall, s.particle_wall);
     const std::string cohesion = contact->GetChoice("cohesion_model", {"none", "sjkr", "sjkr2"}, "sjkr");
     s.cohesion_model = cohesion == "none"   ? dem::CohesionChoice::kNone
@@ -163,13 +170,9 @@ HopperScene ReadScene(const InputTable& t) {
   }
 
   const InputTable fill = t.RequireTable("fill");
-  if (const auto count = fill.OptionalInt("count")) {
-    if (*count <= 0) fill.Fail("count", "must be > 0");
-    s.fill.count = static_cast<std::size_t>(*count);
-  }
+  if (const auto count = fill.OptionalInt("count", 1, 1'000'000'000)) s.fill.count = static_cast<std::size_t>(*count);
   s.fill.height = ReadQuantity(fill, "height", Dimension::kLength, 0.0);
-  const std::int64_t seed = fill.GetInt("seed", 1);
-  if (seed < 0) fill.Fail("seed", "must be >= 0");
+  const std::int64_t seed = fill.GetInt("seed", 1, 0, std::numeric_limits<std::int64_t>::max());
   s.fill.seed = static_cast<std::uint64_t>(seed);
   s.fill.settle_kinetic_energy =
       ReadQuantity(fill, "settle_kinetic_energy", Dimension::kEnergy, s.fill.settle_kinetic_energy);
@@ -202,7 +205,7 @@ HopperScene ReadScene(const InputTable& t) {
     out.snapshot_interval = ReadQuantity(*o, "snapshot_interval", Dimension::kTime, out.snapshot_interval);
     out.field_times = o->GetDoubleArray("field_times");
     out.checkpoint_interval = ReadQuantity(*o, "checkpoint_interval", Dimension::kTime, out.checkpoint_interval);
-    out.radial_bins = static_cast<int>(o->GetInt("radial_bins", out.radial_bins));
+    out.radial_bins = static_cast<int>(o->GetInt("radial_bins", out.radial_bins, 1, 10000));
     out.zone_height = o->GetDouble("zone_height", out.zone_height);
     out.field_width = o->GetDouble("field_width", out.field_width);
     RequireValidAt(out, *o);
@@ -210,7 +213,17 @@ HopperScene ReadScene(const InputTable& t) {
   t.RejectUnknownKeys();
 
   std::string message;
-  if (!s.IsValid(&message)) throw InputError(InputLocation{t.file(), 0}, "", "", message);
+  if (!s.IsValid(&message)) {
+    // A rule across sections ("hopper.cylinder_height ..."): at the key's line where it was given.
+    const auto [field, rule] = SplitValidationMessage(message);
+    if (const auto dot = field.find('.'); dot != std::string::npos && t.Has(field.substr(0, dot))) {
+      const InputTable section = t.RequireTable(field.substr(0, dot));
+      const std::string key = field.substr(dot + 1);
+      if (section.Has(key)) section.Fail(key, rule);
+      if (key == "outlet_diameter" && section.Has("outlet_width")) section.Fail("outlet_width", rule);
+    }
+    throw InputError(InputLocation{t.file(), 0}, field, "", rule);
+  }
   return s;
 }
 
