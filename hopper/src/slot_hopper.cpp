@@ -88,7 +88,7 @@ std::size_t Fill(dem::Particles& particles, const HopperGeometry& g, dem::Insert
   // Random sequential insertion jams below its nominal density in narrow regions: add boxes of
   // the vertical section above until all particles are in (bounded).
   const double slab = 0.25 * std::max(g.cone_height, 10 * r_max);
-  for (int k = 0; k < 80 && inserted < count; ++k) {
+  for (int slab_index = 0; slab_index < 80 && inserted < count; ++slab_index) {
     const double z0 = std::max(*top, g.cone_height);
     insert(z0, z0 + slab, vertical);
     *top = z0 + slab;

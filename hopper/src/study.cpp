@@ -40,10 +40,10 @@ Study ReadStudy(const std::string& path) {
   const std::string scene = t.RequireString("scene");
   s.scene_path = (fs::path(path).parent_path() / scene).string();
   if (!fs::exists(s.scene_path)) t.Fail("scene", "no such file: " + s.scene_path);
-  const auto threads = t.GetInt("threads", 1);
+  const auto threads = t.GetInt("threads", 1, 1, 1024);
   if (threads < 1) t.Fail("threads", "must be >= 1");
   s.threads = static_cast<int>(threads);
-  const auto jobs = t.GetInt("jobs", 1);
+  const auto jobs = t.GetInt("jobs", 1, 1, 64);
   if (jobs < 1 || jobs > 64) t.Fail("jobs", "must be in [1, 64] (DEM runs at once)");
   s.jobs = static_cast<int>(jobs);
   for (const InputTable& c : t.TableArray("case")) {
@@ -231,7 +231,6 @@ void WriteContactCurves(const Study& study, const std::string& out_dir) {
   o.max_overlap_fraction = 0.02;
   o.cohesion.clear();
   for (const StudyCase& c : study.cases) {
-    if (!c.discharge) continue;
     const double k = ApplyCase(study.base, c).particle_particle.cohesion_energy_density;
     if (std::find(o.cohesion.begin(), o.cohesion.end(), k) == o.cohesion.end()) o.cohesion.push_back(k);
   }

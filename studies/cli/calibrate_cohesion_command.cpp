@@ -58,9 +58,9 @@ CohesionStudy ReadStudy(const std::string& path) {
   s.strategy = t.GetChoice("strategy", {"surrogate", "direct", "both"}, s.strategy);
   s.fit.k_min = ReadQuantity(t, "k_min", Dimension::kEnergyDensity, s.fit.k_min);
   s.fit.k_max = ReadQuantity(t, "k_max", Dimension::kEnergyDensity, s.fit.k_max);
-  s.fit.surrogate_points = static_cast<int>(t.GetInt("surrogate_points", s.fit.surrogate_points));
-  s.max_dem_runs = static_cast<int>(t.GetInt("max_runs", s.max_dem_runs));
-  s.replicates = static_cast<int>(t.GetInt("replicates", s.replicates));
+  s.fit.surrogate_points = static_cast<int>(t.GetInt("surrogate_points", s.fit.surrogate_points, 2, 1000));
+  s.max_dem_runs = static_cast<int>(t.GetInt("max_runs", s.max_dem_runs, 1, 100000));
+  s.replicates = static_cast<int>(t.GetInt("replicates", s.replicates, 1, 1000));
   if (s.replicates < 1) t.Fail("replicates", "must be >= 1 (fill seeds per k)");
   s.fit.max_runs = s.max_dem_runs / s.replicates;
   s.fit.k_tolerance = t.GetDouble("k_tolerance", s.fit.k_tolerance);
