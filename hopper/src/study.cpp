@@ -19,6 +19,8 @@
 #include "silo/hopper/run_cache.hpp"
 #include "silo/hopper/run_fit.hpp"
 #include "silo/hopper/run_pool.hpp"
+#include "silo/calibration/discharge_rate.hpp"
+#include "silo/calibration/tomas_fit.hpp"
 #include "silo/tomas/outflow_prediction.hpp"
 #include "silo/hopper/scene_io.hpp"
 
@@ -168,6 +170,25 @@ CaseResult ReadCaseResult(const StudyCase& c, const HopperScene& scene, const st
   cr.t76_measured = j.at("t76_measured").get<double>();
   cr.wall_time_s = j.at("wall_time_s").get<double>();
   cr.particle_steps_per_second = j.at("particle_steps_per_second").get<double>();
+  const calibration::DischargeCurve curve = calibration::ReadDischargeCurve(dir + "/timeseries.csv");
+  if (!curve.mass.empty() && curve.mass.back() > 0) {
+    try {
+      const calibration::BulkRate rate = calibration::BulkMassFlow(curve);
+      const CsvTable ts = CsvTable::Read(dir + "/timeseries.csv");
+      const auto t = ts.ColumnValues("t"), v = ts.ColumnValues("v_outlet");
+      double sum = 0;
+      int n = 0;
+      for (std::size_t i = 0; i < t.size(); ++i)
+        if (t[i] >= rate.t_begin && t[i] <= rate.t_end) {
+          sum += v[i];
+          ++n;
+        }
+      cr.bulk = n > 0;
+      cr.mass_flow_bulk = rate.rate;
+      cr.v_outlet_bulk = n > 0 ? sum / n : 0.0;
+    } catch (const calibration::CalibrationError&) {  // too few samples: no bulk values
+    }
+  }
   if (const auto fit = FitTomasToRun(scene, dir, &cr.fit_note)) {
     cr.fitted = true;
     cr.t76 = fit->t76;
@@ -202,6 +223,7 @@ json CaseJson(const StudyCase& c, const HopperScene& scene, const CaseResult& cr
             {"outlet_diameter", scene.geometry.outlet_diameter},
             {"v_outlet_steady", cr.v_outlet_steady}, {"mass_flow_steady", cr.mass_flow_steady},
             {"outlet_porosity", cr.outlet_porosity}, {"t76_measured", cr.t76_measured},
+            {"mass_flow_bulk", cr.mass_flow_bulk}, {"v_outlet_bulk", cr.v_outlet_bulk},
             {"tomas_fit", cr.fitted ? json{{"t76", cr.t76}, {"t76_stderr", cr.t76_stderr},
                                            {"b_min", cr.b_min}, {"b_min_stderr", cr.b_min_stderr},
                                            {"b_min_over_b", cr.b_min / scene.geometry.outlet_diameter},
@@ -322,6 +344,53 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
       bmin.push_back(BminJson(result.bmin[i], c, spec, reduced[i].scene.particle_particle.cohesion_energy_density));
     }
   }
+  // The short-fill rule, measured: every evaluated outlet of the checked cases with the full fill.
+  json fill_checks = json::array();
+  if (study.bmin && !study.fill_check_cases.empty()) {
+    BminSpec full = *study.bmin;
+    full.fill_height_factor = 0;
+    auto work = [](const std::string& dir, double* particles, double* steps) {
+      const auto j = json::parse(ReadFile(dir + "/summary.json"));
+      *particles += double(j.at("particles").get<std::size_t>());
+      *steps += j.value("particle_steps", 0.0);
+    };
+    for (const std::string& name : study.fill_check_cases) {
+      std::size_t i = 0;
+      while (i < result.bmin.size() && result.bmin[i].name != name) ++i;
+      if (i == result.bmin.size()) throw InputError(InputLocation{study.source, 0}, "--check-fill", name,
+                                                    "names no case of [bmin]");
+      const HopperScene scene = ApplyCase(study.base, CaseNamed(study, name));
+      std::vector<HopperScene> short_runs, full_runs;
+      for (const auto& [b, arched] : result.bmin[i].runs) {
+        short_runs.push_back(OutletReductionScene(scene, b, *study.bmin));
+        full_runs.push_back(OutletReductionScene(scene, b, full));
+      }
+      if (progress) std::cerr << fmt::format("study {}: fill check of {} ({} full-fill runs)\n", study.name, name,
+                                            full_runs.size());
+      const std::vector<CachedRun> s = run_all(short_runs), f = run_all(full_runs);
+      FillCheck check;
+      check.name = name;
+      check.same_bracket = true;
+      json points = json::array();
+      for (std::size_t k = 0; k < f.size(); ++k) {
+        FillCheckPoint p{result.bmin[i].runs[k].first, ArchedInRun(s[k].dir), ArchedInRun(f[k].dir)};
+        check.same_bracket = check.same_bracket && p.arched_short == p.arched_full;
+        work(s[k].dir, &check.particles_short, &check.particle_steps_short);
+        work(f[k].dir, &check.particles_full, &check.particle_steps_full);
+        check.points.push_back(p);
+        points.push_back({{"outlet_diameter", p.outlet}, {"arched_short_fill", p.arched_short},
+                          {"arched_full_fill", p.arched_full}});
+      }
+      fill_checks.push_back({{"name", name}, {"fill_height_factor", study.bmin->fill_height_factor},
+                             {"same_bracket", check.same_bracket}, {"points", points},
+                             {"particles_short_fill", check.particles_short},
+                             {"particles_full_fill", check.particles_full},
+                             {"particle_steps_short_fill", check.particle_steps_short},
+                             {"particle_steps_full_fill", check.particle_steps_full}});
+      result.fill_checks.push_back(check);
+    }
+  }
+
   // Eq. (1) predicted without a fit, where the case has an outlet reduction.
   json cases = json::array();
   for (std::size_t i = 0; i < discharged.size(); ++i) {
@@ -383,6 +452,7 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
         particle_steps += j.value("particle_steps", 0.0);
       }
   }
+  result.particle_steps = particle_steps;
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   json out = {{"study", study.name}, {"study_file", study.source}, {"scene", study.scene_path},
               {"cases", cases}, {"bmin", bmin}, {"dem_runs", result.dem_runs},
@@ -390,6 +460,7 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
               {"jobs", study.jobs}, {"threads", study.threads},
               {"particle_steps_in_run_folder", particle_steps},
               {"contact_curve", "contact_curve.csv"}};
+  if (!fill_checks.empty()) out["fill_checks"] = fill_checks;
   if (study.speed_vs_error)
     out["speed_vs_error"] = {{"reference", study.speed_vs_error->reference},
                              {"tolerance", study.speed_vs_error->tolerance},

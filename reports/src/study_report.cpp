@@ -136,6 +136,22 @@ void AddTable2(HtmlReport& report, const json& study, const std::vector<json>& c
   for (const json& bm : study.at("bmin"))
     notes += fmt::format("{}: {}. ", bm.at("name").get<std::string>(), bm.at("note").get<std::string>());
   if (!notes.empty()) report.AddParagraph("How each bracket was found: " + notes);
+  if (!study.contains("fill_checks")) return;
+  for (const json& fc : study.at("fill_checks")) {
+    Table t{fmt::format("The short-fill rule checked on case {}: every outlet its reduction evaluated, run again with "
+                        "the case's full fill. {} ({:.3g} against {:.3g} particle-steps).",
+                        fc.at("name").get<std::string>(),
+                        fc.at("same_bracket").get<bool>() ? "Every outcome agrees: the full fill gives the same bracket"
+                                                          : "Some outcomes differ: the brackets are not the same",
+                        fc.at("particle_steps_short_fill").get<double>(), fc.at("particle_steps_full_fill").get<double>()),
+            "study.json (fill_checks)", {"outlet [mm]", fmt::format("short fill ({} b')", Num(fc.at("fill_height_factor").get<double>(), 3)),
+                                         "full fill"}, {}};
+    for (const json& p : fc.at("points"))
+      t.rows.push_back({Num(1e3 * p.at("outlet_diameter").get<double>(), 4),
+                        p.at("arched_short_fill").get<bool>() ? "arches" : "flows",
+                        p.at("arched_full_fill").get<bool>() ? "arches" : "flows"});
+    report.AddTable(t);
+  }
 }
 
 void AddSpeedVsError(HtmlReport& report, const json& sve, const std::string& source) {
@@ -191,8 +207,10 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
 
   // Table of steady values.
   report.AddSection("Steady discharge of each case");
-  Table steady{"Steady values over each run's stationary window, and the TOMAS fit.", "study.json (from each run's summary.json and timeseries.csv)",
-               {"case", "k [J/m^3]", "v_outlet [m/s]", "mass flow [g/s]", "outlet porosity", "t76 measured [ms]",
+  Table steady{"Steady values over each run's stationary window, the bulk values over 20-70 % of the discharged mass "
+               "(defined also for bursty flow without a stationary window), and the TOMAS fit.", "study.json (from each run's summary.json and timeseries.csv)",
+               {"case", "k [J/m^3]", "v_outlet [m/s]", "mass flow [g/s]", "v_outlet bulk [m/s]", "mass flow bulk [g/s]",
+                "outlet porosity", "t76 measured [ms]",
                 "t76 fitted [ms]", "b_min/b fitted", "wall time [s]", "particle-steps/s", "run report"}, {}};
   for (const json& c : cases) {
     const bool arched = c.at("arched").get<bool>();
@@ -204,6 +222,8 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
         {c.at("name").get<std::string>(), Num(c.at("cohesion_energy_density").get<double>()),
          has_steady ? Num(c.at("v_outlet_steady").get<double>()) : none,
          has_steady ? Num(1e3 * c.at("mass_flow_steady").get<double>()) : none,
+         c.value("mass_flow_bulk", 0.0) > 0 ? Num(c.at("v_outlet_bulk").get<double>(), 3) : "-",
+         c.value("mass_flow_bulk", 0.0) > 0 ? Num(1e3 * c.at("mass_flow_bulk").get<double>(), 3) : "-",
          has_steady ? Num(c.at("outlet_porosity").get<double>(), 3) : none,
          has_steady ? Num(1e3 * c.at("t76_measured").get<double>()) : none,
          fitted ? fmt::format("{} +- {}", Num(1e3 * fit.at("t76").get<double>()), Num(1e3 * fit.at("t76_stderr").get<double>(), 2))

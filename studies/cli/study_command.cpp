@@ -16,24 +16,30 @@ struct StudyOptions {
   std::string out;
   bool resume = false;
   bool quiet = false;
+  std::vector<std::string> check_fill;
 };
 
 void Run(const StudyOptions& o) {
-  const hopper::Study study = hopper::ReadStudy(o.study);
+  hopper::Study study = hopper::ReadStudy(o.study);
+  study.fill_check_cases = o.check_fill;
   const std::string out = o.out.empty() ? "out/" + study.name : o.out;
   const hopper::StudyResult r = hopper::RunStudy(study, out, !o.quiet);
-  std::cout << fmt::format("study {}: {} DEM runs, {} reused from the cache, {:.0f} s\n", study.name, r.dem_runs,
-                           r.cached_runs, r.wall_time_s);
+  std::cout << fmt::format("study {}: {} DEM runs, {} reused from the cache, {:.0f} s, {} at a time; "
+                           "{:.3g} particle-steps in {}/runs\n", study.name, r.dem_runs, r.cached_runs,
+                           r.wall_time_s, study.jobs, r.particle_steps, out);
   for (const auto& c : r.cases) {
     if (c.arched) {
-      std::cout << fmt::format("  {:<6} arched\n", c.name);
+      std::cout << fmt::format("  {:<10} arched\n", c.name);
       continue;
     }
     if (c.v_outlet_steady > 0)
-      std::cout << fmt::format("  {:<6} v_outlet {:.4g} m/s, mass flow {:.4g} kg/s, porosity {:.3f}", c.name,
+      std::cout << fmt::format("  {:<10} v_outlet {:.4g} m/s, mass flow {:.4g} kg/s, porosity {:.3f}", c.name,
                                c.v_outlet_steady, c.mass_flow_steady, c.outlet_porosity);
     else
-      std::cout << fmt::format("  {:<6} no stationary window (bursty flow): no steady values", c.name);
+      std::cout << fmt::format("  {:<10} no stationary window (bursty flow)", c.name);
+    if (c.bulk)
+      std::cout << fmt::format("; bulk (20-70 % of the mass): v_outlet {:.4g} m/s, mass flow {:.4g} kg/s",
+                               c.v_outlet_bulk, c.mass_flow_bulk);
     if (c.fitted)
       std::cout << fmt::format(", TOMAS t76 {:.4g} s, b_min/b {:.3f}", c.t76,
                                c.b_min / study.base.geometry.outlet_diameter);
@@ -42,6 +48,14 @@ void Run(const StudyOptions& o) {
   for (const auto& b : r.bmin)
     std::cout << fmt::format("  b_min/b of {}: {:.3f} in [{:.3f}, {:.3f}] ({})\n", b.name, b.b_min_over_b,
                              b.bracket_low, b.bracket_high, b.note);
+  for (const auto& f : r.fill_checks) {
+    int agree = 0;
+    for (const auto& p : f.points) agree += p.arched_short == p.arched_full;
+    std::cout << fmt::format("  fill check of {}: {} of {} outlets give the same outcome with the full fill ({}); "
+                             "{:.3g} against {:.3g} particle-steps\n", f.name, agree, f.points.size(),
+                             f.same_bracket ? "same bracket" : "the brackets differ", f.particle_steps_short,
+                             f.particle_steps_full);
+  }
   std::cout << "  wrote " << out << "/study.json\n";
 }
 
@@ -59,6 +73,9 @@ void RegisterStudyCommand(CLI::App& app) {
                 "resume an interrupted study (always on: finished runs are reused, interrupted ones resume "
                 "from their checkpoints)");
   cmd->add_flag("--quiet", o->quiet, "no progress output");
+  cmd->add_option("--check-fill", o->check_fill,
+                  "after the outlet reduction, rerun every outlet evaluated for this [bmin] case with the case's\n"
+                  "full fill and report whether the short-fill rule gave the same bracket (repeatable)");
   cmd->callback([o] { Run(*o); });
 }
 

@@ -92,6 +92,23 @@ struct Study {
   std::vector<StudyCase> cases;
   std::optional<BminSpec> bmin;
   std::optional<SpeedVsErrorSpec> speed_vs_error;
+  /// Outlet-reduction cases whose every evaluated outlet is run again with the case's full fill
+  /// (fill_height_factor = 0), to measure that the short-fill rule gives the same bracket
+  /// (`silo study --check-fill CASE`).
+  std::vector<std::string> fill_check_cases;
+};
+
+/// One outlet of a fill check: the outcome with the short fill and with the full fill.
+struct FillCheckPoint {
+  double outlet = 0;  ///< [m]
+  bool arched_short = false, arched_full = false;
+};
+struct FillCheck {
+  std::string name;
+  std::vector<FillCheckPoint> points;
+  bool same_bracket = false;  ///< every outcome agrees: the full fill takes the same path
+  double particles_short = 0, particles_full = 0;  ///< summed over the runs [-]
+  double particle_steps_short = 0, particle_steps_full = 0;  ///< DEM work [-]
 };
 
 Study ReadStudy(const std::string& path);
@@ -106,6 +123,10 @@ struct CaseResult {
   std::string run_dir;
   bool arched = false;
   double v_outlet_steady = 0, mass_flow_steady = 0, outlet_porosity = 0, t76_measured = 0;  ///< SI
+  /// Over 20-70 % of the discharged mass (discharge_rate.hpp): defined for bursty flows that have
+  /// no stationary window (the paper's k3): the bulk rate and the mean outlet velocity there.
+  bool bulk = false;
+  double mass_flow_bulk = 0, v_outlet_bulk = 0;  ///< [kg/s], [m/s]
   bool fitted = false;
   double t76 = 0, t76_stderr = 0, b_min = 0, b_min_stderr = 0, rms = 0, r2 = 0;  ///< TOMAS fit, SI
   double v_st_fit = 0;
@@ -121,10 +142,12 @@ struct CaseResult {
 struct StudyResult {
   std::vector<CaseResult> cases;
   std::vector<BminResult> bmin;
+  std::vector<FillCheck> fill_checks;
   std::vector<SpeedVsErrorRow> speed_vs_error;
   std::string recommendation;  ///< the cheapest case within the tolerance, and why
   int dem_runs = 0, cached_runs = 0;
   double wall_time_s = 0;
+  double particle_steps = 0;  ///< DEM work of every run in the study's run folder [-]
 };
 
 /// Runs (or reuses) everything and writes DIR/study.json; DIR/runs/<hash>/ hold the runs.
