@@ -485,7 +485,7 @@ ShearTestResult RunShearTests(const ShearCellScene& scene, const ShearRunOptions
   if (pr.inertial_number > pr.max_inertial_number)
     result.warnings.push_back(fmt::format(
         "inertial number {:.3g} above the quasi-static limit {:.3g} (allow_fast_shear): the shear stresses "
-        "include a rate-dependent part (mu(I) rheology: about +0.9 I/(I + 0.28) in tau/sigma)",
+        "include a rate-dependent part (mu(I) rheology, Jop et al. 2006: about +0.26 I/(I + 0.28) in tau/sigma)",
         pr.inertial_number, pr.max_inertial_number));
   const auto say = [&](const std::string& line) {
     if (options.progress) options.progress(line);
