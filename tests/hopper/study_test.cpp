@@ -28,10 +28,25 @@ std::string WriteStudy(const std::string& name, const std::string& text) {
 
 TEST(Study, ShippedStudiesParse) {
   const Study s = ReadStudy(kStudies + "paper.toml");
-  ASSERT_EQ(s.cases.size(), 3u);
-  EXPECT_DOUBLE_EQ(*s.cases[2].cohesion_energy_density, 5.84e4);
+  ASSERT_EQ(s.cases.size(), 7u);
+  EXPECT_EQ(s.jobs, 2);
+  auto k = [&](const std::string& name) {
+    for (const auto& c : s.cases)
+      if (c.name == name) return *c.cohesion_energy_density;
+    ADD_FAILURE() << "no case " << name;
+    return 0.0;
+  };
+  // The literal reading: Table 1 x 0.0177; the calibrated one keeps Table 1's ratios 0.2 : 1 : 3.3.
+  EXPECT_NEAR(k("k3_literal"), 0.0177 * 3.3e6, 0.01 * 5.84e4);
+  EXPECT_NEAR(k("k1") / k("k3"), 0.2 / 3.3, 0.01 * 0.2 / 3.3);
+  EXPECT_NEAR(k("k2") / k("k3"), 1.0 / 3.3, 0.01 / 3.3);
+  EXPECT_DOUBLE_EQ(k("floor"), 0.0);
   ASSERT_TRUE(s.bmin.has_value());
-  EXPECT_EQ(s.bmin->cases.size(), 3u);
+  EXPECT_EQ(s.bmin->cases.size(), 7u);
+  EXPECT_TRUE(s.bmin->seed_from_previous);
+  EXPECT_TRUE(s.bmin->log_scale);
+  EXPECT_DOUBLE_EQ(s.bmin->fill_height_factor, 2.0);
+  EXPECT_NO_THROW(ReadStudy(kStudies + "speed_vs_error_strong.toml"));
   EXPECT_NO_THROW(ReadStudy(kStudies + "paper_full.toml"));
   const Study v = ReadStudy(kStudies + "speed_vs_error.toml");
   ASSERT_TRUE(v.speed_vs_error.has_value());
@@ -71,6 +86,15 @@ TEST(Study, BadStudiesNameTheKey) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.key(), "case[0].cohesion");
   }
+  try {  // seeding from the previous case needs cases in order of increasing k
+    ReadStudy(WriteStudy("order.toml", scene + "[[case]]\nname = \"a\"\ncohesion_energy_density = 2e4\n"
+                                               "[[case]]\nname = \"b\"\ncohesion_energy_density = 1e4\n"
+                                               "[bmin]\ncases = [\"a\", \"b\"]\nseed_from_previous = true\n"));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(e.rule().find("increasing cohesion energy density"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ReadStudy(WriteStudy("jobs.toml", scene + "jobs = 0\n[[case]]\nname = \"a\"\n")), InputError);
 }
 
 TEST(Study, TinyBisectionStudyAndItsCachedRerun) {
