@@ -101,26 +101,48 @@ double Smallest(const CaseState& c, const BminSpec& spec) {
   return std::max(spec.lower_fraction * c.result.outlet_diameter, 2.05 * c.input.scene.particles.diameter_max);
 }
 
-// The end checks of an unseeded case: the full outlet (unless known) and the smallest outlet.
+void SetArchesAtFull(CaseState& c) {
+  BminResult& br = c.result;
+  c.open = false;
+  br.flows_at = br.arches_at = br.outlet_diameter;
+  br.b_min_over_b = br.bracket_low = br.bracket_high = 1.0;
+  br.note = "arches at the full outlet: b_min/b >= 1" +
+            (c.input.known_because.empty() ? std::string() : " (" + c.input.known_because + ")");
+}
+
+// A bracket that ends at the full outlet means every outlet tried arched: the full outlet's own
+// outcome decides (known, asked for, or run).
+void CheckFullOutlet(CaseState& c, const BminSpec& spec, const ArchingBatch& run) {
+  const double b0 = c.result.outlet_diameter;
+  if (c.result.flows_at < b0) return;
+  if (!c.input.arches_at_full && c.input.full_outcome)
+    if (const auto known = c.input.full_outcome()) {
+      c.input.arches_at_full = known->first;
+      c.input.known_because = known->second;
+    }
+  bool arches = c.input.arches_at_full.value_or(false);
+  if (!c.input.arches_at_full) arches = RunBatch({{&c, b0}}, spec, run).at(0);
+  if (arches) SetArchesAtFull(c);
+}
+
+// The end check of an unseeded case: the smallest outlet (the full one only if it decides, see
+// CheckFullOutlet).
 void Bracket(std::vector<CaseState*> cases, const BminSpec& spec, const ArchingBatch& run) {
   std::vector<std::pair<CaseState*, double>> todo;
-  for (CaseState* c : cases) {
-    if (!c->input.arches_at_full) todo.emplace_back(c, c->result.outlet_diameter);
-    todo.emplace_back(c, Smallest(*c, spec));
-  }
+  for (CaseState* c : cases)
+    if (!c->input.arches_at_full.value_or(false)) todo.emplace_back(c, Smallest(*c, spec));
   const std::vector<bool> arched = RunBatch(todo, spec, run);
   for (CaseState* c : cases) {
     BminResult& br = c->result;
     const double b0 = br.outlet_diameter, smallest = Smallest(*c, spec);
-    bool full = c->input.arches_at_full.value_or(false), low = true;
+    if (c->input.arches_at_full.value_or(false)) {
+      SetArchesAtFull(*c);
+      continue;
+    }
+    bool low = true;
     for (std::size_t i = 0; i < todo.size(); ++i)
-      if (todo[i].first == c) (todo[i].second == b0 && !c->input.arches_at_full ? full : low) = arched[i];
-    if (full) {
-      br.flows_at = br.arches_at = b0;
-      br.b_min_over_b = br.bracket_low = br.bracket_high = 1.0;
-      br.note = "arches at the full outlet: b_min/b >= 1" +
-                (c->input.arches_at_full ? " (" + c->input.known_because + ")" : std::string());
-    } else if (!low) {
+      if (todo[i].first == c) low = arched[i];
+    if (!low) {
       br.flows_at = smallest;
       br.bracket_high = smallest / b0;
       br.b_min_over_b = 0.5 * br.bracket_high;
@@ -156,6 +178,7 @@ void Refine(std::vector<CaseState*> open, const BminSpec& spec, int points, int 
         open[i]->seed_low > 0 ? ", arching end from the previous case" : "",
         open[i]->result.non_monotone > 0 ? fmt::format(", {} non-monotone outcomes", open[i]->result.non_monotone) : "",
         Describe(open[i]->result));
+    CheckFullOutlet(*open[i], spec, run);
   }
 }
 
@@ -173,19 +196,11 @@ void RunSeeded(CaseState& c, const BminResult& previous, double width, const Bmi
   BminResult& br = c.result;
   const double b0 = br.outlet_diameter;
   const double a = previous.arches_at, f = previous.flows_at;
-  std::vector<std::pair<CaseState*, double>> todo;
-  if (!c.input.arches_at_full) todo.emplace_back(&c, b0);
-  if (f < b0) todo.emplace_back(&c, f);
-  const std::vector<bool> arched = RunBatch(todo, spec, run);
-  bool full = c.input.arches_at_full.value_or(false), at_f = f < b0;  // untested f = b0 flows
-  for (std::size_t i = 0; i < todo.size(); ++i) (todo[i].second == b0 && !c.input.arches_at_full ? full : at_f) = arched[i];
-  if (full) {
-    br.flows_at = br.arches_at = b0;
-    br.b_min_over_b = br.bracket_low = br.bracket_high = 1.0;
-    br.note = "arches at the full outlet: b_min/b >= 1" +
-              (c.input.arches_at_full ? " (" + c.input.known_because + ")" : std::string());
+  if (c.input.arches_at_full.value_or(false)) {
+    SetArchesAtFull(c);
     return;
   }
+  const bool at_f = f < b0 && RunBatch({{&c, f}}, spec, run).at(0);  // an untested f = b0 flows
   c.seed_low = a;
   c.bracket.true_above = false;
   if (!at_f) {  // still flows where the previous case flowed: the same bracket
@@ -199,6 +214,7 @@ void RunSeeded(CaseState& c, const BminResult& previous, double width, const Bmi
   c.bracket.low = f;  // arches at f: b_min lies in [f, b0]
   c.bracket.high = b0;
   c.bracket.points.emplace_back(f, true);
+  c.open = true;
   Refine({&c}, spec, points, RoundsFor(f, b0, width, points, spec.log_scale), run);
 }
 

@@ -40,9 +40,22 @@ std::vector<CachedRun> RunOrReuseAll(const std::vector<HopperScene>& scenes, con
     return all;
   };
   const int workers = std::min<int>(options.jobs, static_cast<int>(unique.size()));
+  // One slot per run while it runs (released on every path, exceptions included).
+  auto run_one = [&](const HopperScene& scene, bool progress) {
+    struct Hold {
+      RunSlots* slots;
+      explicit Hold(RunSlots* s) : slots(s) {
+        if (slots) slots->Acquire();
+      }
+      ~Hold() {
+        if (slots) slots->Release();
+      }
+    } hold(options.slots);
+    return RunOrReuse(scene, options.runs_dir, options.threads, progress);
+  };
   if (workers <= 1) {
     for (std::size_t u = 0; u < unique.size(); ++u)
-      out[u] = RunOrReuse(scenes[unique[u]], options.runs_dir, options.threads, options.progress);
+      out[u] = run_one(scenes[unique[u]], options.progress && options.slots == nullptr);
     return in_order();
   }
   std::atomic<std::size_t> next{0};
@@ -51,7 +64,7 @@ std::vector<CachedRun> RunOrReuseAll(const std::vector<HopperScene>& scenes, con
     for (std::size_t u = next++; u < unique.size(); u = next++) {
       const HopperScene& scene = scenes[unique[u]];
       try {
-        out[u] = RunOrReuse(scene, options.runs_dir, options.threads, false);
+        out[u] = run_one(scene, false);
         if (options.progress && !out[u].reused) {
           const std::lock_guard<std::mutex> lock(print);
           std::cerr << fmt::format("  run {} done ({})\n", scene.name, out[u].dir);

@@ -6,7 +6,9 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <future>
 #include <iostream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 
 #include "silo/core/atomic_file.hpp"
@@ -66,6 +68,8 @@ Study ReadStudy(const std::string& path) {
       sc.step_fraction = *f;
     }
     sc.fill_height = ReadOptionalQuantity(c, "fill_height", Dimension::kLength);
+    sc.max_time = ReadOptionalQuantity(c, "max_time", Dimension::kTime);
+    if (sc.max_time && !(*sc.max_time > 0)) c.Fail("max_time", "must be > 0 [s]");
     if (sc.fill_height && !(*sc.fill_height > 0)) c.Fail("fill_height", "must be > 0 [m]");
     if (c.Has("drag")) sc.drag = c.GetBool("drag", true);
     sc.label = c.GetString("label", "");
@@ -150,6 +154,7 @@ HopperScene ApplyCase(const HopperScene& base, const StudyCase& c) {
     s.fill.height = *c.fill_height;
   }
   if (c.drag) s.drag = *c.drag;
+  if (c.max_time) s.discharge.max_time = *c.max_time;
   s.name = base.name + "_" + c.name;
   return s;
 }
@@ -286,13 +291,18 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
   pool.jobs = study.jobs;
   pool.threads = study.threads;
   pool.progress = progress;
+  RunSlots slots(study.jobs);  // the discharges and the outlet reduction run side by side
+  pool.slots = &slots;
+  std::mutex count_mutex;
   auto run_all = [&](const std::vector<HopperScene>& scenes) {
     std::vector<CachedRun> runs = RunOrReuseAll(scenes, pool);
+    const std::lock_guard<std::mutex> lock(count_mutex);
     for (const CachedRun& r : runs) (r.reused ? result.cached_runs : result.dem_runs) += 1;
     return runs;
   };
 
-  // The discharges of all cases, in parallel.
+  // The discharges of all cases, in parallel, longest first (max_time, then k: a cohesive level
+  // discharges slowly and keeps its particles), so that the last one does not leave a core idle.
   std::vector<const StudyCase*> discharged;
   std::vector<HopperScene> scenes;
   for (const StudyCase& c : study.cases)
@@ -301,35 +311,49 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
       scenes.push_back(ApplyCase(study.base, c));
     }
   if (progress)
-    std::cerr << fmt::format("study {}: {} discharges, {} at a time\n", study.name, scenes.size(), study.jobs);
-  const std::vector<CachedRun> runs = run_all(scenes);
-  for (std::size_t i = 0; i < discharged.size(); ++i)
-    result.cases.push_back(ReadCaseResult(*discharged[i], scenes[i], runs[i].dir));
+    std::cerr << fmt::format("study {}: {} discharges and the outlet reduction, {} DEM runs at a time\n", study.name,
+                             scenes.size(), study.jobs);
+  std::vector<std::size_t> order(scenes.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const auto key = [&](std::size_t i) {
+      return std::make_pair(scenes[i].discharge.max_time, scenes[i].particle_particle.cohesion_energy_density);
+    };
+    return key(a) > key(b);
+  });
+  std::shared_future<std::vector<CachedRun>> discharge_runs =
+      std::async(std::launch::async, [&] {
+        std::vector<HopperScene> ordered;
+        for (std::size_t i : order) ordered.push_back(scenes[i]);
+        const std::vector<CachedRun> ordered_runs = run_all(ordered);
+        std::vector<CachedRun> in_case_order(scenes.size());
+        for (std::size_t i = 0; i < order.size(); ++i) in_case_order[order[i]] = ordered_runs[i];
+        return in_case_order;
+      }).share();
   WriteContactCurves(study, out_dir);
 
   json bmin = json::array();
   if (study.bmin) {
     const BminSpec& spec = *study.bmin;
-    // What the discharges already say about the full outlet: a case's own discharge, or, by
-    // monotonicity in k, a discharge of a more cohesive case that flowed.
+    // What the discharges say about the full outlet, asked only if it decides a case: its own
+    // discharge, or, by monotonicity in k, the discharge of a more cohesive case that flowed.
     std::vector<ReductionCase> reduced;
     for (const std::string& name : spec.cases) {
-      ReductionCase rc{name, ApplyCase(study.base, CaseNamed(study, name)), std::nullopt, ""};
+      ReductionCase rc{name, ApplyCase(study.base, CaseNamed(study, name)), std::nullopt, "", {}};
       const double k = rc.scene.particle_particle.cohesion_energy_density;
-      for (std::size_t i = 0; i < discharged.size(); ++i) {
-        const double k_i = scenes[i].particle_particle.cohesion_energy_density;
-        if (scenes[i].geometry.outlet_diameter != rc.scene.geometry.outlet_diameter) continue;
-        const bool arched = ArchedInRun(runs[i].dir);
-        if (discharged[i]->name == name) {
-          rc.arches_at_full = arched;
-          rc.known_because = "its discharge run";
-          break;
+      const double b0 = rc.scene.geometry.outlet_diameter;
+      rc.full_outcome = [&, name, k, b0]() -> std::optional<std::pair<bool, std::string>> {
+        const std::vector<CachedRun>& runs = discharge_runs.get();
+        std::optional<std::pair<bool, std::string>> known;
+        for (std::size_t i = 0; i < discharged.size(); ++i) {
+          if (scenes[i].geometry.outlet_diameter != b0) continue;
+          const bool arched = ArchedInRun(runs[i].dir);
+          if (discharged[i]->name == name) return std::make_pair(arched, std::string("its discharge run"));
+          if (!arched && scenes[i].particle_particle.cohesion_energy_density >= k && !known)
+            known = std::make_pair(false, "case " + discharged[i]->name + " (k >= this k) flows there");
         }
-        if (!arched && k_i >= k && !rc.arches_at_full) {
-          rc.arches_at_full = false;
-          rc.known_because = "case " + discharged[i]->name + " (k >= this k) flows there";
-        }
-      }
+        return known;
+      };
       reduced.push_back(rc);
     }
     const int points = spec.points_per_round > 0 ? spec.points_per_round : (spec.seed_from_previous ? study.jobs : 1);
@@ -344,6 +368,10 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
       bmin.push_back(BminJson(result.bmin[i], c, spec, reduced[i].scene.particle_particle.cohesion_energy_density));
     }
   }
+  const std::vector<CachedRun>& runs = discharge_runs.get();
+  for (std::size_t i = 0; i < discharged.size(); ++i)
+    result.cases.push_back(ReadCaseResult(*discharged[i], scenes[i], runs[i].dir));
+
   // The short-fill rule, measured: every evaluated outlet of the checked cases with the full fill.
   json fill_checks = json::array();
   if (study.bmin && !study.fill_check_cases.empty()) {

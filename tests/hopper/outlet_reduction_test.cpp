@@ -38,7 +38,7 @@ HopperScene Base() { return ReadScene(kScenes + "paper_demo.toml"); }
 ReductionCase Case(const std::string& name, double k) {
   HopperScene s = Base();
   s.particle_particle.cohesion_energy_density = s.particle_wall.cohesion_energy_density = k;
-  return {name, s, std::nullopt, ""};
+  return {name, s, std::nullopt, "", {}};
 }
 
 BminSpec Spec() {
@@ -79,7 +79,7 @@ TEST(OutletReduction, JointBisectionBracketsEveryCase) {
     EXPECT_LE(r[i].arches_at, truth) << r[i].note;
     EXPECT_GE(r[i].flows_at, truth) << r[i].note;
     EXPECT_NEAR(std::log(r[i].flows_at / r[i].arches_at), std::log(5.0) / 32.0, 1e-9);
-    EXPECT_EQ(r[i].runs.size(), 2u + 5u);
+    EXPECT_EQ(r[i].runs.size(), 1u + 5u);  // the smallest outlet, then one per round (not the full one)
   }
   EXPECT_EQ(hopper.batches, 1 + 5);  // the end checks of both cases, then one batch per round
 }
@@ -110,13 +110,32 @@ TEST(OutletReduction, SeededChainReusesTheBracketWhereTheCaseStillFlows) {
   for (double h : hopper.fills) EXPECT_LE(h, 2.0 * 0.02 + 1e-12);
 }
 
-TEST(OutletReduction, UnknownFullOutletIsRunAndAnArchingFullOutletEndsTheCase) {
+TEST(OutletReduction, TheFullOutletIsCheckedOnlyWhenEveryOutletTriedArched) {
   ModelHopper hopper;
-  const auto r = ReduceOutlets({Case("solid", 4e5)}, Spec(), 1, std::ref(hopper));  // b_min = 45 mm > b
+  // b_min = 229 mm > b: every outlet arches, so the full outlet decides; unknown, it is run.
+  const auto r = ReduceOutlets({Case("solid", 4e5)}, Spec(), 1, std::ref(hopper));
   ASSERT_EQ(r.size(), 1u);
   EXPECT_DOUBLE_EQ(r[0].b_min_over_b, 1.0);
   EXPECT_NE(r[0].note.find("arches at the full outlet"), std::string::npos);
-  EXPECT_EQ(r[0].runs.size(), 2u);  // the full outlet and the smallest, in one batch
+  EXPECT_EQ(r[0].runs.size(), 1u + 3u + 1u);  // the smallest, three rounds, then the full outlet
+  EXPECT_DOUBLE_EQ(r[0].runs.back().first, 0.02);
+  // Where the bracket ends below the full outlet, the known outcome is never asked for.
+  int asked = 0;
+  ReductionCase c = Case("k3", 1.4e5);
+  c.full_outcome = [&]() -> std::optional<std::pair<bool, std::string>> {
+    ++asked;
+    return std::make_pair(false, std::string("test"));
+  };
+  const auto k3 = ReduceOutlets({c}, Spec(), 1, std::ref(hopper));
+  EXPECT_EQ(asked, 0);
+  EXPECT_LT(k3[0].flows_at, 0.02);
+  // A case whose outlets all arch asks once, and a known flow keeps the bracket at the full outlet.
+  ReductionCase solid = Case("solid", 4e5);
+  solid.full_outcome = c.full_outcome;
+  const auto s = ReduceOutlets({solid}, Spec(), 1, std::ref(hopper));
+  EXPECT_EQ(asked, 1);
+  EXPECT_DOUBLE_EQ(s[0].flows_at, 0.02);
+  EXPECT_LT(s[0].b_min_over_b, 1.0);
 }
 
 TEST(OutletReduction, BminTableRules) {

@@ -69,13 +69,19 @@ struct ReductionCase {
   HopperScene scene;
   std::optional<bool> arches_at_full;  ///< known outcome at the full outlet (e.g. its discharge run)
   std::string known_because;           ///< where that outcome comes from (for the note)
+  /// Asked only if the outcome at the full outlet decides the result and arches_at_full is empty
+  /// (e.g. it waits for a discharge running in parallel); returns the outcome and why, or nullopt
+  /// (then the full outlet is run).
+  std::function<std::optional<std::pair<bool, std::string>>()> full_outcome;
 };
 
 /// Outlet reduction of several cases at once (rounds batched across cases), or case by case when
 /// spec.seed_from_previous: then the cases must be in order of increasing cohesion, and each case
 /// first tests the previous case's flowing outlet; if it still flows there, the previous bracket
 /// holds (its arching end does by monotonicity) at the cost of one run; if not, the bracket above
-/// it is refined to the same relative width as the first case's.
+/// it is refined to the same relative width as the first case's. The full outlet is assumed to
+/// flow while searching and is checked only if the bracket ends there (every outlet tried
+/// arched): then its known outcome, or a run, decides between that bracket and b_min/b >= 1.
 std::vector<BminResult> ReduceOutlets(const std::vector<ReductionCase>& cases, const BminSpec& spec,
                                       int points_per_round, const ArchingBatch& run);
 

@@ -21,6 +21,7 @@
 //                                     # sjkr pull-off force (pull-off ~ k^3 / E^2)
 //   step_fraction = 0.2               # optional; dt as a fraction of the time-step bound
 //   fill_height = "15 mm"             # optional; fewer particles
+//   max_time = 0.25                   # optional; the discharge's max_time [s]
 //   drag = false                      # optional; air drag on/off
 //   label = "calibrated to Table 2"   # optional; shown in the report
 //   group = "calibrated"              # optional; rows of one reading of Table 1 ("literal", "floor", ...)
@@ -59,6 +60,7 @@ struct StudyCase {
   bool rescale_cohesion = false;  ///< with youngs_modulus: keep the sjkr pull-off force
   std::optional<double> step_fraction;            ///< [-]
   std::optional<double> fill_height;              ///< [m]
+  std::optional<double> max_time;                 ///< discharge max_time [s] (a slow level needs longer)
   std::optional<bool> drag;
   std::string label;                              ///< shown in the report (e.g. "calibrated to Table 2")
   std::string group;                              ///< rows of one reading of Table 1 ("literal", ...)
