@@ -35,9 +35,7 @@ ArchingCalibrationStudy ReadArchingCalibrationStudy(const std::string& path) {
   s.fit.k_min = ReadQuantity(t, "k_min", Dimension::kEnergyDensity, s.fit.k_min);
   s.fit.k_max = ReadQuantity(t, "k_max", Dimension::kEnergyDensity, s.fit.k_max);
   s.fit.search.rounds = static_cast<int>(t.GetInt("rounds", s.fit.search.rounds, 0, 60));
-  const auto jobs = t.GetInt("jobs", 1, 1, 64);
-  if (jobs < 1 || jobs > 64) t.Fail("jobs", "must be in [1, 64] (DEM runs at once)");
-  s.jobs = static_cast<int>(jobs);
+  s.jobs = static_cast<int>(t.GetInt("jobs", 1, 1, 64));  // DEM runs at once
   s.wall_cohesion_follows = t.GetBool("wall_cohesion_follows", s.wall_cohesion_follows);
   if (const auto r = t.OptionalTable("outlet_reduction")) {
     s.reduction = ReadBminSpec(*r, false);

@@ -20,7 +20,6 @@ BminSpec ReadBminSpec(const InputTable& b, bool with_cases) {
   spec.lower_fraction = b.GetDouble("lower_fraction", spec.lower_fraction);
   if (!(spec.lower_fraction > 0 && spec.lower_fraction < 1)) b.Fail("lower_fraction", "must be in (0, 1)");
   spec.iterations = static_cast<int>(b.GetInt("iterations", spec.iterations, 0, 20));
-  if (spec.iterations < 0 || spec.iterations > 20) b.Fail("iterations", "must be in [0, 20]");
   spec.no_flow_hold = ReadQuantity(b, "no_flow_hold", Dimension::kTime, spec.no_flow_hold);
   spec.max_time = ReadQuantity(b, "max_time", Dimension::kTime, spec.max_time);
   if (!(spec.no_flow_hold > 0) || !(spec.max_time > spec.no_flow_hold))
@@ -30,9 +29,8 @@ BminSpec ReadBminSpec(const InputTable& b, bool with_cases) {
     b.Fail("fill_height_factor", "must be 0 (the case's fill) or in [0.5, 50] outlet widths");
   spec.log_scale = b.GetChoice("scale", {"linear", "log"}, "linear") == "log";
   spec.seed_from_previous = b.GetBool("seed_from_previous", spec.seed_from_previous);
+  // 0: the study's jobs when seeded, else one per case
   spec.points_per_round = static_cast<int>(b.GetInt("points_per_round", spec.points_per_round, 0, 16));
-  if (spec.points_per_round < 0 || spec.points_per_round > 16)
-    b.Fail("points_per_round", "must be in [0, 16] (0: the study's jobs)");
   return spec;
 }
 

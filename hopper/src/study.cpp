@@ -44,12 +44,8 @@ Study ReadStudy(const std::string& path) {
   const std::string scene = t.RequireString("scene");
   s.scene_path = (fs::path(path).parent_path() / scene).string();
   if (!fs::exists(s.scene_path)) t.Fail("scene", "no such file: " + s.scene_path);
-  const auto threads = t.GetInt("threads", 1, 1, 1024);
-  if (threads < 1) t.Fail("threads", "must be >= 1");
-  s.threads = static_cast<int>(threads);
-  const auto jobs = t.GetInt("jobs", 1, 1, 64);
-  if (jobs < 1 || jobs > 64) t.Fail("jobs", "must be in [1, 64] (DEM runs at once)");
-  s.jobs = static_cast<int>(jobs);
+  s.threads = static_cast<int>(t.GetInt("threads", 1, 1, 1024));  // OpenMP threads per DEM run
+  s.jobs = static_cast<int>(t.GetInt("jobs", 1, 1, 64));          // DEM runs at once
   for (const InputTable& c : t.TableArray("case")) {
     StudyCase sc;
     sc.name = c.RequireString("name");
@@ -473,7 +469,6 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
   // The DEM work of every run this study uses (cached or not), from each run's summary.
   double particle_steps = 0;
   {
-    std::vector<std::string> dirs;
     for (const auto& e : std::filesystem::directory_iterator(pool.runs_dir))
       if (fs::exists(e.path() / "summary.json")) {
         const auto j = json::parse(ReadFile((e.path() / "summary.json").string()));

@@ -46,12 +46,6 @@ std::string RelativeTo(const std::string& path, const std::string& base) {
 }
 
 
-// Eq. (1)'s convective term C = 2 (m + 1) tan(theta) / b [1/m].
-double ConvectiveTerm(const tomas::OutflowParameters& p) {
-  const double m = p.shape == tomas::HopperShape::kCone ? 1.0 : 0.0;
-  return 2.0 * (m + 1.0) * std::tan(p.hopper_half_angle) / p.outlet_width;
-}
-
 // The paper's Fig. 4 statement, measured: DEM against Eq. (1) fitted and predicted without fitting.
 void AddPredictionSection(HtmlReport& report, const std::vector<json>& cases, const Plot& predicted) {
   Table t{"Steady outlet velocity and mass flow of the DEM against Eq. (1): fitted (t76, b_min free) and predicted "
@@ -272,13 +266,12 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
     }
     if (c.contains("tomas_predicted")) {  // Eq. (1) without fitting: b_min from the outlet reduction
       const json& pr = c.at("tomas_predicted");
-      hopper::HopperScene scene = base;
-      tomas::OutflowParameters p = hopper::TomasParametersOf(scene, pr.at("porosity").get<double>());
+      tomas::OutflowParameters p = hopper::TomasParametersOf(base, pr.at("porosity").get<double>());
       p.b_min = pr.at("b_min").get<double>();
       const tomas::RateEquation eq = tomas::BuildRateEquation(p);
       Series curve{name + " Eq. (1) predicted", {}, {}, SeriesStyle::kLines, hue, true};
       const double t_end = dem.x.empty() ? 0.0 : dem.x.back();
-      const double rate = std::sqrt(eq.K * eq.K + eq.A * ConvectiveTerm(p));
+      const double rate = 1.0 / pr.at("t76").get<double>();  // 1/t76 = sqrt(K^2 + C A), from Predict
       for (int i = 0; i <= 200 && eq.A > 0; ++i) {
         const double t = t_end * i / 200.0;
         curve.x.push_back(t);
