@@ -10,6 +10,7 @@ add_library(silo_hopper
   src/run_cache.cpp
   src/run_fit.cpp
   src/study.cpp
+  src/study_shear_test.cpp
   src/run_pool.cpp
   src/outlet_reduction.cpp
   src/arching_calibration.cpp

@@ -4,7 +4,8 @@ add_library(silo_reports
   src/svg_plot.cpp
   src/html_report.cpp
   src/run_report.cpp
-  src/study_report.cpp)
+  src/study_report.cpp
+  src/shear_test_report.cpp)
 add_library(silo::reports ALIAS silo_reports)
 target_include_directories(silo_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(silo_reports PUBLIC silo::core

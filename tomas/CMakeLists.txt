@@ -19,7 +19,8 @@ set(SILO_TOMAS_SOURCES
   src/radial_stress_field.cpp
   src/flow_factor.cpp
   src/enstad_flow_factor.cpp
-  src/critical_outlet.cpp)
+  src/critical_outlet.cpp
+  src/shear_test_material.cpp)
 
 add_library(silo_tomas ${SILO_TOMAS_SOURCES})
 add_library(silo::tomas ALIAS silo_tomas)

@@ -169,6 +169,35 @@ std::vector<std::string> WriteShearCurves(const ShearTestResult& result, const s
   return files;
 }
 
+std::string DescribeShearCellScene(const ShearCellScene& s) {
+  const auto material = [](const dem::Material& m) {
+    return fmt::format("E={:.17g} nu={:.17g} rho={:.17g}", m.youngs_modulus, m.poisson_ratio, m.density);
+  };
+  const auto pair = [](const dem::PairProperties& p) {
+    return fmt::format("e={:.17g} mu={:.17g} mu_r={:.17g} k={:.17g}", p.restitution, p.friction, p.rolling_friction,
+                       p.cohesion_energy_density);
+  };
+  const ShearProcedure& p = s.procedure;
+  std::string d;
+  d += "particle " + material(s.particle_material) + "\nwall " + material(s.wall_material) + "\n";
+  d += fmt::format("diameter {:.17g} {:.17g}\n", s.diameter_min, s.diameter_max);
+  d += "particle_particle " + pair(s.particle_particle) + "\nparticle_wall " + pair(s.particle_wall) + "\n";
+  d += fmt::format("cohesion_model {} rolling {}\n", int(s.cohesion_model), int(s.rolling));
+  d += fmt::format("time step={:.17g} fraction={:.17g} force={} max_speed={:.17g}\n", s.time.step.value_or(0.0),
+                   s.time.step_fraction, s.time.force, s.time.max_expected_speed);
+  d += fmt::format("cell width={:.17g} height={:.17g} count={} seed={}\n", s.cell.width_diameters,
+                   s.cell.height_diameters, s.cell.count, s.cell.seed);
+  d += "pre_shear_stresses " + Array(p.pre_shear_stresses) + "\nshear_fractions " + Array(p.shear_fractions) + "\n";
+  d += fmt::format("I={:.17g} I_max={:.17g} fast={} pre={:.17g} failure={:.17g} samples={:.17g} smoothing={:.17g}\n",
+                   p.inertial_number, p.max_inertial_number, p.allow_fast_shear, p.pre_shear_strain, p.failure_strain,
+                   p.samples_per_strain, p.smoothing_samples);
+  d += fmt::format("servo waves={:.17g} damping={:.17g} relax={:.17g} compaction={:.17g} consolidation={:.17g}\n",
+                   p.servo_wave_times, p.servo_damping_ratio, p.relax_servo_times, p.compaction_speed,
+                   p.max_consolidation_time);
+  d += "wall_stresses " + Array(p.wall_stresses) + fmt::format(" strain {:.17g}\n", p.wall_strain_per_point);
+  return d;
+}
+
 std::string ShearSummaryJson(const ShearCellScene& scene, const ShearTestResult& r) {
   nlohmann::json levels = nlohmann::json::array();
   for (const auto& l : r.levels) {

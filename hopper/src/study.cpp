@@ -99,6 +99,15 @@ Study ReadStudy(const std::string& path) {
     if (!(spec.tolerance > 0 && spec.tolerance < 1)) v->Fail("tolerance", "must be in (0, 1)");
     s.speed_vs_error = spec;
   }
+  if (const auto v = t.OptionalTable("shear_test")) {
+    ShearTestSpec spec = ReadShearTestSpec(*v, fs::path(path).parent_path().string());
+    for (const auto& name : spec.cases) {
+      bool known = false;
+      for (const auto& c : s.cases) known = known || c.name == name;
+      if (!known) v->Fail("cases", "names no [[case]]: " + name);
+    }
+    s.shear_test = spec;
+  }
   t.RejectUnknownKeys();
   s.base = ReadScene(s.scene_path);
   if (s.bmin && s.bmin->seed_from_previous) {  // the seeding relies on b_min growing with k
@@ -327,6 +336,19 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
         return in_case_order;
       }).share();
   WriteContactCurves(study, out_dir);
+  // The shear tests of the chosen cases' material, on the same slots as the DEM runs.
+  std::future<std::vector<ShearTestCaseResult>> shear_tests;
+  if (study.shear_test) {
+    std::vector<std::pair<std::string, HopperScene>> tested;
+    for (const std::string& name : study.shear_test->cases)
+      tested.emplace_back(name, ApplyCase(study.base, CaseNamed(study, name)));
+    if (progress)
+      std::cerr << fmt::format("study {}: shear tests of {} cases x {} seeds\n", study.name, tested.size(),
+                               study.shear_test->seeds.size());
+    shear_tests = std::async(std::launch::async, [&, tested] {
+      return RunShearTestStep(*study.shear_test, tested, out_dir, &slots, study.threads, progress);
+    });
+  }
 
   json bmin = json::array();
   if (study.bmin) {
@@ -466,9 +488,15 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
                        {"error_v_outlet", row.error_v_outlet}, {"error_t76", row.error_t76},
                        {"error_b_min_over_b", row.error_b_min}, {"worst_error", row.worst}});
   }
+  json shear = json::array();
+  if (shear_tests.valid()) {
+    result.shear_tests = shear_tests.get();
+    for (const ShearTestCaseResult& r : result.shear_tests) shear.push_back(json::parse(ShearTestCaseJson(r)));
+  }
   // The DEM work of every run this study uses (cached or not), from each run's summary.
   double particle_steps = 0;
   {
+    if (fs::exists(pool.runs_dir))  // a study of shear tests only has no DEM runs
     for (const auto& e : std::filesystem::directory_iterator(pool.runs_dir))
       if (fs::exists(e.path() / "summary.json")) {
         const auto j = json::parse(ReadFile((e.path() / "summary.json").string()));
@@ -484,6 +512,7 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
               {"particle_steps_in_run_folder", particle_steps},
               {"contact_curve", "contact_curve.csv"}};
   if (!fill_checks.empty()) out["fill_checks"] = fill_checks;
+  if (study.shear_test) out["shear_tests"] = shear;
   if (study.speed_vs_error)
     out["speed_vs_error"] = {{"reference", study.speed_vs_error->reference},
                              {"tolerance", study.speed_vs_error->tolerance},

@@ -18,6 +18,7 @@
 #include "silo/reports/svg_plot.hpp"
 #include "silo/tomas/closed_form_outflow.hpp"
 #include "silo/tomas/rate_equation.hpp"
+#include "shear_test_report.hpp"
 
 namespace silo::reports {
 
@@ -114,7 +115,7 @@ void AddTable2(HtmlReport& report, const json& study, const std::vector<json>& c
                        paper_k(bm), Num(bm.at("b_min_over_b").get<double>(), 3),
                        fmt::format("[{}, {}]", Num(bm.at("bracket")[0].get<double>(), 3),
                                    Num(bm.at("bracket")[1].get<double>(), 3)),
-                       std::to_string(bm.at("runs").size()), fit_of(name), "no shear-test data for these particles",
+                       std::to_string(bm.at("runs").size()), fit_of(name), JenikeBminCell(study, name),
                        paper >= 0 ? Num(paper, 3) : "-"});
   }
   for (const json& c : cases) {
@@ -122,7 +123,7 @@ void AddTable2(HtmlReport& report, const json& study, const std::vector<json>& c
     if (std::find(listed.begin(), listed.end(), name) != listed.end()) continue;
     const double paper = PaperBminOverB(c);
     t2.rows.push_back({name, Reading(c), Num(c.at("cohesion_energy_density").get<double>(), 3), paper_k(c),
-                       "not studied", "-", "0", fit_of(name), "no shear-test data for these particles",
+                       "not studied", "-", "0", fit_of(name), JenikeBminCell(study, name),
                        paper >= 0 ? Num(paper, 3) : "-"});
   }
   report.AddTable(t2);
@@ -338,6 +339,7 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
   }
 
   AddTable2(report, study, cases);
+  AddShearTestSection(report, study);
   if (study.contains("speed_vs_error")) {
     AddSpeedVsError(report, study.at("speed_vs_error"), "study.json (speed_vs_error)");
   } else if (fs::exists(dir + "/speed_vs_error/study.json")) {

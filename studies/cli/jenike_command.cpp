@@ -16,9 +16,11 @@
 #include "silo/core/csv.hpp"
 #include "silo/core/error.hpp"
 #include "silo/tomas/critical_outlet.hpp"
+#include "silo/tomas/enstad_flow_factor.hpp"
 #include "silo/tomas/flow_factor.hpp"
 #include "silo/tomas/shear_test.hpp"
 #include "silo/tomas/shear_test_evaluation.hpp"
+#include "silo/tomas/shear_test_material.hpp"
 
 namespace silo::cli {
 namespace {
@@ -111,6 +113,55 @@ void WriteFlowFactorTable(const std::string& path) {
   csv.Write(path);
 }
 
+// Angles only (no shear test, no flow function): the flow factor and the mass-flow limit need only
+// phi_e, phi_x and the half-angle (issue 15); b_min needs a flow function and is reported as such.
+void RunAnglesOnly(const JenikeOptions& o, tomas::HopperShape shape, double theta) {
+  const double phi_e = DegToRad(*o.phi_e), phi_x = DegToRad(*o.phi_x);
+  std::optional<double> ff = o.flow_factor;
+  if (!ff)
+    if (const auto computed = jk::ComputeFlowFactor(shape, phi_e, phi_x, theta)) ff = computed->flow_factor;
+  const jk::MassFlowLimitResult limit = jk::MassFlowLimit(shape, phi_e, phi_x);
+  const std::optional<double> closed =
+      shape == tomas::HopperShape::kCone ? jk::MassFlowLimitClosedForm(phi_e, phi_x) : std::nullopt;
+  const bool mass_flow = ff.has_value() && (o.flow_factor || theta <= limit.half_angle || !limit.bounded);
+  const std::optional<double> enstad =
+      mass_flow ? std::optional<double>(jk::EnstadFlowFactor(shape, phi_e, phi_x, theta)) : std::nullopt;
+  const std::string verdict = mass_flow ? "needs flow function" : jk::VerdictName(jk::Verdict::kFunnelFlow);
+  const std::string explanation =
+      mass_flow ? "ff and the mass-flow limit need only the angles; b_min needs a flow function (a shear test "
+                  "with >= 2 consolidation levels, or --flow-function)"
+                : fmt::format("no mass-flow stress field at half-angle {:.3f} deg (limit {:.3f} deg): funnel flow",
+                              *o.half_angle, RadToDeg(limit.half_angle));
+  if (o.json) {
+    const json j = {{"shape", o.shape},
+                    {"half_angle_deg", *o.half_angle},
+                    {"verdict", verdict},
+                    {"explanation", explanation},
+                    {"flow_factor", mass_flow ? Optional(ff) : json(nullptr)},
+                    {"flow_factor_source", o.flow_factor ? "given" : "radial stress field"},
+                    {"enstad_flow_factor", Optional(enstad)},
+                    {"mass_flow_limit_deg", RadToDeg(limit.half_angle)},
+                    {"mass_flow_limit_bounded", limit.bounded},
+                    {"mass_flow_limit_closed_form_deg", Optional(closed, 180 / kPi)},
+                    {"phi_e_deg", *o.phi_e},
+                    {"phi_x_deg", *o.phi_x},
+                    {"sigma_1_crit", nullptr},
+                    {"sigma_c_crit", nullptr},
+                    {"b_min", nullptr}};
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  std::cout << fmt::format("Jenike flow factor: {} hopper, half-angle {:g} deg, phi_e {:g} deg, phi_x {:g} deg\n",
+                           o.shape, *o.half_angle, *o.phi_e, *o.phi_x);
+  if (mass_flow) std::cout << fmt::format("  flow factor ff          {:.4f} ({})\n", *ff,
+                                          o.flow_factor ? "given" : "radial stress field");
+  if (enstad) std::cout << fmt::format("  Enstad ff (cross-check) {:.4f}\n", *enstad);
+  std::cout << fmt::format("  mass-flow limit         {}\n",
+                           limit.bounded ? fmt::format("{:.3f} deg", RadToDeg(limit.half_angle))
+                                         : std::string("none below 89 deg"));
+  std::cout << fmt::format("  verdict                 {}: {}\n", verdict, explanation);
+}
+
 void Run(const JenikeOptions& o) {
   ValidateFlags(o);
   if (!o.ff_table.empty()) {
@@ -126,6 +177,10 @@ void Run(const JenikeOptions& o) {
   const auto shape = o.shape == "wedge" ? tomas::HopperShape::kWedge : tomas::HopperShape::kCone;
   const double theta = DegToRad(*o.half_angle);
 
+  if (o.sheartest.empty() && o.flow_function_file.empty() && o.phi_e && o.phi_x) {
+    RunAnglesOnly(o, shape, theta);
+    return;
+  }
   // Material model: shear test first, flags override.
   std::optional<jk::ShearTest> test;
   std::optional<jk::ShearTestEvaluation> ev;
@@ -135,35 +190,34 @@ void Run(const JenikeOptions& o) {
     test = jk::ReadShearTestFile(o.sheartest);
     ev = jk::EvaluateShearTest(*test, eo);
   }
+  // The shear test's material model (tomas/shear_test_material.hpp), then the flags override it.
   jk::MaterialModel material;
   std::optional<jk::FlowFunctionFits> fits;
   if (!o.flow_function_file.empty()) {
-    fits = jk::FitFlowFunction(ReadFlowFunctionCsv(o.flow_function_file, o.unit), eo.flow_function);
-  } else if (ev && ev->flow_function) {
-    fits = ev->flow_function;
+    const jk::FlowFunctionFits given = jk::FitFlowFunction(ReadFlowFunctionCsv(o.flow_function_file, o.unit),
+                                                           eo.flow_function);
+    material.flow_function = given.chosen;
+    material.sigma_1_min = given.sigma_1_min;
+    material.sigma_1_max = given.sigma_1_max;
+    fits = given;
+    if (ev) {
+      material.phi_e = ev->phi_e;
+      if (ev->wall) material.phi_x = ev->wall->phi_x;
+      if (ev->bulk_density) material.bulk_density = *ev->bulk_density;
+    }
   } else if (ev) {
-    throw InputError(
-        InputLocation{o.sheartest, 0}, "level", std::to_string(ev->levels.size()),
-        "a flow function needs at least 2 consolidation levels (or give --flow-function)");
+    if (!ev->flow_function)
+      throw InputError(InputLocation{o.sheartest, 0}, "level", std::to_string(ev->levels.size()),
+                       "a flow function needs at least 2 consolidation levels (or give --flow-function)");
+    material = jk::MaterialFromShearTest(*ev, o.sheartest);
+    fits = ev->flow_function;
   } else {
     throw InputError(kCommandLine, "SHEARTEST / --flow-function", "",
                      "give a shear-test file or a flow-function CSV");
   }
-  material.flow_function = fits->chosen;
-  material.sigma_1_min = fits->sigma_1_min;
-  material.sigma_1_max = fits->sigma_1_max;
-  if (o.phi_e)
-    material.phi_e = jk::StressCurve::Constant(DegToRad(*o.phi_e));
-  else if (ev)
-    material.phi_e = ev->phi_e;
-  if (o.phi_x)
-    material.phi_x = jk::StressCurve::Constant(DegToRad(*o.phi_x));
-  else if (ev && ev->wall)
-    material.phi_x = ev->wall->phi_x;
-  if (o.bulk_density)
-    material.bulk_density = jk::StressCurve::Constant(*o.bulk_density);
-  else if (ev && ev->bulk_density)
-    material.bulk_density = *ev->bulk_density;
+  if (o.phi_e) material.phi_e = jk::StressCurve::Constant(DegToRad(*o.phi_e));
+  if (o.phi_x) material.phi_x = jk::StressCurve::Constant(DegToRad(*o.phi_x));
+  if (o.bulk_density) material.bulk_density = jk::StressCurve::Constant(*o.bulk_density);
   if (material.bulk_density.empty())
     throw InputError(kCommandLine, "--bulk-density", "",
                      "is required: no bulk_density for every level in the shear test");

@@ -23,6 +23,12 @@ if(TARGET silo)
             --flow-function-model linear --json)
   set_tests_properties(jenike_cli_rhodes PROPERTIES LABELS "jenike"
     PASS_REGULAR_EXPRESSION "\"b_min\": 0\\.15[5-9]")
+  # Angles only (issue 15, point 7): ff and the mass-flow limit, b_min null (it needs a flow function).
+  # Rhodes' worked example reads ff ~ 1.8 from the chart for these angles.
+  add_test(NAME jenike_cli_angles_only
+    COMMAND silo jenike --phi-e 30 --phi-x 19 --half-angle 27.5 --json)
+  set_tests_properties(jenike_cli_angles_only PROPERTIES LABELS "jenike"
+    PASS_REGULAR_EXPRESSION "\"b_min\": null.*\"flow_factor\": 1\\.8[0-9]+.*\"mass_flow_limit_deg\": 30\\.1.*\"verdict\": \"needs flow function\"")
   add_test(NAME jenike_cli_bad_flag
     COMMAND silo jenike --flow-function ${PROJECT_SOURCE_DIR}/tests/data/jenike/rhodes_flow_function.csv
             --bulk-density -5 --phi-e 30 --phi-x 19 --half-angle 27.5)

@@ -38,6 +38,10 @@ void WriteShearTestFile(const ShearTestResult& result, const std::string& path);
 /// sigma [Pa], tau [Pa], gap [m]. Returns the file names.
 std::vector<std::string> WriteShearCurves(const ShearTestResult& result, const std::string& dir);
 
+/// Every input that changes a shear test's result, as text (materials, pairs, contact models,
+/// time step, cell, procedure; not the name or source): the key of a cached shear test.
+std::string DescribeShearCellScene(const ShearCellScene& scene);
+
 /// summary.json text: cell, cost, every run's point, inertial number, drift, warnings.
 std::string ShearSummaryJson(const ShearCellScene& scene, const ShearTestResult& result);
 

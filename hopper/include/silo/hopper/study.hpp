@@ -38,6 +38,9 @@
 //   scale = "log"                   # bisect on ln b ("linear": on b)
 //   seed_from_previous = false      # start at the previous case's arching outlet
 //   points_per_round = 0            # outlets per round (0: jobs when seeded, else 1 per case)
+//   [shear_test]                    # optional: the virtual Jenike shear test of cases' material
+//   scene = "scenes/shear_paper_demo.toml"   # and Jenike's b_min beside the outlet reduction's
+//   cases = ["floor", "k1", "k2", "k3"]      # (study_shear_test.hpp)
 //   [speed_vs_error]                # optional: every other case against a reference case
 //   reference = "reference"
 //   tolerance = 0.05                # the error accepted for the recommendation [-]
@@ -49,6 +52,7 @@
 
 #include "silo/hopper/outlet_reduction.hpp"
 #include "silo/hopper/scene.hpp"
+#include "silo/hopper/study_shear_test.hpp"
 
 namespace silo::hopper {
 
@@ -94,6 +98,7 @@ struct Study {
   std::vector<StudyCase> cases;
   std::optional<BminSpec> bmin;
   std::optional<SpeedVsErrorSpec> speed_vs_error;
+  std::optional<ShearTestSpec> shear_test;
   /// Outlet-reduction cases whose every evaluated outlet is run again with the case's full fill
   /// (fill_height_factor = 0), to measure that the short-fill rule gives the same bracket
   /// (`silo study --check-fill CASE`).
@@ -146,6 +151,7 @@ struct StudyResult {
   std::vector<BminResult> bmin;
   std::vector<FillCheck> fill_checks;
   std::vector<SpeedVsErrorRow> speed_vs_error;
+  std::vector<ShearTestCaseResult> shear_tests;  ///< per (case, seed) of [shear_test]
   std::string recommendation;  ///< the cheapest case within the tolerance, and why
   int dem_runs = 0, cached_runs = 0;
   double wall_time_s = 0;

@@ -1,0 +1,223 @@
+#include "silo/hopper/study_shear_test.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <future>
+#include <iostream>
+#include <limits>
+#include <mutex>
+#include <nlohmann/json.hpp>
+
+#include "silo/core/atomic_file.hpp"
+#include "silo/core/checkpoint_file.hpp"
+#include "silo/core/error.hpp"
+#include "silo/hopper/shear_cell_io.hpp"
+#include "silo/tomas/shear_test_material.hpp"
+
+namespace silo::hopper {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+ShearTestSpec ReadShearTestSpec(const InputTable& t, const std::string& study_dir) {
+  ShearTestSpec spec;
+  const std::string scene = t.RequireString("scene");
+  spec.scene_path = (fs::path(study_dir) / scene).string();
+  if (!fs::exists(spec.scene_path)) t.Fail("scene", "no such file: " + spec.scene_path);
+  spec.cases = t.GetStringArray("cases");
+  if (spec.cases.empty()) t.Fail("cases", "name at least one [[case]]");
+  if (t.Has("seeds")) {
+    spec.seeds.clear();
+    for (double s : t.GetDoubleArray("seeds")) {
+      if (!(s >= 1 && s <= 1e9 && s == std::floor(s))) t.Fail("seeds", fmt::format("{} is not an integer in [1, 1e9]", s));
+      spec.seeds.push_back(static_cast<std::uint64_t>(s));
+    }
+    if (spec.seeds.empty()) t.Fail("seeds", "give at least one seed");
+  }
+  spec.arch_factor =
+      tomas::jenike::ParseArchFactorChoice(t.GetChoice("arch_factor", {"jenike", "leung", "tomas"}, "jenike"));
+  t.RejectUnknownKeys();
+  const ShearCellScene cell_scene = ReadShearCellScene(spec.scene_path);  // its errors name its file
+  spec.cell = cell_scene.cell;
+  spec.procedure = cell_scene.procedure;
+  if (spec.procedure.wall_stresses.empty())
+    t.Fail("scene", spec.scene_path + " has no [wall_test]: the flow factor needs phi_x of the hopper wall");
+  if (spec.procedure.pre_shear_stresses.size() < 2)
+    t.Fail("scene", spec.scene_path + " has fewer than 2 consolidation levels: no flow function");
+  return spec;
+}
+
+namespace {
+
+// The points and Mohr circles of each level, and the Jenike chain's answer for the hopper.
+void Evaluate(ShearTestCaseResult& r, const ShearTestSpec& spec) {
+  namespace jk = tomas::jenike;
+  const std::string file = r.dir + "/shear_test.toml";
+  jk::CriticalOutletOptions options;
+  options.arch_factor = spec.arch_factor;
+  options.compute_mass_flow_limit = false;  // the hopper's half-angle is checked, the limit is not needed
+  try {
+    const jk::ShearTestOutlet o = jk::EvaluateShearTestFile(file, tomas::HopperShape::kCone, r.half_angle, options);
+    for (std::size_t i = 0; i < o.test.levels.size(); ++i) {
+      const auto& level = o.test.levels[i];
+      const auto& c = o.evaluation.levels[i].circles;
+      ShearLevelSummary s;
+      s.sigma_pre = level.pre_shear.sigma;
+      s.tau_pre = level.pre_shear.tau;
+      for (const auto& p : level.shear) s.failure.emplace_back(p.sigma, p.tau);
+      s.phi_lin = c.phi_lin;
+      s.tau_c = c.tau_c;
+      s.sigma_1 = c.sigma_1;
+      s.sigma_2 = c.sigma_2;
+      s.sigma_c = c.sigma_c;
+      s.phi_e = c.phi_e;
+      s.bulk_density = o.evaluation.levels[i].bulk_density.value_or(0.0);
+      r.levels.push_back(s);
+    }
+    for (const auto& w : o.test.wall) r.wall.emplace_back(w.sigma, w.tau);
+    const auto& fits = *o.evaluation.flow_function;
+    r.flow_function = fits.chosen.Describe();
+    r.flow_function_intercept = fits.linear.intercept;
+    r.flow_function_slope = fits.linear.slope;
+    const jk::CriticalOutletResult& out = o.outlet;
+    r.verdict = jk::VerdictName(out.verdict);
+    r.explanation = out.explanation;
+    r.flow_factor = out.flow_factor;
+    r.sigma_1_crit = out.sigma_1_crit;
+    r.sigma_c_crit = out.sigma_c_crit;
+    r.phi_e = out.phi_e;
+    r.phi_x = out.phi_x;
+    r.b_min = out.b_min;
+    r.bulk_density_crit = out.bulk_density;
+    r.extrapolated = out.extrapolated;
+  } catch (const Error& e) {  // the chain refuses these points (e.g. a pre-shear point above the locus)
+    r.error = e.what();
+  }
+}
+
+ShearTestCaseResult RunOne(const ShearTestSpec& spec, const std::string& name, const HopperScene& scene,
+                           std::uint64_t seed, const std::string& tests_dir, int threads, bool progress) {
+  ShearCellGeometry cell = spec.cell;
+  cell.seed = seed;
+  ShearCellScene s = MakeShearCellScene(scene, cell, spec.procedure);
+  s.name = scene.name + "_shear";
+  s.source = spec.scene_path;
+  ShearTestCaseResult r;
+  r.name = name;
+  r.seed = seed;
+  r.cohesion_energy_density = s.particle_particle.cohesion_energy_density;
+  r.outlet_diameter = scene.geometry.outlet_diameter;
+  r.half_angle = scene.geometry.half_angle;
+  // The tag changes when the shear tester's procedure changes, so that no older test is reused.
+  const std::string description = DescribeShearCellScene(s);
+  r.dir = tests_dir + "/" + fmt::format("{:016x}", Fnv1a64("silo shear test v1\n" + description));
+  if (fs::exists(r.dir + "/summary.json")) {
+    r.reused = true;
+  } else {
+    fs::create_directories(r.dir);
+    WriteFileAtomically(r.dir + "/scene_echo.txt", description);
+    ShearRunOptions ro;
+    ro.threads = threads;
+    if (progress)
+      ro.progress = [name, seed](const std::string& line) {
+        std::cerr << fmt::format("shear test {} (seed {}): {}\n", name, seed, line);
+      };
+    const ShearTestResult result = RunShearTests(s, ro);
+    WriteShearTestFile(result, r.dir + "/shear_test.toml");
+    WriteShearCurves(result, r.dir + "/curves");
+    WriteFileAtomically(r.dir + "/summary.json", ShearSummaryJson(s, result));  // last: marks it complete
+  }
+  const json summary = json::parse(ReadFile(r.dir + "/summary.json"));
+  r.particle_steps = summary.at("particle_steps").get<double>();
+  r.wall_seconds = summary.at("wall_seconds").get<double>();
+  r.max_inertial_number = summary.at("max_inertial_number").get<double>();
+  r.warnings = summary.at("warnings").get<std::vector<std::string>>();
+  Evaluate(r, spec);
+  return r;
+}
+
+json Optional(const std::optional<double>& v, double scale = 1) { return v ? json(*v * scale) : json(nullptr); }
+
+}  // namespace
+
+std::vector<ShearTestCaseResult> RunShearTestStep(const ShearTestSpec& spec,
+                                                  const std::vector<std::pair<std::string, HopperScene>>& scenes,
+                                                  const std::string& out_dir, RunSlots* slots, int threads,
+                                                  bool progress) {
+  const std::string tests_dir = out_dir + "/shear_tests";
+  std::vector<std::future<ShearTestCaseResult>> futures;
+  for (const auto& [name, scene] : scenes)
+    for (std::uint64_t seed : spec.seeds)
+      futures.push_back(std::async(std::launch::async, [&, name = name, seed] {
+        // One slot per shear test, shared with the study's DEM runs.
+        if (slots != nullptr) slots->Acquire();
+        try {
+          ShearTestCaseResult r = RunOne(spec, name, scene, seed, tests_dir, threads, progress);
+          if (slots != nullptr) slots->Release();
+          return r;
+        } catch (...) {
+          if (slots != nullptr) slots->Release();
+          throw;
+        }
+      }));
+  std::vector<ShearTestCaseResult> results;
+  std::exception_ptr first_error;
+  for (auto& f : futures) {  // every test finishes; the first error (in case order) is rethrown
+    try {
+      results.push_back(f.get());
+    } catch (...) {
+      if (!first_error) first_error = std::current_exception();
+    }
+  }
+  if (first_error) std::rethrow_exception(first_error);
+  return results;
+}
+
+std::string ShearTestCaseJson(const ShearTestCaseResult& r) {
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  json levels = json::array();
+  for (const auto& l : r.levels) {
+    json failure = json::array();
+    for (const auto& [s, t] : l.failure) failure.push_back({s, t});
+    levels.push_back({{"sigma_pre", l.sigma_pre}, {"tau_pre", l.tau_pre}, {"failure", failure},
+                      {"phi_lin_deg", l.phi_lin * kDeg}, {"tau_c", l.tau_c}, {"sigma_1", l.sigma_1},
+                      {"sigma_2", l.sigma_2}, {"sigma_c", l.sigma_c}, {"phi_e_deg", l.phi_e * kDeg},
+                      {"bulk_density", l.bulk_density}});
+  }
+  json wall = json::array();
+  for (const auto& [s, t] : r.wall) wall.push_back({s, t});
+  json j = {{"name", r.name},
+            {"seed", r.seed},
+            {"dir", r.dir},
+            {"cohesion_energy_density", r.cohesion_energy_density},
+            {"outlet_diameter", r.outlet_diameter},
+            {"half_angle_deg", r.half_angle * kDeg},
+            {"particle_steps", r.particle_steps},
+            {"wall_seconds", r.wall_seconds},
+            {"max_inertial_number", r.max_inertial_number},
+            {"warnings", r.warnings},
+            {"levels", levels},
+            {"wall_points", wall}};
+  if (!r.error.empty()) {
+    j["jenike_error"] = r.error;
+    return j.dump();
+  }
+  j["verdict"] = r.verdict;
+  j["explanation"] = r.explanation;
+  j["flow_function"] = r.flow_function;
+  j["flow_function_linear"] = {{"intercept", r.flow_function_intercept}, {"slope", r.flow_function_slope}};
+  j["flow_factor"] = Optional(r.flow_factor);
+  j["sigma_1_crit"] = Optional(r.sigma_1_crit);
+  j["sigma_c_crit"] = Optional(r.sigma_c_crit);
+  j["phi_e_deg"] = Optional(r.phi_e, kDeg);
+  j["phi_x_deg"] = Optional(r.phi_x, kDeg);
+  j["bulk_density_crit"] = r.bulk_density_crit;
+  j["b_min"] = Optional(r.b_min);
+  j["b_min_over_b"] = r.b_min ? json(*r.b_min / r.outlet_diameter) : json(nullptr);
+  j["extrapolated"] = r.extrapolated;
+  return j.dump();
+}
+
+}  // namespace silo::hopper
