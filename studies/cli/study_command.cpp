@@ -2,10 +2,12 @@
 // DEM run cached by the content of its inputs, so reruns and interrupted studies resume.
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "commands.hpp"
+#include "silo/core/error.hpp"
 #include "silo/hopper/study.hpp"
 
 namespace silo::cli {
@@ -23,6 +25,12 @@ void Run(const StudyOptions& o) {
   hopper::Study study = hopper::ReadStudy(o.study);
   study.fill_check_cases = o.check_fill;
   const std::string out = o.out.empty() ? "out/" + study.name : o.out;
+  // A study always reuses and resumes what its folder holds; --resume also insists that there is
+  // something to resume, so that a mistyped --out does not silently start the study afresh.
+  if (o.resume && !std::filesystem::exists(out + "/runs") && !std::filesystem::exists(out + "/shear_tests"))
+    throw InputError(InputLocation{}, "--resume", out,
+                     "no study to resume in this folder (it has no runs/ or shear_tests/); leave out --resume to "
+                     "start one");
   const hopper::StudyResult r = hopper::RunStudy(study, out, !o.quiet);
   std::cout << fmt::format("study {}: {} DEM runs, {} reused from the cache, {:.0f} s, {} at a time; "
                            "{:.3g} particle-steps in {}/runs\n", study.name, r.dem_runs, r.cached_runs,
@@ -56,6 +64,17 @@ void Run(const StudyOptions& o) {
                              f.same_bracket ? "same bracket" : "the brackets differ", f.particle_steps_short,
                              f.particle_steps_full);
   }
+  for (const auto& t : r.shear_tests) {
+    std::cout << fmt::format("  Jenike (shear test of {}, seed {}): ", t.name, t.seed);
+    if (!t.error.empty())
+      std::cout << "the chain refuses the points: " << t.error << "\n";
+    else if (t.b_min)
+      std::cout << fmt::format("b_min/b {:.3f} (b_min {:.4g} m, ff {:.3f}, sigma_c,crit {:.4g} Pa{}), {}\n",
+                               *t.b_min / t.outlet_diameter, *t.b_min, t.flow_factor.value_or(0.0),
+                               t.sigma_c_crit.value_or(0.0), t.extrapolated ? ", extrapolated" : "", t.verdict);
+    else
+      std::cout << t.verdict << ": " << t.explanation << "\n";
+  }
   std::cout << "  wrote " << out << "/study.json\n";
 }
 
@@ -70,8 +89,8 @@ void RegisterStudyCommand(CLI::App& app) {
   cmd->add_option("study", o->study, "study file (TOML), e.g. studies/paper.toml")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "output folder (default out/<study name>)");
   cmd->add_flag("--resume", o->resume,
-                "resume an interrupted study (always on: finished runs are reused, interrupted ones resume "
-                "from their checkpoints)");
+                "resume the study in OUT, and refuse if OUT holds none (finished runs are always reused and "
+                "interrupted ones resume from their checkpoints; --resume guards against a mistyped --out)");
   cmd->add_flag("--quiet", o->quiet, "no progress output");
   cmd->add_option("--check-fill", o->check_fill,
                   "after the outlet reduction, rerun every outlet evaluated for this [bmin] case with the case's\n"

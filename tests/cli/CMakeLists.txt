@@ -76,3 +76,8 @@ if(TARGET silo::hopper)
   set_tests_properties(cli.dem_run_bad_scene PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION
     "cli_bad_scene.toml:9: key 'hopper.half_angle' = -20.0: must be in \\(0, 90\\) degrees")
 endif()
+# silo study --resume refuses a folder that holds no study (issue 15 point 7: it used to do nothing).
+add_test(NAME cli.study_resume_nothing COMMAND sh -c
+  "${SILO} study ${PROJECT_SOURCE_DIR}/studies/paper.toml --out ${CMAKE_BINARY_DIR}/cli_test/no_such_study --resume 2>&1; true")
+set_tests_properties(cli.study_resume_nothing PROPERTIES PASS_REGULAR_EXPRESSION
+  "'--resume' = .*no_such_study: no study to resume in this folder")
