@@ -11,16 +11,18 @@
 namespace silo::hopper {
 
 std::optional<calibration::TomasFitResult> FitTomasToRun(const HopperScene& scene, const std::string& dir,
-                                                         std::string* note) {
+                                                         std::string* note, RunFitWindow* chosen) {
   const auto j = nlohmann::json::parse(ReadFile(dir + "/summary.json"));
   if (j.at("arched").get<bool>()) {
-    *note = "arched: no outflow to fit";
+    *note = "the run arched (summary.json: arched), so there is no outflow to fit";
     return std::nullopt;
   }
   calibration::CurveColumns columns;
+  RunFitWindow used;
   const auto& window = j.at("stationary_window");
   if (window.contains("t_end")) {
     columns.t_max = window.at("t_end").get<double>();
+    used.stationary = true;
   } else {
     const CsvTable ts = CsvTable::Read(dir + "/timeseries.csv");
     const auto t = ts.ColumnValues("t"), m = ts.ColumnValues("discharged_mass");
@@ -33,6 +35,10 @@ std::optional<calibration::TomasFitResult> FitTomasToRun(const HopperScene& scen
   }
   const double measured = j.at("outlet_porosity").get<double>();
   const double porosity = measured > 0 ? std::clamp(measured, 0.3, 0.95) : 0.45;
+  used.t_max = columns.t_max;
+  used.porosity = porosity;
+  used.porosity_measured = measured > 0;
+  if (chosen != nullptr) *chosen = used;
   try {
     const calibration::OutflowCurveData data = calibration::ReadOutflowCurve(dir + "/timeseries.csv", columns);
     return calibration::FitTomas(data, TomasParametersOf(scene, porosity));

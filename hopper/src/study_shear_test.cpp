@@ -58,25 +58,31 @@ void Evaluate(ShearTestCaseResult& r, const ShearTestSpec& spec) {
   jk::CriticalOutletOptions options;
   options.arch_factor = spec.arch_factor;
   options.compute_mass_flow_limit = false;  // the hopper's half-angle is checked, the limit is not needed
+  {  // the measured points, from the tester's own record: shown also when the chain refuses them
+    const json summary = json::parse(ReadFile(r.dir + "/summary.json"));
+    for (const json& level : summary.at("levels")) {
+      ShearLevelSummary s;
+      s.sigma_pre = level.at("pre_shear").at("sigma").get<double>();
+      s.tau_pre = level.at("pre_shear").at("tau").get<double>();
+      s.bulk_density = level.at("pre_shear").at("bulk_density").get<double>();
+      for (const json& q : level.at("shear")) s.failure.emplace_back(q.at("sigma").get<double>(), q.at("tau").get<double>());
+      r.levels.push_back(s);
+    }
+    for (const json& w : summary.at("wall_test")) r.wall.emplace_back(w.at("sigma").get<double>(), w.at("tau").get<double>());
+  }
   try {
     const jk::ShearTestOutlet o = jk::EvaluateShearTestFile(file, tomas::HopperShape::kCone, r.half_angle, options);
-    for (std::size_t i = 0; i < o.test.levels.size(); ++i) {
-      const auto& level = o.test.levels[i];
+    for (std::size_t i = 0; i < o.test.levels.size() && i < r.levels.size(); ++i) {
       const auto& c = o.evaluation.levels[i].circles;
-      ShearLevelSummary s;
-      s.sigma_pre = level.pre_shear.sigma;
-      s.tau_pre = level.pre_shear.tau;
-      for (const auto& p : level.shear) s.failure.emplace_back(p.sigma, p.tau);
+      ShearLevelSummary& s = r.levels[i];
+      s.evaluated = true;
       s.phi_lin = c.phi_lin;
       s.tau_c = c.tau_c;
       s.sigma_1 = c.sigma_1;
       s.sigma_2 = c.sigma_2;
       s.sigma_c = c.sigma_c;
       s.phi_e = c.phi_e;
-      s.bulk_density = o.evaluation.levels[i].bulk_density.value_or(0.0);
-      r.levels.push_back(s);
     }
-    for (const auto& w : o.test.wall) r.wall.emplace_back(w.sigma, w.tau);
     const auto& fits = *o.evaluation.flow_function;
     r.flow_function = fits.chosen.Describe();
     r.flow_function_intercept = fits.linear.intercept;
@@ -181,10 +187,17 @@ std::string ShearTestCaseJson(const ShearTestCaseResult& r) {
   for (const auto& l : r.levels) {
     json failure = json::array();
     for (const auto& [s, t] : l.failure) failure.push_back({s, t});
-    levels.push_back({{"sigma_pre", l.sigma_pre}, {"tau_pre", l.tau_pre}, {"failure", failure},
-                      {"phi_lin_deg", l.phi_lin * kDeg}, {"tau_c", l.tau_c}, {"sigma_1", l.sigma_1},
-                      {"sigma_2", l.sigma_2}, {"sigma_c", l.sigma_c}, {"phi_e_deg", l.phi_e * kDeg},
-                      {"bulk_density", l.bulk_density}});
+    json lj = {{"sigma_pre", l.sigma_pre}, {"tau_pre", l.tau_pre}, {"failure", failure},
+               {"bulk_density", l.bulk_density}};
+    if (l.evaluated) {  // the yield locus and Mohr circles, where the chain accepted the points
+      lj["phi_lin_deg"] = l.phi_lin * kDeg;
+      lj["tau_c"] = l.tau_c;
+      lj["sigma_1"] = l.sigma_1;
+      lj["sigma_2"] = l.sigma_2;
+      lj["sigma_c"] = l.sigma_c;
+      lj["phi_e_deg"] = l.phi_e * kDeg;
+    }
+    levels.push_back(lj);
   }
   json wall = json::array();
   for (const auto& [s, t] : r.wall) wall.push_back({s, t});

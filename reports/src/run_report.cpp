@@ -19,6 +19,7 @@
 #include "silo/core/csv.hpp"
 #include "silo/core/error.hpp"
 #include "silo/hopper/cohesion_runner.hpp"
+#include "silo/hopper/run_fit.hpp"
 #include "silo/hopper/scene_io.hpp"
 #include "silo/reports/html_report.hpp"
 #include "silo/reports/svg_plot.hpp"
@@ -86,19 +87,48 @@ void Guarded(HtmlReport& report, const std::string& what, const std::function<vo
 
 struct RunFiles {
   std::string dir;
+  const hopper::HopperScene* scene = nullptr;  ///< the run's scene when the caller knows it (a study case)
+  std::string scene_label;                     ///< where that scene came from
   std::string File(const std::string& name) const { return (fs::path(dir) / name).string(); }
   bool Has(const std::string& name) const { return fs::is_regular_file(File(name)); }
 };
 
 /// The TOMAS parameters of the run (scene file + the run's outlet porosity), or why there are none.
 struct TomasBase {
+  std::optional<hopper::HopperScene> scene;  ///< the run's scene, once found and unchanged
   std::optional<tomas::OutflowParameters> params;
   std::string scene_path;
   std::string reason;  ///< why params is empty
 };
 
+std::string FitWindowRule(const hopper::RunFitWindow& w) {
+  return w.stationary ? "the end of the stationary window" : "80 % of the mass discharged: no stationary window";
+}
+
 TomasBase ResolveTomasBase(const RunFiles& run, const json& summary) {
   TomasBase out;
+  if (run.scene != nullptr) {  // a study case: its scene is the base scene with the case's overrides
+    out.scene_path = run.scene_label;
+    const std::string echo = Text(summary, "scene_echo", "");
+    hopper::HopperScene keyed = *run.scene;
+    keyed.source.clear();
+    if (!echo.empty() && hopper::DescribeScene(*run.scene) != echo && hopper::DescribeScene(keyed) != echo) {
+      out.reason = "the scene of " + run.scene_label + " differs from the scene_echo in summary.json (the study "
+                   "or its scene was edited after the run)";
+      return out;
+    }
+    out.scene = *run.scene;
+    const std::optional<double> porosity = Number(summary, "outlet_porosity");
+    if (porosity && *porosity > 0 && *porosity < 1) {
+      tomas::OutflowParameters p = hopper::TomasParametersOf(*run.scene, *porosity);
+      p.b_min = 0.0;
+      RequireValid(p);
+      out.params = p;
+    } else {
+      out.reason = "summary.json has no outlet porosity in (0, 1) (no stationary outflow was measured)";
+    }
+    return out;
+  }
   const std::string scene_file = Text(summary, "scene_file", "");
   if (scene_file.empty()) {
     out.reason = "summary.json names no scene file";
@@ -131,6 +161,7 @@ TomasBase ResolveTomasBase(const RunFiles& run, const json& summary) {
                  "edited after the run), so its parameters would not describe this run";
     return out;
   }
+  out.scene = scene;
   const std::optional<double> porosity = Number(summary, "outlet_porosity");
   if (!porosity || *porosity <= 0 || *porosity >= 1) {
     out.reason =
@@ -233,31 +264,20 @@ void VelocitySection(HtmlReport& report, const RunFiles& run, const json& s, int
     });
   }
 
-  // Fitted: t76 and b_min, up to the end of the stationary window.
+  // Fitted: t76 and b_min by the one rule of hopper/run_fit.hpp (the study's fit of this run).
   std::optional<calibration::TomasFitResult> fit;
-  const bool arched = s.value("arched", false);
-  const json window = s.contains("stationary_window") ? s.at("stationary_window") : json::object();
-  const std::optional<double> t_end = Number(window, "t_end");
-  if (base.params) {
-    if (arched) {
-      report.AddNote(
-          "No TOMAS fit: the run arched (summary.json: arched), so the outflow never became "
-          "stationary and t76 and b_min cannot be fitted.");
-    } else if (!t_end) {
-      report.AddNote(
-          "No TOMAS fit: summary.json has no stationary window, so there is no steady part of the "
-          "curve to fit t76 and b_min to.");
-    } else {
-      Guarded(report, "The TOMAS fit", [&] {
-        calibration::CurveColumns columns;
-        columns.t_max = *t_end;
-        const calibration::OutflowCurveData data =
-            calibration::ReadOutflowCurve(run.File("timeseries.csv"), columns);
-        fit = calibration::FitTomas(data, *base.params);
-        plot.series.push_back({fmt::format("TOMAS fitted (t ≤ {:.3g} s)", *t_end), fit->t,
-                               fit->v_fit, SeriesStyle::kLines, kFitColor, false});
-      });
-    }
+  hopper::RunFitWindow window;
+  if (base.scene) {
+    Guarded(report, "The TOMAS fit", [&] {
+      std::string note;
+      fit = hopper::FitTomasToRun(*base.scene, run.dir, &note, &window);
+      if (!fit) {
+        report.AddNote("No TOMAS fit: " + note + ".");
+        return;
+      }
+      plot.series.push_back({fmt::format("TOMAS fitted (t ≤ {:.3g} s)", window.t_max), fit->t, fit->v_fit,
+                             SeriesStyle::kLines, kFitColor, false});
+    });
   }
   report.AddFigure(
       RenderSvg(plot, fmt::format("p{}", ++plot_id)),
@@ -276,16 +296,18 @@ void VelocitySection(HtmlReport& report, const RunFiles& run, const json& s, int
   report.AddFigure(RenderSvg(res, fmt::format("p{}", ++plot_id)),
                    "Residuals of the fit: DEM outlet velocity minus the fitted TOMAS curve, over "
                    "the fit window.",
-                   "timeseries.csv (t ≤ stationary_window.t_end of summary.json)");
+                   fmt::format("timeseries.csv (t ≤ {:.3g} s: {})", window.t_max, FitWindowRule(window)));
 
-  const double b = base.params->outlet_width;
+  const double b = hopper::TomasParametersOf(*base.scene, window.porosity).outlet_width;
   Table ft{
       fmt::format("TOMAS fit of t76 and b_min to the outlet velocity ({} points, {}, Ceres {}).",
                   fit->points,
                   fit->noise_estimated ? "noise estimated from the curve" : "noise from the data",
                   fit->converged ? "converged" : "did not converge"),
-      "timeseries.csv up to stationary_window.t_end (summary.json); fixed parameters from " +
-          base.scene_path,
+      fmt::format("timeseries.csv up to {:.3g} s ({}); fixed parameters from {} with porosity {:.3g}{} "
+                  "(hopper/run_fit.hpp)",
+                  window.t_max, FitWindowRule(window), base.scene_path, window.porosity,
+                  window.porosity_measured ? " (measured, clamped to [0.3, 0.95])" : " (default: none measured)"),
       {"parameter", "value", "standard error", "unit"},
       {}};
   ft.rows = {{"t76", Num(fit->t76 * 1e3), StdErr(fit->t76_stderr, 1e3), "ms"},
@@ -510,7 +532,12 @@ void MetadataSection(HtmlReport& report, const RunFiles& run, const json& s) {
 }  // namespace
 
 void WriteRunReport(const std::string& run_dir, const std::string& html_path) {
-  const RunFiles run{run_dir};
+  WriteRunReport(run_dir, html_path, nullptr, "");
+}
+
+void WriteRunReport(const std::string& run_dir, const std::string& html_path, const hopper::HopperScene* scene,
+                    const std::string& scene_label) {
+  const RunFiles run{run_dir, scene, scene_label};
   if (!fs::is_directory(run_dir)) throw Error("silo report: " + run_dir + " is not a folder");
   if (!run.Has("summary.json"))
     throw Error("silo report: " + run_dir +

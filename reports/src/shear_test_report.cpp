@@ -74,10 +74,14 @@ Plot YieldLociPlot(const json& t, const std::string& label) {
     const std::string lv = fmt::format("level {}", ++hue);
     Series points{lv + " points", {l.at("sigma_pre").get<double>()}, {l.at("tau_pre").get<double>()},
                   SeriesStyle::kPoints, h, false};
-    double top = l.at("sigma_1").get<double>();
+    double top = l.value("sigma_1", l.at("sigma_pre").get<double>());
     for (const json& q : l.at("failure")) {
       points.x.push_back(q[0].get<double>());
       points.y.push_back(q[1].get<double>());
+    }
+    if (!l.contains("sigma_1")) {  // the chain refused this test's points: the points only
+      p.series.push_back(points);
+      continue;
     }
     const double tan_phi = std::tan(l.at("phi_lin_deg").get<double>() * std::numbers::pi / 180);
     const double tau_c = l.at("tau_c").get<double>();
@@ -166,10 +170,11 @@ void AddShearTestSection(HtmlReport& report, const json& study) {
       levels.rows.push_back({s.at("name").get<std::string>(), std::to_string(s.at("seed").get<std::uint64_t>()),
                              std::to_string(++i), Num(l.at("sigma_pre")),
                              Num(l.at("tau_pre").get<double>() / l.at("sigma_pre").get<double>()),
-                             Num(l.at("phi_lin_deg")), Num(l.at("tau_c")), Num(l.at("sigma_1")), Num(l.at("sigma_c")),
-                             Num(l.at("phi_e_deg")), Num(l.at("bulk_density"), 4)});
+                             Num(l.value("phi_lin_deg", json())), Num(l.value("tau_c", json())),
+                             Num(l.value("sigma_1", json())), Num(l.value("sigma_c", json())),
+                             Num(l.value("phi_e_deg", json())), Num(l.at("bulk_density"), 4)});
   }
-  report.AddTable(levels);
+  if (!levels.rows.empty()) report.AddTable(levels);
   std::string warnings;
   for (const json& s : tests)
     for (const json& w : s.at("warnings")) warnings += Label(s, seeds) + ": " + w.get<std::string>() + ". ";
@@ -185,6 +190,7 @@ void AddShearTestSection(HtmlReport& report, const json& study) {
     Series points{Label(s, seeds) + " levels", {}, {}, SeriesStyle::kPoints, h, false};
     double top = 0;
     for (const json& l : s.at("levels")) {
+      if (!l.contains("sigma_1")) continue;
       points.x.push_back(l.at("sigma_1").get<double>());
       points.y.push_back(l.at("sigma_c").get<double>());
       top = std::max(top, 1.2 * l.at("sigma_1").get<double>());

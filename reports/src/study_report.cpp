@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "silo/core/atomic_file.hpp"
@@ -196,9 +197,22 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
       "Every number below comes from study.json and the run folders it names.",
       study.value("study_file", "?"), scene_path));
 
-  // Per-case runs and their own reports.
+  // Per-case runs and their own reports, each with its case's scene (the base scene with the case's
+  // overrides, from the study file), so that the run report's TOMAS fit is the study's.
   std::vector<json> cases(study.at("cases").begin(), study.at("cases").end());
-  for (const json& c : cases) WriteRunReport(c.at("run_dir").get<std::string>(), c.at("run_dir").get<std::string>() + "/report.html");
+  std::map<std::string, hopper::HopperScene> case_scenes;
+  const std::string study_file = study.value("study_file", "");
+  try {
+    const hopper::Study definition = hopper::ReadStudy(study_file);
+    for (const hopper::StudyCase& c : definition.cases) case_scenes[c.name] = hopper::ApplyCase(definition.base, c);
+  } catch (const Error&) {  // the study file moved or changed: the run reports use the scene files
+  }
+  for (const json& c : cases) {
+    const std::string run = c.at("run_dir").get<std::string>(), name = c.at("name").get<std::string>();
+    const auto it = case_scenes.find(name);
+    WriteRunReport(run, run + "/report.html", it == case_scenes.end() ? nullptr : &it->second,
+                   "case " + name + " of " + study_file);
+  }
 
   // Table of steady values.
   report.AddSection("Steady discharge of each case");
@@ -252,6 +266,7 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
     if (fit.contains("t76")) {
       hopper::HopperScene scene = base;
       scene.particle_particle.cohesion_energy_density = c.at("cohesion_energy_density").get<double>();
+      if (const auto it = case_scenes.find(name); it != case_scenes.end()) scene = it->second;
       tomas::OutflowParameters p = hopper::TomasParametersOf(scene, std::clamp(c.at("outlet_porosity").get<double>(), 0.3, 0.95));
       p.b_min = fit.at("b_min").get<double>();
       p.t76 = fit.at("t76").get<double>();

@@ -5,7 +5,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <regex>
+
+#include <fmt/format.h>
 
 #include "silo/core/atomic_file.hpp"
 #include "headless_chromium.hpp"
@@ -23,7 +26,9 @@ TEST(StudyReport, TwoCasesSideBySideWithTable2AndNoBadValues) {
   const std::string scene = std::string(SILO_SOURCE_DIR) + "/studies/scenes/small_free_flowing.toml";
   std::ofstream(dir / "study.toml") << "name = \"two\"\nscene = \"" << scene << "\"\n"
                                     << "[[case]]\nname = \"k1\"\ncohesion_energy_density = 0.0\n"
-                                    << "[[case]]\nname = \"strong\"\ncohesion_energy_density = 3e5\n";
+                                    << "[[case]]\nname = \"strong\"\ncohesion_energy_density = 3e5\n"
+                                    << "[shear_test]\nscene = \"" << SILO_SOURCE_DIR
+                                    << "/tests/data/hopper/tiny_shear.toml\"\ncases = [\"strong\"]\n";
   const hopper::Study study = hopper::ReadStudy((dir / "study.toml").string());
   hopper::RunStudy(study, (dir / "out").string(), false);
   WriteStudyReport((dir / "out").string(), (dir / "out/report.html").string());
@@ -39,6 +44,21 @@ TEST(StudyReport, TwoCasesSideBySideWithTable2AndNoBadValues) {
   EXPECT_FALSE(std::regex_search(html, m, std::regex(R"(\b(nan|inf|infinity)\b)", std::regex::icase))) << m.str();
   EXPECT_FALSE(std::regex_search(html, m, std::regex(R"(<td[^>]*>\s*</td>)")));
   EXPECT_TRUE(fs::exists(dir / "out/runs")) << "runs folder";
+  // The shear-test step: its section, Jenike in Table 2, and the plots of the test.
+  EXPECT_NE(html.find("Virtual shear test and Jenike"), std::string::npos);
+  EXPECT_NE(html.find("Yield loci and Mohr circles: strong"), std::string::npos);
+  EXPECT_NE(html.find("Shear stress against displacement: strong"), std::string::npos);
+  EXPECT_EQ(html.find("no shear-test data"), std::string::npos);
+  // One fit rule (issue 15): the study's TOMAS fit of k1 is the one its run report shows.
+  const auto j = nlohmann::json::parse(ReadFile((dir / "out/study.json").string()));
+  for (const auto& c : j.at("cases")) {
+    if (!c.at("tomas_fit").contains("t76")) continue;
+    const std::string run_html = ReadFile(c.at("run_dir").get<std::string>() + "/report.html");
+    const std::string t76 = fmt::format("<td>{:.4g}</td>", 1e3 * c.at("tomas_fit").at("t76").get<double>());
+    const std::string b_min = fmt::format("<td>{:.4g}</td>", 1e3 * c.at("tomas_fit").at("b_min").get<double>());
+    EXPECT_NE(run_html.find("<td>t76</td>" + t76), std::string::npos) << c.at("name") << " " << t76;
+    EXPECT_NE(run_html.find("<td>b_min</td>" + b_min), std::string::npos) << c.at("name") << " " << b_min;
+  }
 
   // As a person sees it: the DOM Chromium builds has every figure drawn and no bad value.
   ASSERT_EQ(testing::Shell("command -v chromium >/dev/null 2>&1"), 0) << "chromium is not installed";

@@ -47,6 +47,7 @@ ShearTestSpec ReadShearTestSpec(const InputTable& table, const std::string& stud
 struct ShearLevelSummary {
   double sigma_pre = 0, tau_pre = 0;        ///< steady pre-shear point [Pa]
   std::vector<std::pair<double, double>> failure;  ///< (sigma, tau) of the shear to failure [Pa]
+  bool evaluated = false;                   ///< the Jenike chain accepted the points (below are set)
   double phi_lin = 0, tau_c = 0;            ///< linear yield locus: angle [rad], intercept [Pa]
   double sigma_1 = 0, sigma_2 = 0, sigma_c = 0;  ///< Mohr circles [Pa]
   double phi_e = 0;                         ///< effective angle of internal friction [rad]
