@@ -6,6 +6,8 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <utility>
+#include <vector>
 
 #include "silo/core/csv.hpp"
 #include "silo/reports/svg_plot.hpp"
@@ -43,21 +45,23 @@ std::string BminOf(const json& t) {
   return Num(t.at("b_min_over_b")) + (t.at("extrapolated").get<bool>() ? " (extrapolated)" : "");
 }
 
-// Shear stress against displacement of every phase of one test.
-Plot CurvesPlot(const json& t, const std::string& label) {
-  Plot p{"Shear stress against displacement: " + label, "shear displacement [mm]", "tau [Pa]", {}, std::nullopt};
+// Shear stress against displacement of one test's phases whose curve file starts with `prefix`
+// ("level1_", ..., "wall"): one plot per consolidation level keeps each readable.
+Plot CurvesPlot(const json& t, const std::string& label, const std::string& prefix, const std::string& what) {
+  Plot p{"Shear stress against displacement: " + label + ", " + what, "shear displacement [mm]", "tau [Pa]", {},
+         std::nullopt};
   const std::string curves = t.at("dir").get<std::string>() + "/curves";
   if (!fs::exists(curves)) return p;
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(curves))
-    if (e.path().extension() == ".csv") files.push_back(e.path());
+    if (e.path().extension() == ".csv" && e.path().stem().string().starts_with(prefix)) files.push_back(e.path());
   std::sort(files.begin(), files.end());
   int hue = 0;
   for (const fs::path& f : files) {
     const CsvTable c = CsvTable::Read(f.string());
     if (c.rows.empty()) continue;
     Series s{f.stem().string(), c.ColumnValues("displacement"), c.ColumnValues("tau"), SeriesStyle::kLines,
-             kHues[hue++ % 6], f.stem().string().find("wall") != std::string::npos};
+             kHues[hue++ % 6], false};
     for (double& x : s.x) x *= 1e3;
     p.series.push_back(s);
   }
@@ -67,12 +71,12 @@ Plot CurvesPlot(const json& t, const std::string& label) {
 // The measured points, the linear yield locus and the two Mohr circles of every level.
 Plot YieldLociPlot(const json& t, const std::string& label) {
   Plot p{"Yield loci and Mohr circles: " + label, "sigma [Pa]", "tau [Pa]", {}, std::nullopt};
-  p.equal_axes = true;
   int hue = 0;
   for (const json& l : t.at("levels")) {
     const std::string h = kHues[hue % 6];
     const std::string lv = fmt::format("level {}", ++hue);
-    Series points{lv + " points", {l.at("sigma_pre").get<double>()}, {l.at("tau_pre").get<double>()},
+    Series points{fmt::format("{} (sigma_pre {:.0f} Pa)", lv, l.at("sigma_pre").get<double>()),
+                  {l.at("sigma_pre").get<double>()}, {l.at("tau_pre").get<double>()},
                   SeriesStyle::kPoints, h, false};
     double top = l.value("sigma_1", l.at("sigma_pre").get<double>());
     for (const json& q : l.at("failure")) {
@@ -85,8 +89,9 @@ Plot YieldLociPlot(const json& t, const std::string& label) {
     }
     const double tan_phi = std::tan(l.at("phi_lin_deg").get<double>() * std::numbers::pi / 180);
     const double tau_c = l.at("tau_c").get<double>();
-    Series locus{lv + " yield locus", {}, {}, SeriesStyle::kLines, h, false};
-    Series steady{lv + " Mohr circles (sigma_c, sigma_1)", {}, {}, SeriesStyle::kLines, h, true};
+    // One legend entry per level (the points); the locus and circles share its colour (caption).
+    Series locus{"", {}, {}, SeriesStyle::kLines, h, false};
+    Series steady{"", {}, {}, SeriesStyle::kLines, h, true};
     const double s1 = l.at("sigma_1").get<double>(), s2 = l.at("sigma_2").get<double>();
     const double sc = l.at("sigma_c").get<double>();
     for (int i = 0; i <= 20; ++i) {
@@ -103,7 +108,7 @@ Plot YieldLociPlot(const json& t, const std::string& label) {
     p.series.push_back(locus);
     p.series.push_back(steady);
     if (sc > 0) {
-      Series unconfined{lv + " unconfined circle", {}, {}, SeriesStyle::kLines, h, true};
+      Series unconfined{"", {}, {}, SeriesStyle::kLines, h, true};
       for (int i = 0; i <= 90; ++i) {
         const double a = std::numbers::pi * i / 90;
         unconfined.x.push_back(0.5 * sc + 0.5 * sc * std::cos(a));
@@ -153,7 +158,8 @@ void AddShearTestSection(HtmlReport& report, const json& study) {
                       Num(s.at("cohesion_energy_density")),
                       ok ? s.at("flow_function").get<std::string>() : s.at("jenike_error").get<std::string>(),
                       field("phi_e_deg"), field("phi_x_deg"), field("flow_factor"), field("sigma_1_crit"),
-                      field("sigma_c_crit"), ok ? Num(s.at("bulk_density_crit")) : "-", field("b_min", 1e3),
+                      field("sigma_c_crit"), ok && s.at("bulk_density_crit").get<double>() > 0 ? Num(s.at("bulk_density_crit")) : "-",
+                      field("b_min", 1e3),
                       BminOf(s), Num(s.at("max_inertial_number")), Num(s.at("particle_steps")),
                       Num(s.at("wall_seconds"), 3)});
   }
@@ -214,16 +220,26 @@ void AddShearTestSection(HtmlReport& report, const json& study) {
   hue = 0;
   for (const json& s : tests) {
     const std::string label = Label(s, seeds);
-    const Plot curves = CurvesPlot(s, label);
-    if (!curves.series.empty())
-      report.AddFigure(RenderSvg(curves, fmt::format("jc{}", hue)),
-                       "Shear stress against shear displacement of every phase (pre-shear, shear to failure per "
-                       "normal stress; wall test dashed).",
-                       s.at("dir").get<std::string>() + "/curves/*.csv");
+    std::vector<std::pair<std::string, std::string>> groups;
+    for (std::size_t i = 0; i < s.at("levels").size(); ++i)
+      groups.emplace_back(fmt::format("level{}_", i + 1),
+                          fmt::format("level {} (sigma_pre {:.0f} Pa)", i + 1,
+                                      s.at("levels")[i].at("sigma_pre").get<double>()));
+    groups.emplace_back("wall", "wall test");
+    int part = 0;
+    for (const auto& [prefix, what] : groups) {
+      const Plot curves = CurvesPlot(s, label, prefix, what);
+      if (curves.series.empty()) continue;
+      report.AddFigure(RenderSvg(curves, fmt::format("jc{}_{}", hue, part++)),
+                       "Shear stress against the shear displacement of the lid: the pre-shear to steady state and "
+                       "each shear to failure from the pre-sheared state (or each wall-test stress).",
+                       s.at("dir").get<std::string>() + "/curves/" + prefix + "*.csv");
+    }
     if (!s.at("levels").empty())
       report.AddFigure(RenderSvg(YieldLociPlot(s, label), fmt::format("jy{}", hue)),
-                       "Pre-shear and failure points (markers), the linear yield locus of each level, the "
-                       "steady-state Mohr circle (through sigma_1) and the unconfined one (through sigma_c), dashed.",
+                       "Pre-shear and failure points of each level (markers), in the level's colour its linear "
+                       "yield locus (line), the steady-state Mohr circle through sigma_1 and the unconfined one "
+                       "through sigma_c (dashed).",
                        "study.json (shear_tests: levels)");
     ++hue;
   }
