@@ -1,5 +1,7 @@
 #include "silo/hopper/arching_calibration.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <filesystem>
 
 #include "silo/core/error.hpp"
@@ -74,6 +76,25 @@ calibration::ArchingCohesionResult CalibrateCohesionByOutletReduction(const Arch
         for (const CachedRun& r : RunOrReuseAll(scenes, pool)) arched.push_back(ArchedInRun(r.dir));
         return arched;
       });
+}
+
+std::string ArchingCalibrationJson(const ArchingCalibrationStudy& study, const calibration::ArchingCohesionResult& r,
+                                   const std::string& study_path) {
+  nlohmann::json thresholds = nlohmann::json::array();
+  for (const auto& t : r.thresholds) {
+    nlohmann::json points = nlohmann::json::array();
+    for (const auto& [k, arched] : t.bracket.points) points.push_back({{"k", k}, {"arched", arched}});
+    thresholds.push_back({{"outlet_fraction", t.outlet_fraction}, {"bracketed", t.bracketed}, {"note", t.note},
+                          {"k_flows", t.bracket.low}, {"k_arches", t.bracket.high}, {"runs", points}});
+  }
+  const nlohmann::json out = {
+      {"study", study_path}, {"scene", study.scene_path}, {"target_kind", "b_min_by_outlet_reduction"},
+      {"target", {{"b_min_over_b", study.target.b_min_over_b}, {"halfwidth", study.target.halfwidth}}},
+      {"outlet_diameter", study.scene.geometry.outlet_diameter},
+      {"fill_height_factor", study.reduction.fill_height_factor},
+      {"k", r.k}, {"k_interval", {r.k_low, r.k_high}}, {"interval_reaches_range_end", r.interval_reaches_range_end},
+      {"dem_runs", r.dem_runs}, {"non_monotone", r.non_monotone}, {"thresholds", thresholds}, {"note", r.note}};
+  return out.dump();
 }
 
 }  // namespace silo::hopper

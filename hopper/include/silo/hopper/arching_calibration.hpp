@@ -48,4 +48,9 @@ calibration::ArchingCohesionResult CalibrateCohesionByOutletReduction(const Arch
                                                                       const std::string& runs_dir, int threads,
                                                                       bool progress);
 
+/// cohesion_fit.json of an outlet-reduction calibration: target, k with its interval, each
+/// outlet's bracket in k and runs; `study_path` as the user gave it.
+std::string ArchingCalibrationJson(const ArchingCalibrationStudy& study, const calibration::ArchingCohesionResult& r,
+                                   const std::string& study_path);
+
 }  // namespace silo::hopper
