@@ -179,42 +179,30 @@ void AddSpeedVsError(HtmlReport& report, const json& sve, const std::string& sou
                       sve.at("recommendation").get<std::string>() + ".");
 }
 
-}  // namespace
-
-void WriteStudyReport(const std::string& dir, const std::string& html_path) {
-  const std::string study_json = dir + "/study.json";
-  if (!fs::exists(study_json)) throw Error("silo report: " + study_json + " not found (not a study folder)");
-  const json study = json::parse(ReadFile(study_json));
-  const std::string scene_path = study.at("scene").get<std::string>();
-  const hopper::HopperScene base = hopper::ReadScene(scene_path);
-  const double b = base.geometry.outlet_diameter;
-  const std::string out_dir = fs::path(html_path).parent_path().string();
-
-  HtmlReport report("Study " + study.at("study").get<std::string>() + ": cohesive hopper discharge");
-  report.AddParagraph(fmt::format(
-      "Study file {}; base scene {}. Each case is one DEM discharge of the base scene with the case's "
-      "cohesion energy density; TOMAS (the paper's Eq. 1) is fitted to each outlet-velocity curve. "
-      "Every number below comes from study.json and the run folders it names.",
-      study.value("study_file", "?"), scene_path));
-
-  // Per-case runs and their own reports, each with its case's scene (the base scene with the case's
-  // overrides, from the study file), so that the run report's TOMAS fit is the study's.
-  std::vector<json> cases(study.at("cases").begin(), study.at("cases").end());
-  std::map<std::string, hopper::HopperScene> case_scenes;
-  const std::string study_file = study.value("study_file", "");
+// Each case's scene: the base scene with the case's overrides, from the study file (empty when the
+// study file moved or changed: the run reports then use the scene files named in summary.json).
+std::map<std::string, hopper::HopperScene> CaseScenes(const std::string& study_file) {
+  std::map<std::string, hopper::HopperScene> scenes;
   try {
     const hopper::Study definition = hopper::ReadStudy(study_file);
-    for (const hopper::StudyCase& c : definition.cases) case_scenes[c.name] = hopper::ApplyCase(definition.base, c);
-  } catch (const Error&) {  // the study file moved or changed: the run reports use the scene files
+    for (const hopper::StudyCase& c : definition.cases) scenes[c.name] = hopper::ApplyCase(definition.base, c);
+  } catch (const Error&) {
   }
+  return scenes;
+}
+
+// Every case's own run report, with its case's scene so that its TOMAS fit is the study's.
+void WriteCaseRunReports(const std::vector<json>& cases, const std::map<std::string, hopper::HopperScene>& scenes,
+                         const std::string& study_file) {
   for (const json& c : cases) {
     const std::string run = c.at("run_dir").get<std::string>(), name = c.at("name").get<std::string>();
-    const auto it = case_scenes.find(name);
-    WriteRunReport(run, run + "/report.html", it == case_scenes.end() ? nullptr : &it->second,
+    const auto it = scenes.find(name);
+    WriteRunReport(run, run + "/report.html", it == scenes.end() ? nullptr : &it->second,
                    "case " + name + " of " + study_file);
   }
+}
 
-  // Table of steady values.
+void AddSteadyTable(HtmlReport& report, const std::vector<json>& cases, double b, const std::string& out_dir) {
   report.AddSection("Steady discharge of each case");
   Table steady{"Steady values over each run's stationary window, the bulk values over 20-70 % of the discharged mass "
                "(defined also for bursty flow without a stationary window), and the TOMAS fit.", "study.json (from each run's summary.json and timeseries.csv)",
@@ -245,7 +233,11 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
   }
   report.AddTable(steady);
 
-  // Fig. 4: outlet velocity with fitted TOMAS curves.
+}
+
+// Figs. 4, 7, 8 and the DEM against Eq. (1) predicted without fitting, from each run's files.
+void AddTimeSeriesSections(HtmlReport& report, const std::vector<json>& cases, const hopper::HopperScene& base,
+                           const std::map<std::string, hopper::HopperScene>& case_scenes) {
   report.AddSection("Outlet velocity over time (paper Fig. 4)");
   Plot velocity{"Outlet velocity for each cohesion level", "t [s]", "v outlet [m/s]", {}, std::nullopt};
   Plot massflow{"Mass flow through the outlet", "t [s]", "mass flow [g/s]", {}, std::nullopt};
@@ -319,7 +311,10 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
     report.AddFigure(RenderSvg(radial, "sr"), "Axial outlet velocity over the radius, averaged over each stationary window.",
                      "each run's radial_profile.csv");
 
-  // Fig. 1: force-displacement curves of the cohesion levels (written by the study).
+}
+
+// Fig. 1: force-displacement curves of the cohesion levels (contact_curve.csv, written by the study).
+void AddContactCurveSection(HtmlReport& report, const std::string& dir) {
   report.AddSection("Force-displacement curves (paper Fig. 1)");
   const std::string curve_path = dir + "/contact_curve.csv";
   if (!fs::exists(curve_path)) {
@@ -353,8 +348,10 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
                      "contact_curve.csv (cohesion, branch, overlap, normal_force), written by silo study");
   }
 
-  AddTable2(report, study, cases);
-  AddShearTestSection(report, study);
+}
+
+// The study's own [speed_vs_error], else the one scripts/demo --full writes into speed_vs_error/.
+void AddSpeedVsErrorPart(HtmlReport& report, const json& study, const std::string& dir) {
   if (study.contains("speed_vs_error")) {
     AddSpeedVsError(report, study.at("speed_vs_error"), "study.json (speed_vs_error)");
   } else if (fs::exists(dir + "/speed_vs_error/study.json")) {
@@ -370,6 +367,34 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
                    "settings cost in accuracy at the strong cohesion level.");
   }
 
+}
+
+}  // namespace
+
+void WriteStudyReport(const std::string& dir, const std::string& html_path) {
+  const std::string study_json = dir + "/study.json";
+  if (!fs::exists(study_json)) throw Error("silo report: " + study_json + " not found (not a study folder)");
+  const json study = json::parse(ReadFile(study_json));
+  const std::string scene_path = study.at("scene").get<std::string>();
+  const hopper::HopperScene base = hopper::ReadScene(scene_path);
+  const std::string out_dir = fs::path(html_path).parent_path().string();
+  const std::string study_file = study.value("study_file", "");
+  const std::vector<json> cases(study.at("cases").begin(), study.at("cases").end());
+  const std::map<std::string, hopper::HopperScene> case_scenes = CaseScenes(study_file);
+
+  HtmlReport report("Study " + study.at("study").get<std::string>() + ": cohesive hopper discharge");
+  report.AddParagraph(fmt::format(
+      "Study file {}; base scene {}. Each case is one DEM discharge of the base scene with the case's "
+      "cohesion energy density; TOMAS (the paper's Eq. 1) is fitted to each outlet-velocity curve. "
+      "Every number below comes from study.json and the run folders it names.",
+      study.value("study_file", "?"), scene_path));
+  WriteCaseRunReports(cases, case_scenes, study_file);
+  AddSteadyTable(report, cases, base.geometry.outlet_diameter, out_dir);
+  AddTimeSeriesSections(report, cases, base, case_scenes);
+  AddContactCurveSection(report, dir);
+  AddTable2(report, study, cases);
+  AddShearTestSection(report, study);
+  AddSpeedVsErrorPart(report, study, dir);
   report.AddMetadata({{"study", study.at("study").get<std::string>()},
                       {"DEM runs in this invocation", std::to_string(study.at("dem_runs").get<int>())},
                       {"runs reused from the cache", std::to_string(study.at("cached_runs").get<int>())},
