@@ -124,8 +124,8 @@ void RunAnglesOnly(const JenikeOptions& o, tomas::HopperShape shape, double thet
   const std::optional<double> closed =
       shape == tomas::HopperShape::kCone ? jk::MassFlowLimitClosedForm(phi_e, phi_x) : std::nullopt;
   const bool mass_flow = ff.has_value() && (o.flow_factor || theta <= limit.half_angle || !limit.bounded);
-  const std::optional<double> enstad =
-      mass_flow ? std::optional<double>(jk::EnstadFlowFactor(shape, phi_e, phi_x, theta)) : std::nullopt;
+  // Plain double + flag: an optional here trips GCC 12's -Wmaybe-uninitialized through json's inlining.
+  const double enstad = mass_flow ? jk::EnstadFlowFactor(shape, phi_e, phi_x, theta) : 0.0;
   const std::string verdict = mass_flow ? "needs flow function" : jk::VerdictName(jk::Verdict::kFunnelFlow);
   const std::string explanation =
       mass_flow ? "ff and the mass-flow limit need only the angles; b_min needs a flow function (a shear test "
@@ -139,7 +139,7 @@ void RunAnglesOnly(const JenikeOptions& o, tomas::HopperShape shape, double thet
                     {"explanation", explanation},
                     {"flow_factor", mass_flow ? Optional(ff) : json(nullptr)},
                     {"flow_factor_source", o.flow_factor ? "given" : "radial stress field"},
-                    {"enstad_flow_factor", Optional(enstad)},
+                    {"enstad_flow_factor", mass_flow ? json(enstad) : json(nullptr)},
                     {"mass_flow_limit_deg", RadToDeg(limit.half_angle)},
                     {"mass_flow_limit_bounded", limit.bounded},
                     {"mass_flow_limit_closed_form_deg", Optional(closed, 180 / kPi)},
@@ -155,51 +155,37 @@ void RunAnglesOnly(const JenikeOptions& o, tomas::HopperShape shape, double thet
                            o.shape, *o.half_angle, *o.phi_e, *o.phi_x);
   if (mass_flow) std::cout << fmt::format("  flow factor ff          {:.4f} ({})\n", *ff,
                                           o.flow_factor ? "given" : "radial stress field");
-  if (enstad) std::cout << fmt::format("  Enstad ff (cross-check) {:.4f}\n", *enstad);
+  if (mass_flow) std::cout << fmt::format("  Enstad ff (cross-check) {:.4f}\n", enstad);
   std::cout << fmt::format("  mass-flow limit         {}\n",
                            limit.bounded ? fmt::format("{:.3f} deg", RadToDeg(limit.half_angle))
                                          : std::string("none below 89 deg"));
   std::cout << fmt::format("  verdict                 {}: {}\n", verdict, explanation);
 }
 
-void Run(const JenikeOptions& o) {
-  ValidateFlags(o);
-  if (!o.ff_table.empty()) {
-    WriteFlowFactorTable(o.ff_table);
-    if (!o.half_angle) {
-      std::cout << "wrote " << o.ff_table << "\n";
-      return;
-    }
-  }
-  if (!o.half_angle)
-    throw InputError(kCommandLine, "--half-angle", "",
-                     "is required (hopper half-angle from the vertical [deg])");
-  const auto shape = o.shape == "wedge" ? tomas::HopperShape::kWedge : tomas::HopperShape::kCone;
-  const double theta = DegToRad(*o.half_angle);
-
-  if (o.sheartest.empty() && o.flow_function_file.empty() && o.phi_e && o.phi_x) {
-    RunAnglesOnly(o, shape, theta);
-    return;
-  }
-  // Material model: shear test first, flags override.
+// The material model of the Jenike chain: the shear test's (tomas/shear_test_material.hpp) or a
+// flow-function CSV, then the flags override it; the rules of what must be given.
+struct JenikeInputs {
   std::optional<jk::ShearTest> test;
   std::optional<jk::ShearTestEvaluation> ev;
+  jk::MaterialModel material;
+  jk::FlowFunctionFits fits;
+};
+
+JenikeInputs ReadMaterial(const JenikeOptions& o) {
+  JenikeInputs in;
   jk::ShearTestEvaluationOptions eo;
   eo.flow_function = jk::ParseFlowFunctionChoice(o.flow_function_model);
   if (!o.sheartest.empty()) {
-    test = jk::ReadShearTestFile(o.sheartest);
-    ev = jk::EvaluateShearTest(*test, eo);
+    in.test = jk::ReadShearTestFile(o.sheartest);
+    in.ev = jk::EvaluateShearTest(*in.test, eo);
   }
-  // The shear test's material model (tomas/shear_test_material.hpp), then the flags override it.
-  jk::MaterialModel material;
-  std::optional<jk::FlowFunctionFits> fits;
+  jk::MaterialModel& material = in.material;
+  const std::optional<jk::ShearTestEvaluation>& ev = in.ev;
   if (!o.flow_function_file.empty()) {
-    const jk::FlowFunctionFits given = jk::FitFlowFunction(ReadFlowFunctionCsv(o.flow_function_file, o.unit),
-                                                           eo.flow_function);
-    material.flow_function = given.chosen;
-    material.sigma_1_min = given.sigma_1_min;
-    material.sigma_1_max = given.sigma_1_max;
-    fits = given;
+    in.fits = jk::FitFlowFunction(ReadFlowFunctionCsv(o.flow_function_file, o.unit), eo.flow_function);
+    material.flow_function = in.fits.chosen;
+    material.sigma_1_min = in.fits.sigma_1_min;
+    material.sigma_1_max = in.fits.sigma_1_max;
     if (ev) {
       material.phi_e = ev->phi_e;
       if (ev->wall) material.phi_x = ev->wall->phi_x;
@@ -210,7 +196,7 @@ void Run(const JenikeOptions& o) {
       throw InputError(InputLocation{o.sheartest, 0}, "level", std::to_string(ev->levels.size()),
                        "a flow function needs at least 2 consolidation levels (or give --flow-function)");
     material = jk::MaterialFromShearTest(*ev, o.sheartest);
-    fits = ev->flow_function;
+    in.fits = *ev->flow_function;
   } else {
     throw InputError(kCommandLine, "SHEARTEST / --flow-function", "",
                      "give a shear-test file or a flow-function CSV");
@@ -231,12 +217,15 @@ void Run(const JenikeOptions& o) {
     throw InputError(kCommandLine, material.phi_e.empty() ? "--phi-e" : "--phi-x", "",
                      "give phi_e and phi_x together (the mass-flow limit needs both)");
 
-  jk::CriticalOutletOptions co;
-  co.arch_factor = jk::ParseArchFactorChoice(o.arch_factor);
-  co.flow_factor = o.flow_factor;
-  co.gravity = o.gravity;
-  const jk::CriticalOutletResult r = jk::ComputeCriticalOutlet(shape, theta, material, co);
+  return in;
+}
 
+// flow_function.csv, ff_line.csv and (with a shear test) levels.csv in --out, for plotting.
+std::vector<std::string> WriteCsvOutputs(const JenikeOptions& o, const JenikeInputs& in,
+                                         const jk::CriticalOutletResult& r) {
+  const jk::FlowFunctionFits* fits = &in.fits;
+  const std::optional<jk::ShearTestEvaluation>& ev = in.ev;
+  const std::optional<jk::ShearTest>& test = in.test;
   // CSV outputs for plotting.
   std::vector<std::string> written;
   if (!o.out_dir.empty()) {
@@ -276,75 +265,88 @@ void Run(const JenikeOptions& o) {
     }
   }
 
+  return written;
+}
+
+void PrintJson(const JenikeOptions& o, const JenikeInputs& in, const jk::CriticalOutletResult& r,
+               const jk::CriticalOutletOptions& co, tomas::HopperShape shape, const std::vector<std::string>& written) {
+  const jk::FlowFunctionFits* fits = &in.fits;
+  const std::optional<jk::ShearTestEvaluation>& ev = in.ev;
+  const std::optional<jk::ShearTest>& test = in.test;
   const std::string h_formula = jk::ArchFactorFormula(co.arch_factor, shape);
-  if (o.json) {
-    json levels = json::array();
-    if (ev) {
-      for (std::size_t i = 0; i < ev->levels.size(); ++i) {
-        const auto& l = ev->levels[i];
-        const auto& c = l.circles;
-        json lj = {{"sigma_pre", test->levels[i].pre_shear.sigma},
-                   {"tau_pre", test->levels[i].pre_shear.tau},
-                   {"phi_lin_deg", RadToDeg(c.phi_lin)},
-                   {"tau_c", c.tau_c},
-                   {"residuals", l.locus.residuals},
-                   {"rms_residual", l.locus.rms_residual},
-                   {"sigma_1", c.sigma_1},
-                   {"sigma_2", c.sigma_2},
-                   {"sigma_c", c.sigma_c},
-                   {"phi_e_deg", RadToDeg(c.phi_e)},
-                   {"ffc", l.ffc},
-                   {"cohesion_clamped", c.cohesion_clamped},
-                   {"bulk_density", Optional(l.bulk_density)}};
-        if (l.warren_spring)
-          lj["warren_spring"] = {{"C", l.warren_spring->cohesion},
-                                 {"T", l.warren_spring->tensile},
-                                 {"n", l.warren_spring->exponent},
-                                 {"rms_residual", l.warren_spring->rms_residual}};
-        levels.push_back(lj);
-      }
+  json levels = json::array();
+  if (ev) {
+    for (std::size_t i = 0; i < ev->levels.size(); ++i) {
+      const auto& l = ev->levels[i];
+      const auto& c = l.circles;
+      json lj = {{"sigma_pre", test->levels[i].pre_shear.sigma},
+                 {"tau_pre", test->levels[i].pre_shear.tau},
+                 {"phi_lin_deg", RadToDeg(c.phi_lin)},
+                 {"tau_c", c.tau_c},
+                 {"residuals", l.locus.residuals},
+                 {"rms_residual", l.locus.rms_residual},
+                 {"sigma_1", c.sigma_1},
+                 {"sigma_2", c.sigma_2},
+                 {"sigma_c", c.sigma_c},
+                 {"phi_e_deg", RadToDeg(c.phi_e)},
+                 {"ffc", l.ffc},
+                 {"cohesion_clamped", c.cohesion_clamped},
+                 {"bulk_density", Optional(l.bulk_density)}};
+      if (l.warren_spring)
+        lj["warren_spring"] = {{"C", l.warren_spring->cohesion},
+                               {"T", l.warren_spring->tensile},
+                               {"n", l.warren_spring->exponent},
+                               {"rms_residual", l.warren_spring->rms_residual}};
+      levels.push_back(lj);
     }
-    json ffj = {{"model", jk::FlowFunctionModelName(fits->chosen.model)},
-                {"formula", fits->chosen.Describe()},
-                {"reason", fits->reason},
-                {"linear",
-                 {{"intercept", fits->linear.intercept},
-                  {"slope", fits->linear.slope},
-                  {"rms_residual", fits->linear.rms_residual}}},
-                {"sigma_1_min", fits->sigma_1_min},
-                {"sigma_1_max", fits->sigma_1_max}};
-    if (fits->power_law)
-      ffj["power_law"] = {{"coefficient", fits->power_law->coefficient},
-                          {"exponent", fits->power_law->exponent},
-                          {"rms_residual", fits->power_law->rms_residual}};
-    json j = {
-        {"shape", o.shape},
-        {"half_angle_deg", *o.half_angle},
-        {"verdict", jk::VerdictName(r.verdict)},
-        {"explanation", r.explanation},
-        {"flow_factor", Optional(r.flow_factor)},
-        {"flow_factor_source", r.flow_factor_given ? "given" : "radial stress field"},
-        {"enstad_flow_factor", Optional(r.enstad_flow_factor)},
-        {"mass_flow_limit_deg", Optional(r.mass_flow_limit, 180 / kPi)},
-        {"mass_flow_limit_bounded", r.mass_flow_limit_bounded},
-        {"mass_flow_limit_closed_form_deg", Optional(r.mass_flow_limit_closed_form, 180 / kPi)},
-        {"sigma_1_crit", Optional(r.sigma_1_crit)},
-        {"sigma_c_crit", Optional(r.sigma_c_crit)},
-        {"phi_e_deg", Optional(r.phi_e, 180 / kPi)},
-        {"phi_x_deg", Optional(r.phi_x, 180 / kPi)},
-        {"bulk_density", r.bulk_density > 0 ? json(r.bulk_density) : json(nullptr)},
-        {"arch_factor", Optional(r.arch_factor)},
-        {"arch_factor_choice", jk::ArchFactorName(co.arch_factor)},
-        {"arch_factor_formula", h_formula},
-        {"b_min", Optional(r.b_min)},
-        {"iterations", r.iterations},
-        {"extrapolated", r.extrapolated},
-        {"flow_function", ffj},
-        {"levels", levels},
-        {"files", written}};
-    std::cout << j.dump(2) << "\n";
-    return;
   }
+  json ffj = {{"model", jk::FlowFunctionModelName(fits->chosen.model)},
+              {"formula", fits->chosen.Describe()},
+              {"reason", fits->reason},
+              {"linear",
+               {{"intercept", fits->linear.intercept},
+                {"slope", fits->linear.slope},
+                {"rms_residual", fits->linear.rms_residual}}},
+              {"sigma_1_min", fits->sigma_1_min},
+              {"sigma_1_max", fits->sigma_1_max}};
+  if (fits->power_law)
+    ffj["power_law"] = {{"coefficient", fits->power_law->coefficient},
+                        {"exponent", fits->power_law->exponent},
+                        {"rms_residual", fits->power_law->rms_residual}};
+  json j = {
+      {"shape", o.shape},
+      {"half_angle_deg", *o.half_angle},
+      {"verdict", jk::VerdictName(r.verdict)},
+      {"explanation", r.explanation},
+      {"flow_factor", Optional(r.flow_factor)},
+      {"flow_factor_source", r.flow_factor_given ? "given" : "radial stress field"},
+      {"enstad_flow_factor", Optional(r.enstad_flow_factor)},
+      {"mass_flow_limit_deg", Optional(r.mass_flow_limit, 180 / kPi)},
+      {"mass_flow_limit_bounded", r.mass_flow_limit_bounded},
+      {"mass_flow_limit_closed_form_deg", Optional(r.mass_flow_limit_closed_form, 180 / kPi)},
+      {"sigma_1_crit", Optional(r.sigma_1_crit)},
+      {"sigma_c_crit", Optional(r.sigma_c_crit)},
+      {"phi_e_deg", Optional(r.phi_e, 180 / kPi)},
+      {"phi_x_deg", Optional(r.phi_x, 180 / kPi)},
+      {"bulk_density", r.bulk_density > 0 ? json(r.bulk_density) : json(nullptr)},
+      {"arch_factor", Optional(r.arch_factor)},
+      {"arch_factor_choice", jk::ArchFactorName(co.arch_factor)},
+      {"arch_factor_formula", h_formula},
+      {"b_min", Optional(r.b_min)},
+      {"iterations", r.iterations},
+      {"extrapolated", r.extrapolated},
+      {"flow_function", ffj},
+      {"levels", levels},
+      {"files", written}};
+  std::cout << j.dump(2) << "\n";
+}
+
+void PrintTable(const JenikeOptions& o, const JenikeInputs& in, const jk::CriticalOutletResult& r,
+                const jk::CriticalOutletOptions& co, tomas::HopperShape shape, const std::vector<std::string>& written) {
+  const jk::FlowFunctionFits* fits = &in.fits;
+  const std::optional<jk::ShearTestEvaluation>& ev = in.ev;
+  const std::optional<jk::ShearTest>& test = in.test;
+  const std::string h_formula = jk::ArchFactorFormula(co.arch_factor, shape);
 
   std::cout << fmt::format("Jenike minimum outlet: {} hopper, half-angle {:g} deg\n", o.shape,
                            *o.half_angle);
@@ -398,6 +400,38 @@ void Run(const JenikeOptions& o) {
   std::cout << fmt::format("  verdict                 {}: {}\n", jk::VerdictName(r.verdict),
                            r.explanation);
   for (const auto& f : written) std::cout << "  wrote " << f << "\n";
+}
+
+void Run(const JenikeOptions& o) {
+  ValidateFlags(o);
+  if (!o.ff_table.empty()) {
+    WriteFlowFactorTable(o.ff_table);
+    if (!o.half_angle) {
+      std::cout << "wrote " << o.ff_table << "\n";
+      return;
+    }
+  }
+  if (!o.half_angle)
+    throw InputError(kCommandLine, "--half-angle", "",
+                     "is required (hopper half-angle from the vertical [deg])");
+  const auto shape = o.shape == "wedge" ? tomas::HopperShape::kWedge : tomas::HopperShape::kCone;
+  const double theta = DegToRad(*o.half_angle);
+
+  if (o.sheartest.empty() && o.flow_function_file.empty() && o.phi_e && o.phi_x) {
+    RunAnglesOnly(o, shape, theta);
+    return;
+  }
+  const JenikeInputs in = ReadMaterial(o);
+  jk::CriticalOutletOptions co;
+  co.arch_factor = jk::ParseArchFactorChoice(o.arch_factor);
+  co.flow_factor = o.flow_factor;
+  co.gravity = o.gravity;
+  const jk::CriticalOutletResult r = jk::ComputeCriticalOutlet(shape, theta, in.material, co);
+  const std::vector<std::string> written = WriteCsvOutputs(o, in, r);
+  if (o.json)
+    PrintJson(o, in, r, co, shape, written);
+  else
+    PrintTable(o, in, r, co, shape, written);
 }
 
 }  // namespace
