@@ -50,12 +50,12 @@ HopperScene ReadScene(const std::string& path) {
   return s;
 }
 
-HopperScene ReadScene(const InputTable& t) {
-  HopperScene s;
-  s.source = t.file();
-  s.name = t.GetString("name", s.name);
-  s.description = t.GetString("description", "");
+// One reader per section of the scene file; each reads its keys into `s` and checks its own rules
+// at the key's line (RequireValidAt). ReadScene then rejects unknown keys and checks the rules that
+// span sections.
+namespace {
 
+void ReadHopperSection(const InputTable& t, HopperScene& s) {
   const InputTable hopper = t.RequireTable("hopper");
   HopperGeometry& g = s.geometry;
   const std::string shape = hopper.GetChoice("shape", {"cone", "slot"}, "cone");
@@ -90,6 +90,11 @@ HopperScene ReadScene(const InputTable& t) {
     g.cone_height = 0.5 * (*top_diameter - g.outlet_diameter) / std::tan(g.half_angle);
   }
 
+}
+
+void ReadParticlesSection(const InputTable& t, HopperScene& s) {
+  const HopperGeometry& g = s.geometry;
+  const InputTable hopper = t.RequireTable("hopper");
   const InputTable particles = t.RequireTable("particles");
   ParticleSpec& p = s.particles;
   if (const auto d = ReadOptionalQuantity(particles, "diameter", Dimension::kLength)) {
@@ -109,6 +114,9 @@ HopperScene ReadScene(const InputTable& t) {
                                      g.depth, p.diameter_max, kMinDepthInDiameters,
                                      kMinDepthInDiameters * p.diameter_max));
 
+}
+
+void ReadMaterials(const InputTable& t, HopperScene& s) {
   for (const InputTable& m : t.TableArray("material")) {
     dem::Material mat;
     mat.name = m.RequireString("name");
@@ -130,6 +138,9 @@ HopperScene ReadScene(const InputTable& t) {
   }
   if (s.materials.empty()) throw InputError(t.Where(), "material", "", "at least one [[material]] is required");
 
+}
+
+void ReadContactSection(const InputTable& t, HopperScene& s) {
   if (const auto contact = t.OptionalTable("contact")) {
     s.particle_particle = ReadPair(*contact, s.particle_particle);
     s.particle_wall = s.particle_particle;
@@ -147,6 +158,9 @@ HopperScene ReadScene(const InputTable& t) {
                                                : dem::RollingChoice::kElasticPlastic;
   }
 
+}
+
+void ReadFluidSection(const InputTable& t, HopperScene& s) {
   if (const auto fluid = t.OptionalTable("fluid")) {
     const std::string model = fluid->GetChoice("model", {"air", "none", "custom"}, "air");
     s.drag = model != "none";
@@ -159,6 +173,9 @@ HopperScene ReadScene(const InputTable& t) {
     RequireValidAt(s.fluid, *fluid);
   }
 
+}
+
+void ReadTimeSection(const InputTable& t, HopperScene& s) {
   if (const auto time = t.OptionalTable("time")) {
     s.time.step = ReadOptionalQuantity(*time, "step", Dimension::kTime);
     if (s.time.step && time->Has("step_fraction")) time->Fail("step_fraction", "give step or step_fraction, not both");
@@ -169,6 +186,10 @@ HopperScene ReadScene(const InputTable& t) {
     RequireValidAt(s.time, *time);
   }
 
+}
+
+void ReadFillSection(const InputTable& t, HopperScene& s) {
+  const HopperGeometry& g = s.geometry;
   const InputTable fill = t.RequireTable("fill");
   if (const auto count = fill.OptionalInt("count", 1, 1'000'000'000)) s.fill.count = static_cast<std::size_t>(*count);
   s.fill.height = ReadQuantity(fill, "height", Dimension::kLength, 0.0);
@@ -183,6 +204,9 @@ HopperScene ReadScene(const InputTable& t) {
   if (s.fill.height > g.cone_height + g.cylinder_height)
     fill.Fail("height", fmt::format("exceeds the hopper height {} m", g.cone_height + g.cylinder_height));
 
+}
+
+void ReadDischargeSection(const InputTable& t, HopperScene& s) {
   if (const auto d = t.OptionalTable("discharge")) {
     const std::string end = d->GetChoice("end", {"time", "empty", "stationary", "no_flow"}, "time");
     s.discharge.end = end == "time"         ? DischargeEnd::kTime
@@ -199,6 +223,9 @@ HopperScene ReadScene(const InputTable& t) {
     RequireValidAt(s.discharge, *d);
   }
 
+}
+
+void ReadOutputSection(const InputTable& t, HopperScene& s) {
   if (const auto o = t.OptionalTable("output")) {
     OutputSpec& out = s.output;
     out.timeseries_interval = ReadQuantity(*o, "timeseries_interval", Dimension::kTime, out.timeseries_interval);
@@ -210,11 +237,12 @@ HopperScene ReadScene(const InputTable& t) {
     out.field_width = o->GetDouble("field_width", out.field_width);
     RequireValidAt(out, *o);
   }
-  t.RejectUnknownKeys();
+}
 
+// A rule across sections ("hopper.cylinder_height ..."): at the key's line where it was given.
+void CheckAcrossSections(const InputTable& t, const HopperScene& s) {
   std::string message;
   if (!s.IsValid(&message)) {
-    // A rule across sections ("hopper.cylinder_height ..."): at the key's line where it was given.
     const auto [field, rule] = SplitValidationMessage(message);
     if (const auto dot = field.find('.'); dot != std::string::npos && t.Has(field.substr(0, dot))) {
       const InputTable section = t.RequireTable(field.substr(0, dot));
@@ -224,6 +252,26 @@ HopperScene ReadScene(const InputTable& t) {
     }
     throw InputError(InputLocation{t.file(), 0}, field, "", rule);
   }
+}
+
+}  // namespace
+
+HopperScene ReadScene(const InputTable& t) {
+  HopperScene s;
+  s.source = t.file();
+  s.name = t.GetString("name", s.name);
+  s.description = t.GetString("description", "");
+  ReadHopperSection(t, s);
+  ReadParticlesSection(t, s);
+  ReadMaterials(t, s);
+  ReadContactSection(t, s);
+  ReadFluidSection(t, s);
+  ReadTimeSection(t, s);
+  ReadFillSection(t, s);
+  ReadDischargeSection(t, s);
+  ReadOutputSection(t, s);
+  t.RejectUnknownKeys();
+  CheckAcrossSections(t, s);
   return s;
 }
 
