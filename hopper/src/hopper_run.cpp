@@ -141,6 +141,54 @@ struct RunState {
   double particle_steps = 0;
 };
 
+// The run's scalar state in a checkpoint, one named section each ("run.phase", ...), written and
+// read through this one table so that save and restore cannot drift apart (issue 15). `max` < 0:
+// any finite value >= 0; else a whole number in [0, max] (max_key names a limit known only at
+// restore: 1 the field count, 2 the steps of one chunk). Checkpoints before the names kept the same
+// fields in this order in one array, "run.scalars" (12 to 14 values); they are still read.
+struct RunScalarField {
+  const char* name;
+  const char* meaning;
+  double max;
+  int max_key;
+  double (*get)(const RunState&);
+  void (*set)(RunState&, double);
+};
+
+constexpr RunScalarField kRunScalarFields[] = {
+    {"phase", "phase (0 settling, 1 discharging)", 1, 0, [](const RunState& s) { return double(s.phase); },
+     [](RunState& s, double v) { s.phase = int(v); }},
+    {"settled", "settled (0 or 1)", 1, 0, [](const RunState& s) { return double(s.settled); },
+     [](RunState& s, double v) { s.settled = v != 0; }},
+    {"settle_time", "settle time [s]", -1, 0, [](const RunState& s) { return s.settle_time; },
+     [](RunState& s, double v) { s.settle_time = v; }},
+    {"settle_steps", "settle steps", 9.0e15, 0, [](const RunState& s) { return double(s.settle_steps); },
+     [](RunState& s, double v) { s.settle_steps = std::int64_t(v); }},
+    {"t_open", "t_open [s]", -1, 0, [](const RunState& s) { return s.t_open; },
+     [](RunState& s, double v) { s.t_open = v; }},
+    {"initial_mass", "initial mass [kg]", -1, 0, [](const RunState& s) { return s.initial_mass; },
+     [](RunState& s, double v) { s.initial_mass = v; }},
+    {"removed_before", "mass removed before the opening [kg]", -1, 0,
+     [](const RunState& s) { return s.removed_before; }, [](RunState& s, double v) { s.removed_before = v; }},
+    {"next_checkpoint", "next checkpoint time [s]", -1, 0, [](const RunState& s) { return s.next_checkpoint; },
+     [](RunState& s, double v) { s.next_checkpoint = v; }},
+    {"next_field", "next field (index into field_times)", 0, 1, [](const RunState& s) { return double(s.next_field); },
+     [](RunState& s, double v) { s.next_field = std::uint64_t(v); }},
+    {"next_snapshot", "next snapshot time [s]", -1, 0, [](const RunState& s) { return s.next_snapshot; },
+     [](RunState& s, double v) { s.next_snapshot = v; }},
+    {"snapshot_index", "snapshot index", 99999, 0, [](const RunState& s) { return double(s.snapshot_index); },
+     [](RunState& s, double v) { s.snapshot_index = std::uint64_t(v); }},
+    {"wall_time_before", "wall time of earlier processes [s]", -1, 0,
+     [](const RunState& s) { return s.wall_time_before; }, [](RunState& s, double v) { s.wall_time_before = v; }},
+    {"particle_steps", "particle-steps so far", -1, 0, [](const RunState& s) { return s.particle_steps; },
+     [](RunState& s, double v) { s.particle_steps = v; }},
+    {"pending_steps", "pending steps", 0, 2, [](const RunState& s) { return double(s.pending_steps); },
+     [](RunState& s, double v) { s.pending_steps = std::int64_t(v); }},
+};
+// Of the old positional array: the first 12 fields were always there, particle_steps and
+// pending_steps were added later (absent: 0).
+constexpr std::size_t kLegacyRequiredScalars = 12;
+
 class HopperRunner {
  public:
   HopperRunner(const HopperScene& scene, const RunOptions& opts)
@@ -234,11 +282,7 @@ class HopperRunner {
   void SaveRunState(CheckpointFile& f) const {
     const RunState& s = state_;
     f.PutString("run.scene_key", SceneKey(scene_));
-    f.PutDoubles("run.scalars", std::vector<double>{double(s.phase), double(s.settled), s.settle_time,
-                                                    double(s.settle_steps), s.t_open, s.initial_mass,
-                                                    s.removed_before, s.next_checkpoint, double(s.next_field),
-                                                    s.next_snapshot, double(s.snapshot_index), s.wall_time_before,
-                                                    s.particle_steps, double(s.pending_steps)});
+    for (const RunScalarField& field : kRunScalarFields) f.PutDouble(std::string("run.") + field.name, field.get(s));
     f.PutDoubles("run.ts", s.ts);
     f.PutDoubles("run.v_out", s.v_out);
     f.PutDoubles("run.mass_flow", s.mass_flow);
@@ -274,35 +318,33 @@ class HopperRunner {
       throw Error("--resume: " + path + " was written for another scene (the scene file changed)");
     sim_.RestoreState(f);
     RunState s;  // checked in full before it replaces state_
-    const auto v = f.Doubles("run.scalars");
     auto check = [&](bool ok, const std::string& section, const std::string& rule) {
       if (!ok) throw CheckpointError(path, section, ": " + rule);
     };
-    check(v.size() >= 12 && v.size() <= 14, "run.scalars", fmt::format("{} values: must be 12 to 14", v.size()));
-    for (std::size_t i = 0; i < v.size(); ++i)
-      check(std::isfinite(v[i]) && v[i] >= 0, "run.scalars", fmt::format("[{}] = {}: must be finite and >= 0", i, v[i]));
-    auto whole = [&](std::size_t i, double max, const char* what) {
-      check(v[i] == std::floor(v[i]) && v[i] <= max, "run.scalars",
-            fmt::format("{} = {}: must be a whole number <= {}", what, v[i], max));
-      return v[i];
-    };
-    s.phase = int(whole(0, 1, "phase (0 settling, 1 discharging)"));
-    s.settled = whole(1, 1, "settled (0 or 1)") != 0;
-    s.settle_time = v[2];
-    s.settle_steps = std::int64_t(whole(3, 9.0e15, "settle steps"));
-    s.t_open = v[4];
-    check(s.t_open <= sim_.time(), "run.scalars", fmt::format("t_open = {}: must be <= the time {}", s.t_open, sim_.time()));
-    s.initial_mass = v[5];
-    s.removed_before = v[6];
-    s.next_checkpoint = v[7];
-    s.next_field = std::uint64_t(whole(8, double(field_times_.size()), "next field (index into field_times)"));
-    s.next_snapshot = v[9];
-    s.snapshot_index = std::uint64_t(whole(10, 99999, "snapshot index"));
-    s.wall_time_before = v[11];
-    s.particle_steps = v.size() > 12 ? v[12] : 0.0;  // absent in checkpoints before it was kept
-    s.pending_steps = v.size() > 13
-                          ? std::int64_t(whole(13, double(std::max(steps_per_sample_, settle_chunk_)), "pending steps"))
-                          : 0;
+    // Named sections, or the positional array of older checkpoints (the same fields in table order).
+    const bool named = !f.Has("run.scalars");
+    std::vector<double> legacy;
+    if (!named) {
+      legacy = f.Doubles("run.scalars");
+      check(legacy.size() >= kLegacyRequiredScalars && legacy.size() <= std::size(kRunScalarFields), "run.scalars",
+            fmt::format("{} values: must be {} to {}", legacy.size(), kLegacyRequiredScalars,
+                        std::size(kRunScalarFields)));
+    }
+    const double limits[] = {0, double(field_times_.size()), double(std::max(steps_per_sample_, settle_chunk_))};
+    for (std::size_t i = 0; i < std::size(kRunScalarFields); ++i) {
+      const RunScalarField& field = kRunScalarFields[i];
+      const std::string section = named ? std::string("run.") + field.name : "run.scalars";
+      if (named) check(f.Has(section) && f.Doubles(section).size() == 1, section, "missing, or not one number");
+      const double v = named ? f.Double(section) : (i < legacy.size() ? legacy[i] : 0.0);
+      check(std::isfinite(v) && v >= 0, section, fmt::format("{} = {}: must be finite and >= 0", field.meaning, v));
+      const double max = field.max_key > 0 ? limits[field.max_key] : field.max;
+      if (max >= 0)
+        check(v == std::floor(v) && v <= max, section,
+              fmt::format("{} = {}: must be a whole number <= {}", field.meaning, v, max));
+      field.set(s, v);
+    }
+    check(s.t_open <= sim_.time(), named ? "run.t_open" : "run.scalars",
+          fmt::format("t_open = {}: must be <= the time {}", s.t_open, sim_.time()));
     s.ts = f.Doubles("run.ts");
     s.v_out = f.Doubles("run.v_out");
     s.mass_flow = f.Doubles("run.mass_flow");

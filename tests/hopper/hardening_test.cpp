@@ -199,20 +199,40 @@ HopperScene* RunCheckpoint::scene_ = nullptr;
 std::string* RunCheckpoint::dir_ = nullptr;
 CheckpointFile* RunCheckpoint::good_ = nullptr;
 
-void SetScalar(CheckpointFile& f, std::size_t i, double v) {
-  auto s = f.Doubles("run.scalars");
-  s.at(i) = v;
-  f.PutDoubles("run.scalars", s);
+// The run's scalar fields in the order of the old positional "run.scalars" array.
+const char* const kScalarNames[] = {"phase",         "settled",        "settle_time",     "settle_steps",
+                                    "t_open",        "initial_mass",   "removed_before",  "next_checkpoint",
+                                    "next_field",    "next_snapshot",  "snapshot_index",  "wall_time_before",
+                                    "particle_steps", "pending_steps"};
+
+// The good checkpoint as an older build wrote it: the scalars in one positional array.
+void ToPositionalScalars(CheckpointFile& f, std::size_t count = std::size(kScalarNames)) {
+  std::vector<double> v;
+  for (std::size_t i = 0; i < std::size(kScalarNames); ++i) {
+    const std::string name = std::string("run.") + kScalarNames[i];
+    if (i < count) v.push_back(f.Double(name));
+    f.Remove(name);
+  }
+  f.PutDoubles("run.scalars", v);
 }
 
 TEST_F(RunCheckpoint, WrongContentIsRefusedNamingTheSection) {
   ASSERT_GT(good_->Doubles("run.ts").size(), 2u);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  ExpectRefused("run.scalars", [](auto& f) { SetScalar(f, 0, 7); });      // unknown phase
-  ExpectRefused("run.scalars", [&](auto& f) { SetScalar(f, 4, nan); });   // NaN t_open
-  ExpectRefused("run.scalars", [](auto& f) { SetScalar(f, 7, -1); });     // negative next checkpoint
-  ExpectRefused("run.scalars", [](auto& f) { SetScalar(f, 8, 1e9); });    // field index past field_times
-  ExpectRefused("run.scalars", [](auto& f) { SetScalar(f, 13, 1e12); });  // pending steps
+  ExpectRefused("run.phase", [](auto& f) { f.PutDouble("run.phase", 7); });                // unknown phase
+  ExpectRefused("run.t_open", [&](auto& f) { f.PutDouble("run.t_open", nan); });           // NaN t_open
+  ExpectRefused("run.next_checkpoint", [](auto& f) { f.PutDouble("run.next_checkpoint", -1); });
+  ExpectRefused("run.next_field", [](auto& f) { f.PutDouble("run.next_field", 1e9); });    // past field_times
+  ExpectRefused("run.pending_steps", [](auto& f) { f.PutDouble("run.pending_steps", 1e12); });
+  ExpectRefused("run.settled", [](auto& f) { f.Remove("run.settled"); });                   // missing field
+  // The positional array of older checkpoints: checked the same way, naming it.
+  ExpectRefused("run.scalars", [](auto& f) {
+    ToPositionalScalars(f);
+    auto v = f.Doubles("run.scalars");
+    v.at(0) = 7;
+    f.PutDoubles("run.scalars", v);
+  });
+  ExpectRefused("run.scalars", [](auto& f) { ToPositionalScalars(f, 11); });  // too few values
   ExpectRefused("run.ts", [&](auto& f) {
     auto v = f.Doubles("run.ts");
     v.at(1) = nan;
@@ -232,6 +252,17 @@ TEST_F(RunCheckpoint, WrongContentIsRefusedNamingTheSection) {
     v.at(0) = 1000000;
     f.PutU32("dem.particles.id", v);
   });
+  // An older checkpoint (positional scalars, 12 or 14 values) still resumes to the same result.
+  for (const std::size_t count : {std::size(kScalarNames), std::size_t(12)}) {
+    CheckpointFile legacy = *good_;
+    ToPositionalScalars(legacy, count);
+    legacy.Write(*dir_ + "/checkpoint.bin");
+    RunOptions o;
+    o.out_dir = *dir_;
+    o.progress = false;
+    o.resume = true;
+    EXPECT_TRUE(RunHopper(*scene_, o).completed) << count << " positional scalars";
+  }
   // The good checkpoint still resumes.
   good_->Write(*dir_ + "/checkpoint.bin");
   RunOptions o;

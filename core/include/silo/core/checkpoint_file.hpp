@@ -29,6 +29,7 @@ class CheckpointFile {
   void PutDouble(const std::string& name, double value) { PutDoubles(name, {&value, 1}); }
 
   bool Has(const std::string& name) const { return sections_.count(name) > 0; }
+  void Remove(const std::string& name) { sections_.erase(name); }  ///< no-op if absent
   /// Each getter throws silo::Error naming the section if it is missing or of another type.
   std::vector<double> Doubles(const std::string& name) const;
   std::vector<std::uint32_t> U32(const std::string& name) const;
