@@ -288,235 +288,284 @@ json BminJson(const BminResult& br, const StudyCase& c, const BminSpec& spec, do
 
 }  // namespace
 
-StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progress) {
-  const auto start = std::chrono::steady_clock::now();
-  StudyResult result;
-  RunPoolOptions pool;
-  pool.runs_dir = out_dir + "/runs";
-  pool.jobs = study.jobs;
-  pool.threads = study.threads;
-  pool.progress = progress;
-  RunSlots slots(study.jobs);  // the discharges and the outlet reduction run side by side
-  pool.slots = &slots;
-  std::mutex count_mutex;
-  auto run_all = [&](const std::vector<HopperScene>& scenes) {
+namespace {
+
+// What the steps of one study share: the study, its run pool and slots (the discharges, the
+// outlet reduction and the shear tests never run more than `jobs` things at once), the counts.
+struct StudyRun {
+  StudyRun(const Study& s, const std::string& dir, bool show) : study(s), out_dir(dir), progress(show), slots(s.jobs) {
+    pool.runs_dir = out_dir + "/runs";
+    pool.jobs = study.jobs;
+    pool.threads = study.threads;
+    pool.progress = progress;
+    pool.slots = &slots;
+  }
+  std::vector<CachedRun> RunAll(const std::vector<HopperScene>& scenes) {
     std::vector<CachedRun> runs = RunOrReuseAll(scenes, pool);
     const std::lock_guard<std::mutex> lock(count_mutex);
     for (const CachedRun& r : runs) (r.reused ? result.cached_runs : result.dem_runs) += 1;
     return runs;
-  };
+  }
+  const Study& study;
+  std::string out_dir;
+  bool progress;
+  RunSlots slots;
+  RunPoolOptions pool;
+  std::mutex count_mutex;
+  StudyResult result;
+};
 
-  // The discharges of all cases, in parallel, longest first (max_time, then k: a cohesive level
-  // discharges slowly and keeps its particles), so that the last one does not leave a core idle.
-  std::vector<const StudyCase*> discharged;
+// The discharges of all cases, started in the background, longest first (max_time, then k: a
+// cohesive level discharges slowly and keeps its particles), so that the last one does not leave
+// a core idle.
+struct Discharges {
+  std::vector<const StudyCase*> cases;
   std::vector<HopperScene> scenes;
-  for (const StudyCase& c : study.cases)
+  std::shared_future<std::vector<CachedRun>> runs;  ///< in case order
+};
+
+Discharges StartDischarges(StudyRun& run) {
+  Discharges d;
+  for (const StudyCase& c : run.study.cases)
     if (c.discharge) {
-      discharged.push_back(&c);
-      scenes.push_back(ApplyCase(study.base, c));
+      d.cases.push_back(&c);
+      d.scenes.push_back(ApplyCase(run.study.base, c));
     }
-  if (progress)
-    std::cerr << fmt::format("study {}: {} discharges and the outlet reduction, {} DEM runs at a time\n", study.name,
-                             scenes.size(), study.jobs);
-  std::vector<std::size_t> order(scenes.size());
+  if (run.progress)
+    std::cerr << fmt::format("study {}: {} discharges and the outlet reduction, {} DEM runs at a time\n",
+                             run.study.name, d.scenes.size(), run.study.jobs);
+  std::vector<std::size_t> order(d.scenes.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  const std::vector<HopperScene>& scenes = d.scenes;
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     const auto key = [&](std::size_t i) {
       return std::make_pair(scenes[i].discharge.max_time, scenes[i].particle_particle.cohesion_energy_density);
     };
     return key(a) > key(b);
   });
-  std::shared_future<std::vector<CachedRun>> discharge_runs =
-      std::async(std::launch::async, [&] {
-        std::vector<HopperScene> ordered;
-        for (std::size_t i : order) ordered.push_back(scenes[i]);
-        const std::vector<CachedRun> ordered_runs = run_all(ordered);
-        std::vector<CachedRun> in_case_order(scenes.size());
-        for (std::size_t i = 0; i < order.size(); ++i) in_case_order[order[i]] = ordered_runs[i];
-        return in_case_order;
-      }).share();
-  WriteContactCurves(study, out_dir);
-  // The shear tests of the chosen cases' material, on the same slots as the DEM runs.
-  std::future<std::vector<ShearTestCaseResult>> shear_tests;
-  if (study.shear_test) {
-    std::vector<std::pair<std::string, HopperScene>> tested;
-    for (const std::string& name : study.shear_test->cases)
-      tested.emplace_back(name, ApplyCase(study.base, CaseNamed(study, name)));
-    if (progress)
-      std::cerr << fmt::format("study {}: shear tests of {} cases x {} seeds\n", study.name, tested.size(),
-                               study.shear_test->seeds.size());
-    shear_tests = std::async(std::launch::async, [&, tested] {
-      return RunShearTestStep(*study.shear_test, tested, out_dir, &slots, study.threads, progress);
-    });
-  }
+  d.runs = std::async(std::launch::async, [&run, scenes = d.scenes, order] {
+             std::vector<HopperScene> ordered;
+             for (std::size_t i : order) ordered.push_back(scenes[i]);
+             const std::vector<CachedRun> ordered_runs = run.RunAll(ordered);
+             std::vector<CachedRun> in_case_order(scenes.size());
+             for (std::size_t i = 0; i < order.size(); ++i) in_case_order[order[i]] = ordered_runs[i];
+             return in_case_order;
+           }).share();
+  return d;
+}
 
+// The shear tests of the chosen cases' material, in the background on the same slots.
+std::future<std::vector<ShearTestCaseResult>> StartShearTests(StudyRun& run) {
+  if (!run.study.shear_test) return {};
+  std::vector<std::pair<std::string, HopperScene>> tested;
+  for (const std::string& name : run.study.shear_test->cases)
+    tested.emplace_back(name, ApplyCase(run.study.base, CaseNamed(run.study, name)));
+  if (run.progress)
+    std::cerr << fmt::format("study {}: shear tests of {} cases x {} seeds\n", run.study.name, tested.size(),
+                             run.study.shear_test->seeds.size());
+  return std::async(std::launch::async, [&run, tested] {
+    return RunShearTestStep(*run.study.shear_test, tested, run.out_dir, &run.slots, run.study.threads, run.progress);
+  });
+}
+
+// Table 2: b_min/b of the [bmin] cases by outlet reduction (outlet_reduction.hpp).
+json RunOutletReduction(StudyRun& run, const Discharges& discharges) {
   json bmin = json::array();
-  if (study.bmin) {
-    const BminSpec& spec = *study.bmin;
-    // What the discharges say about the full outlet, asked only if it decides a case: its own
-    // discharge, or, by monotonicity in k, the discharge of a more cohesive case that flowed.
-    std::vector<ReductionCase> reduced;
-    for (const std::string& name : spec.cases) {
-      ReductionCase rc{name, ApplyCase(study.base, CaseNamed(study, name)), std::nullopt, "", {}};
-      const double k = rc.scene.particle_particle.cohesion_energy_density;
-      const double b0 = rc.scene.geometry.outlet_diameter;
-      rc.full_outcome = [&, name, k, b0]() -> std::optional<std::pair<bool, std::string>> {
-        const std::vector<CachedRun>& runs = discharge_runs.get();
-        std::optional<std::pair<bool, std::string>> known;
-        for (std::size_t i = 0; i < discharged.size(); ++i) {
-          if (scenes[i].geometry.outlet_diameter != b0) continue;
-          const bool arched = ArchedInRun(runs[i].dir);
-          if (discharged[i]->name == name) return std::make_pair(arched, std::string("its discharge run"));
-          if (!arched && scenes[i].particle_particle.cohesion_energy_density >= k && !known)
-            known = std::make_pair(false, "case " + discharged[i]->name + " (k >= this k) flows there");
-        }
-        return known;
-      };
-      reduced.push_back(rc);
-    }
-    const int points = spec.points_per_round > 0 ? spec.points_per_round : (spec.seed_from_previous ? study.jobs : 1);
-    if (progress) std::cerr << fmt::format("study {}: b_min by outlet reduction of {} cases\n", study.name, reduced.size());
-    result.bmin = ReduceOutlets(reduced, spec, points, [&](const std::vector<HopperScene>& batch) {
-      std::vector<bool> arched;
-      for (const CachedRun& r : run_all(batch)) arched.push_back(ArchedInRun(r.dir));
-      return arched;
-    });
-    for (std::size_t i = 0; i < result.bmin.size(); ++i) {
-      const StudyCase& c = CaseNamed(study, spec.cases[i]);
-      bmin.push_back(BminJson(result.bmin[i], c, spec, reduced[i].scene.particle_particle.cohesion_energy_density));
-    }
-  }
-  const std::vector<CachedRun>& runs = discharge_runs.get();
-  for (std::size_t i = 0; i < discharged.size(); ++i)
-    result.cases.push_back(ReadCaseResult(*discharged[i], scenes[i], runs[i].dir));
-
-  // The short-fill rule, measured: every evaluated outlet of the checked cases with the full fill.
-  json fill_checks = json::array();
-  if (study.bmin && !study.fill_check_cases.empty()) {
-    BminSpec full = *study.bmin;
-    full.fill_height_factor = 0;
-    auto work = [](const std::string& dir, double* particles, double* steps) {
-      const auto j = json::parse(ReadFile(dir + "/summary.json"));
-      *particles += double(j.at("particles").get<std::size_t>());
-      *steps += j.value("particle_steps", 0.0);
+  if (!run.study.bmin) return bmin;
+  const Study& study = run.study;
+  const std::vector<const StudyCase*>& discharged = discharges.cases;
+  const std::vector<HopperScene>& scenes = discharges.scenes;
+  const std::shared_future<std::vector<CachedRun>>& discharge_runs = discharges.runs;
+  StudyResult& result = run.result;
+  auto run_all = [&](const std::vector<HopperScene>& batch) { return run.RunAll(batch); };
+  const bool progress = run.progress;
+  const BminSpec& spec = *study.bmin;
+  // What the discharges say about the full outlet, asked only if it decides a case: its own
+  // discharge, or, by monotonicity in k, the discharge of a more cohesive case that flowed.
+  std::vector<ReductionCase> reduced;
+  for (const std::string& name : spec.cases) {
+    ReductionCase rc{name, ApplyCase(study.base, CaseNamed(study, name)), std::nullopt, "", {}};
+    const double k = rc.scene.particle_particle.cohesion_energy_density;
+    const double b0 = rc.scene.geometry.outlet_diameter;
+    rc.full_outcome = [&, name, k, b0]() -> std::optional<std::pair<bool, std::string>> {
+      const std::vector<CachedRun>& runs = discharge_runs.get();
+      std::optional<std::pair<bool, std::string>> known;
+      for (std::size_t i = 0; i < discharged.size(); ++i) {
+        if (scenes[i].geometry.outlet_diameter != b0) continue;
+        const bool arched = ArchedInRun(runs[i].dir);
+        if (discharged[i]->name == name) return std::make_pair(arched, std::string("its discharge run"));
+        if (!arched && scenes[i].particle_particle.cohesion_energy_density >= k && !known)
+          known = std::make_pair(false, "case " + discharged[i]->name + " (k >= this k) flows there");
+      }
+      return known;
     };
-    for (const std::string& name : study.fill_check_cases) {
-      std::size_t i = 0;
-      while (i < result.bmin.size() && result.bmin[i].name != name) ++i;
-      if (i == result.bmin.size()) throw InputError(InputLocation{study.source, 0}, "--check-fill", name,
-                                                    "names no case of [bmin]");
-      const HopperScene scene = ApplyCase(study.base, CaseNamed(study, name));
-      std::vector<HopperScene> short_runs, full_runs;
-      for (const auto& [b, arched] : result.bmin[i].runs) {
-        short_runs.push_back(OutletReductionScene(scene, b, *study.bmin));
-        full_runs.push_back(OutletReductionScene(scene, b, full));
-      }
-      if (progress) std::cerr << fmt::format("study {}: fill check of {} ({} full-fill runs)\n", study.name, name,
-                                            full_runs.size());
-      const std::vector<CachedRun> s = run_all(short_runs), f = run_all(full_runs);
-      FillCheck check;
-      check.name = name;
-      check.same_bracket = true;
-      json points = json::array();
-      for (std::size_t k = 0; k < f.size(); ++k) {
-        FillCheckPoint p{result.bmin[i].runs[k].first, ArchedInRun(s[k].dir), ArchedInRun(f[k].dir)};
-        check.same_bracket = check.same_bracket && p.arched_short == p.arched_full;
-        work(s[k].dir, &check.particles_short, &check.particle_steps_short);
-        work(f[k].dir, &check.particles_full, &check.particle_steps_full);
-        check.points.push_back(p);
-        points.push_back({{"outlet_diameter", p.outlet}, {"arched_short_fill", p.arched_short},
-                          {"arched_full_fill", p.arched_full}});
-      }
-      fill_checks.push_back({{"name", name}, {"fill_height_factor", study.bmin->fill_height_factor},
-                             {"same_bracket", check.same_bracket}, {"points", points},
-                             {"particles_short_fill", check.particles_short},
-                             {"particles_full_fill", check.particles_full},
-                             {"particle_steps_short_fill", check.particle_steps_short},
-                             {"particle_steps_full_fill", check.particle_steps_full}});
-      result.fill_checks.push_back(check);
-    }
+    reduced.push_back(rc);
   }
+  const int points = spec.points_per_round > 0 ? spec.points_per_round : (spec.seed_from_previous ? study.jobs : 1);
+  if (progress) std::cerr << fmt::format("study {}: b_min by outlet reduction of {} cases\n", study.name, reduced.size());
+  result.bmin = ReduceOutlets(reduced, spec, points, [&](const std::vector<HopperScene>& batch) {
+    std::vector<bool> arched;
+    for (const CachedRun& r : run_all(batch)) arched.push_back(ArchedInRun(r.dir));
+    return arched;
+  });
+  for (std::size_t i = 0; i < result.bmin.size(); ++i) {
+    const StudyCase& c = CaseNamed(study, spec.cases[i]);
+    bmin.push_back(BminJson(result.bmin[i], c, spec, reduced[i].scene.particle_particle.cohesion_energy_density));
+  }
+  return bmin;
+}
+
+// The short-fill rule measured: every outlet a checked case's reduction evaluated, with the full fill.
+json RunFillChecks(StudyRun& run) {
+  json fill_checks = json::array();
+  const Study& study = run.study;
+  if (!study.bmin || study.fill_check_cases.empty()) return fill_checks;
+  StudyResult& result = run.result;
+  auto run_all = [&](const std::vector<HopperScene>& batch) { return run.RunAll(batch); };
+  const bool progress = run.progress;
+  BminSpec full = *study.bmin;
+  full.fill_height_factor = 0;
+  auto work = [](const std::string& dir, double* particles, double* steps) {
+    const auto j = json::parse(ReadFile(dir + "/summary.json"));
+    *particles += double(j.at("particles").get<std::size_t>());
+    *steps += j.value("particle_steps", 0.0);
+  };
+  for (const std::string& name : study.fill_check_cases) {
+    std::size_t i = 0;
+    while (i < result.bmin.size() && result.bmin[i].name != name) ++i;
+    if (i == result.bmin.size()) throw InputError(InputLocation{study.source, 0}, "--check-fill", name,
+                                                  "names no case of [bmin]");
+    const HopperScene scene = ApplyCase(study.base, CaseNamed(study, name));
+    std::vector<HopperScene> short_runs, full_runs;
+    for (const auto& [b, arched] : result.bmin[i].runs) {
+      short_runs.push_back(OutletReductionScene(scene, b, *study.bmin));
+      full_runs.push_back(OutletReductionScene(scene, b, full));
+    }
+    if (progress) std::cerr << fmt::format("study {}: fill check of {} ({} full-fill runs)\n", study.name, name,
+                                          full_runs.size());
+    const std::vector<CachedRun> s = run_all(short_runs), f = run_all(full_runs);
+    FillCheck check;
+    check.name = name;
+    check.same_bracket = true;
+    json points = json::array();
+    for (std::size_t k = 0; k < f.size(); ++k) {
+      FillCheckPoint p{result.bmin[i].runs[k].first, ArchedInRun(s[k].dir), ArchedInRun(f[k].dir)};
+      check.same_bracket = check.same_bracket && p.arched_short == p.arched_full;
+      work(s[k].dir, &check.particles_short, &check.particle_steps_short);
+      work(f[k].dir, &check.particles_full, &check.particle_steps_full);
+      check.points.push_back(p);
+      points.push_back({{"outlet_diameter", p.outlet}, {"arched_short_fill", p.arched_short},
+                        {"arched_full_fill", p.arched_full}});
+    }
+    fill_checks.push_back({{"name", name}, {"fill_height_factor", study.bmin->fill_height_factor},
+                           {"same_bracket", check.same_bracket}, {"points", points},
+                           {"particles_short_fill", check.particles_short},
+                           {"particles_full_fill", check.particles_full},
+                           {"particle_steps_short_fill", check.particle_steps_short},
+                           {"particle_steps_full_fill", check.particle_steps_full}});
+    result.fill_checks.push_back(check);
+  }
+  return fill_checks;
+}
+
+// Every other case against the reference case, and the cheapest one within the tolerance.
+json SpeedVsError(const Study& study, StudyResult& result) {
+  json speed = json::array();
+  const auto& spec = *study.speed_vs_error;
+  const auto ref_it = std::find_if(result.cases.begin(), result.cases.end(),
+                                   [&](const CaseResult& c) { return c.name == spec.reference; });
+  if (ref_it == result.cases.end()) throw Error("speed_vs_error: the reference case has discharge = false");
+  const CaseResult& ref = *ref_it;
+  const double b = study.base.geometry.outlet_diameter;
+  auto rel = [](double v, double r) { return r != 0 ? std::abs(v - r) / std::abs(r) : 0.0; };
+  const SpeedVsErrorRow* best = nullptr;
+  for (const CaseResult& c : result.cases) {
+    SpeedVsErrorRow row;
+    row.name = c.name;
+    row.wall_time_s = c.wall_time_s;
+    const auto j = json::parse(ReadFile(c.run_dir + "/summary.json"));
+    row.particle_steps = j.contains("particle_steps") ? j.at("particle_steps").get<double>()
+                                                      : double(j.at("particles").get<std::size_t>()) *
+                                                            double(j.at("steps").get<std::int64_t>());
+    row.comparable = !c.arched && !ref.arched && c.fitted && ref.fitted;
+    if (row.comparable) {
+      row.error_mass_flow = rel(c.mass_flow_steady, ref.mass_flow_steady);
+      row.error_v_outlet = rel(c.v_outlet_steady, ref.v_outlet_steady);
+      row.error_t76 = rel(c.t76, ref.t76);
+      row.error_b_min = std::abs(c.b_min - ref.b_min) / b;
+      row.worst = std::max({row.error_mass_flow, row.error_v_outlet, row.error_t76, row.error_b_min});
+    }
+    result.speed_vs_error.push_back(row);
+  }
+  for (const SpeedVsErrorRow& row : result.speed_vs_error)
+    if (row.comparable && row.worst <= spec.tolerance && (best == nullptr || row.wall_time_s < best->wall_time_s))
+      best = &row;
+  result.recommendation =
+      best == nullptr ? "no case is within the tolerance"
+                      : fmt::format("{}: the cheapest case within {:.0f} % of the reference ({:.3g} s against {:.3g} s, "
+                                    "worst error {:.1f} %)", best->name, 100 * spec.tolerance, best->wall_time_s,
+                                    ref.wall_time_s, 100 * best->worst);
+  for (const SpeedVsErrorRow& row : result.speed_vs_error)
+    speed.push_back({{"name", row.name}, {"wall_time_s", row.wall_time_s}, {"particle_steps", row.particle_steps},
+                     {"comparable", row.comparable}, {"error_mass_flow", row.error_mass_flow},
+                     {"error_v_outlet", row.error_v_outlet}, {"error_t76", row.error_t76},
+                     {"error_b_min_over_b", row.error_b_min}, {"worst_error", row.worst}});
+  return {{"reference", study.speed_vs_error->reference}, {"tolerance", study.speed_vs_error->tolerance},
+          {"rows", speed}, {"recommendation", result.recommendation}};
+}
+
+// The DEM work of every run this study uses (cached or not), from each run's summary.
+double ParticleStepsIn(const std::string& runs_dir) {
+  double particle_steps = 0;
+  if (!fs::exists(runs_dir)) return 0;  // a study of shear tests only has no DEM runs
+  for (const auto& e : fs::directory_iterator(runs_dir))
+    if (fs::exists(e.path() / "summary.json")) {
+      const auto j = json::parse(ReadFile((e.path() / "summary.json").string()));
+      particle_steps += j.value("particle_steps", 0.0);
+    }
+  return particle_steps;
+}
+
+}  // namespace
+
+StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progress) {
+  const auto start = std::chrono::steady_clock::now();
+  StudyRun run(study, out_dir, progress);
+  StudyResult& result = run.result;
+  const Discharges discharges = StartDischarges(run);
+  WriteContactCurves(study, out_dir);
+  std::future<std::vector<ShearTestCaseResult>> shear_tests = StartShearTests(run);
+  const json bmin = RunOutletReduction(run, discharges);
+  const std::vector<CachedRun>& runs = discharges.runs.get();
+  for (std::size_t i = 0; i < discharges.cases.size(); ++i)
+    result.cases.push_back(ReadCaseResult(*discharges.cases[i], discharges.scenes[i], runs[i].dir));
+  const json fill_checks = RunFillChecks(run);
 
   // Eq. (1) predicted without a fit, where the case has an outlet reduction.
   json cases = json::array();
-  for (std::size_t i = 0; i < discharged.size(); ++i) {
+  for (std::size_t i = 0; i < discharges.cases.size(); ++i) {
     CaseResult& cr = result.cases[i];
     for (const BminResult& br : result.bmin)
-      if (br.name == cr.name) PredictWithoutFit(cr, scenes[i], br);
-    cases.push_back(CaseJson(*discharged[i], scenes[i], cr));
+      if (br.name == cr.name) PredictWithoutFit(cr, discharges.scenes[i], br);
+    cases.push_back(CaseJson(*discharges.cases[i], discharges.scenes[i], cr));
   }
-
-  json speed = json::array();
-  if (study.speed_vs_error) {
-    const auto& spec = *study.speed_vs_error;
-    const auto ref_it = std::find_if(result.cases.begin(), result.cases.end(),
-                                     [&](const CaseResult& c) { return c.name == spec.reference; });
-    if (ref_it == result.cases.end()) throw Error("speed_vs_error: the reference case has discharge = false");
-    const CaseResult& ref = *ref_it;
-    const double b = study.base.geometry.outlet_diameter;
-    auto rel = [](double v, double r) { return r != 0 ? std::abs(v - r) / std::abs(r) : 0.0; };
-    const SpeedVsErrorRow* best = nullptr;
-    for (const CaseResult& c : result.cases) {
-      SpeedVsErrorRow row;
-      row.name = c.name;
-      row.wall_time_s = c.wall_time_s;
-      const auto j = json::parse(ReadFile(c.run_dir + "/summary.json"));
-      row.particle_steps = j.contains("particle_steps") ? j.at("particle_steps").get<double>()
-                                                        : double(j.at("particles").get<std::size_t>()) *
-                                                              double(j.at("steps").get<std::int64_t>());
-      row.comparable = !c.arched && !ref.arched && c.fitted && ref.fitted;
-      if (row.comparable) {
-        row.error_mass_flow = rel(c.mass_flow_steady, ref.mass_flow_steady);
-        row.error_v_outlet = rel(c.v_outlet_steady, ref.v_outlet_steady);
-        row.error_t76 = rel(c.t76, ref.t76);
-        row.error_b_min = std::abs(c.b_min - ref.b_min) / b;
-        row.worst = std::max({row.error_mass_flow, row.error_v_outlet, row.error_t76, row.error_b_min});
-      }
-      result.speed_vs_error.push_back(row);
-    }
-    for (const SpeedVsErrorRow& row : result.speed_vs_error)
-      if (row.comparable && row.worst <= spec.tolerance && (best == nullptr || row.wall_time_s < best->wall_time_s))
-        best = &row;
-    result.recommendation =
-        best == nullptr ? "no case is within the tolerance"
-                        : fmt::format("{}: the cheapest case within {:.0f} % of the reference ({:.3g} s against {:.3g} s, "
-                                      "worst error {:.1f} %)", best->name, 100 * spec.tolerance, best->wall_time_s,
-                                      ref.wall_time_s, 100 * best->worst);
-    for (const SpeedVsErrorRow& row : result.speed_vs_error)
-      speed.push_back({{"name", row.name}, {"wall_time_s", row.wall_time_s}, {"particle_steps", row.particle_steps},
-                       {"comparable", row.comparable}, {"error_mass_flow", row.error_mass_flow},
-                       {"error_v_outlet", row.error_v_outlet}, {"error_t76", row.error_t76},
-                       {"error_b_min_over_b", row.error_b_min}, {"worst_error", row.worst}});
-  }
+  const json speed = study.speed_vs_error ? SpeedVsError(study, result) : json();
   json shear = json::array();
   if (shear_tests.valid()) {
     result.shear_tests = shear_tests.get();
     for (const ShearTestCaseResult& r : result.shear_tests) shear.push_back(json::parse(ShearTestCaseJson(r)));
   }
-  // The DEM work of every run this study uses (cached or not), from each run's summary.
-  double particle_steps = 0;
-  {
-    if (fs::exists(pool.runs_dir))  // a study of shear tests only has no DEM runs
-    for (const auto& e : std::filesystem::directory_iterator(pool.runs_dir))
-      if (fs::exists(e.path() / "summary.json")) {
-        const auto j = json::parse(ReadFile((e.path() / "summary.json").string()));
-        particle_steps += j.value("particle_steps", 0.0);
-      }
-  }
-  result.particle_steps = particle_steps;
+  result.particle_steps = ParticleStepsIn(run.pool.runs_dir);
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   json out = {{"study", study.name}, {"study_file", study.source}, {"scene", study.scene_path},
               {"cases", cases}, {"bmin", bmin}, {"dem_runs", result.dem_runs},
               {"cached_runs", result.cached_runs}, {"wall_time_s", result.wall_time_s},
               {"jobs", study.jobs}, {"threads", study.threads},
-              {"particle_steps_in_run_folder", particle_steps},
+              {"particle_steps_in_run_folder", result.particle_steps},
               {"contact_curve", "contact_curve.csv"}};
   if (!fill_checks.empty()) out["fill_checks"] = fill_checks;
   if (study.shear_test) out["shear_tests"] = shear;
-  if (study.speed_vs_error)
-    out["speed_vs_error"] = {{"reference", study.speed_vs_error->reference},
-                             {"tolerance", study.speed_vs_error->tolerance},
-                             {"rows", speed}, {"recommendation", result.recommendation}};
+  if (study.speed_vs_error) out["speed_vs_error"] = speed;
   WriteFileAtomically(out_dir + "/study.json", out.dump(2) + "\n");
   return result;
 }
