@@ -9,6 +9,7 @@ add_library(silo_hopper
   src/cohesion_runner.cpp
   src/run_cache.cpp
   src/run_fit.cpp
+  src/run_record.cpp
   src/cohesion_calibration.cpp
   src/study.cpp
   src/study_shear_test.cpp

@@ -1,4 +1,5 @@
 #include "silo/hopper/cohesion_runner.hpp"
+#include "silo/hopper/run_record.hpp"
 
 #include <fmt/format.h>
 
@@ -53,11 +54,11 @@ calibration::CohesionRunResult RunOnce(const HopperScene& scene, double k, std::
   s.fill.seed = seed;
   if (seed != scene.fill.seed) s.name += fmt::format("_seed{}", seed);
   const std::string dir = RunOrReuse(s, options.cache_dir, options.threads, options.progress).dir;
-  const auto j = nlohmann::json::parse(ReadFile(dir + "/summary.json"));
+  const RunRecord record = ReadRunRecordIn(dir);
   calibration::CohesionRunResult r;
   r.k = k;
-  r.arched = j.at("arched").get<bool>();
-  r.mass_flow = std::max(0.0, j.at("mass_flow_steady").get<double>());
+  r.arched = record.arched;
+  r.mass_flow = std::max(0.0, record.mass_flow_steady);
   // A run that arched before discharging anything has a bulk rate of zero.
   const calibration::DischargeCurve discharge = calibration::ReadDischargeCurve(dir + "/timeseries.csv");
   const bool discharged = !discharge.mass.empty() && discharge.mass.back() > 0;

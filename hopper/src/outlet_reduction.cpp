@@ -1,4 +1,5 @@
 #include "silo/hopper/outlet_reduction.hpp"
+#include "silo/hopper/run_record.hpp"
 
 #include <fmt/format.h>
 
@@ -55,9 +56,8 @@ HopperScene OutletReductionScene(const HopperScene& scene, double outlet, const 
 }
 
 bool ArchedInRun(const std::string& dir) {
-  const auto j = nlohmann::json::parse(ReadFile(dir + "/summary.json"));
-  const double initial = j.at("initial_mass").get<double>();
-  return j.at("arched").get<bool>() || j.at("discharged_mass").get<double>() < 0.1 * initial;
+  const RunRecord r = ReadRunRecordIn(dir);
+  return r.arched || r.discharged_mass < 0.1 * r.initial_mass;
 }
 
 namespace {

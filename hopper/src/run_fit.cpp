@@ -1,4 +1,5 @@
 #include "silo/hopper/run_fit.hpp"
+#include "silo/hopper/run_record.hpp"
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
@@ -12,28 +13,27 @@ namespace silo::hopper {
 
 std::optional<calibration::TomasFitResult> FitTomasToRun(const HopperScene& scene, const std::string& dir,
                                                          std::string* note, RunFitWindow* chosen) {
-  const auto j = nlohmann::json::parse(ReadFile(dir + "/summary.json"));
-  if (j.at("arched").get<bool>()) {
+  const RunRecord record = ReadRunRecordIn(dir);
+  if (record.arched) {
     *note = "the run arched (summary.json: arched), so there is no outflow to fit";
     return std::nullopt;
   }
   calibration::CurveColumns columns;
   RunFitWindow used;
-  const auto& window = j.at("stationary_window");
-  if (window.contains("t_end")) {
-    columns.t_max = window.at("t_end").get<double>();
+  if (record.stationary_found) {
+    columns.t_max = record.stationary_end;
     used.stationary = true;
   } else {
     const CsvTable ts = CsvTable::Read(dir + "/timeseries.csv");
     const auto t = ts.ColumnValues("t"), m = ts.ColumnValues("discharged_mass");
-    const double total = j.at("initial_mass").get<double>();
+    const double total = record.initial_mass;
     for (std::size_t i = 0; i < t.size(); ++i)
       if (m[i] >= 0.8 * total) {
         columns.t_max = t[i];
         break;
       }
   }
-  const double measured = j.at("outlet_porosity").get<double>();
+  const double measured = record.outlet_porosity;
   const double porosity = measured > 0 ? std::clamp(measured, 0.3, 0.95) : 0.45;
   used.t_max = columns.t_max;
   used.porosity = porosity;

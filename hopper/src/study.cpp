@@ -21,6 +21,7 @@
 #include "silo/hopper/run_cache.hpp"
 #include "silo/hopper/run_fit.hpp"
 #include "silo/hopper/run_pool.hpp"
+#include "silo/hopper/run_record.hpp"
 #include "silo/calibration/discharge_rate.hpp"
 #include "silo/calibration/tomas_fit.hpp"
 #include "silo/tomas/outflow_prediction.hpp"
@@ -172,14 +173,14 @@ CaseResult ReadCaseResult(const StudyCase& c, const HopperScene& scene, const st
   CaseResult cr;
   cr.name = c.name;
   cr.run_dir = dir;
-  const auto j = json::parse(ReadFile(dir + "/summary.json"));
-  cr.arched = j.at("arched").get<bool>();
-  cr.v_outlet_steady = j.at("v_outlet_steady").get<double>();
-  cr.mass_flow_steady = j.at("mass_flow_steady").get<double>();
-  cr.outlet_porosity = j.at("outlet_porosity").get<double>();
-  cr.t76_measured = j.at("t76_measured").get<double>();
-  cr.wall_time_s = j.at("wall_time_s").get<double>();
-  cr.particle_steps_per_second = j.at("particle_steps_per_second").get<double>();
+  const RunRecord record = ReadRunRecordIn(dir);
+  cr.arched = record.arched;
+  cr.v_outlet_steady = record.v_outlet_steady;
+  cr.mass_flow_steady = record.mass_flow_steady;
+  cr.outlet_porosity = record.outlet_porosity;
+  cr.t76_measured = record.t76_measured;
+  cr.wall_time_s = record.wall_time_s;
+  cr.particle_steps_per_second = record.particle_steps_per_second;
   const calibration::DischargeCurve curve = calibration::ReadDischargeCurve(dir + "/timeseries.csv");
   if (!curve.mass.empty() && curve.mass.back() > 0) {
     try {
@@ -426,9 +427,9 @@ json RunFillChecks(StudyRun& run) {
   BminSpec full = *study.bmin;
   full.fill_height_factor = 0;
   auto work = [](const std::string& dir, double* particles, double* steps) {
-    const auto j = json::parse(ReadFile(dir + "/summary.json"));
-    *particles += double(j.at("particles").get<std::size_t>());
-    *steps += j.value("particle_steps", 0.0);
+    const RunRecord r = ReadRunRecordIn(dir);
+    *particles += double(r.particles);
+    *steps += r.particle_steps;
   };
   for (const std::string& name : study.fill_check_cases) {
     std::size_t i = 0;
@@ -483,10 +484,7 @@ json SpeedVsError(const Study& study, StudyResult& result) {
     SpeedVsErrorRow row;
     row.name = c.name;
     row.wall_time_s = c.wall_time_s;
-    const auto j = json::parse(ReadFile(c.run_dir + "/summary.json"));
-    row.particle_steps = j.contains("particle_steps") ? j.at("particle_steps").get<double>()
-                                                      : double(j.at("particles").get<std::size_t>()) *
-                                                            double(j.at("steps").get<std::int64_t>());
+    row.particle_steps = ReadRunRecordIn(c.run_dir).Work();
     row.comparable = !c.arched && !ref.arched && c.fitted && ref.fitted;
     if (row.comparable) {
       row.error_mass_flow = rel(c.mass_flow_steady, ref.mass_flow_steady);
@@ -519,10 +517,7 @@ double ParticleStepsIn(const std::string& runs_dir) {
   double particle_steps = 0;
   if (!fs::exists(runs_dir)) return 0;  // a study of shear tests only has no DEM runs
   for (const auto& e : fs::directory_iterator(runs_dir))
-    if (fs::exists(e.path() / "summary.json")) {
-      const auto j = json::parse(ReadFile((e.path() / "summary.json").string()));
-      particle_steps += j.value("particle_steps", 0.0);
-    }
+    if (fs::exists(e.path() / "summary.json")) particle_steps += ReadRunRecordIn(e.path().string()).particle_steps;
   return particle_steps;
 }
 

@@ -20,6 +20,7 @@
 #include "silo/core/error.hpp"
 #include "silo/hopper/cohesion_runner.hpp"
 #include "silo/hopper/run_fit.hpp"
+#include "silo/hopper/run_record.hpp"
 #include "silo/hopper/scene_io.hpp"
 #include "silo/reports/html_report.hpp"
 #include "silo/reports/svg_plot.hpp"
@@ -552,6 +553,14 @@ void WriteRunReport(const std::string& run_dir, const std::string& html_path, co
     throw Error("silo report: " + run.File("summary.json") + " is not a JSON object");
 
   HtmlReport report("Hopper discharge: " + Text(summary, "scene", "unnamed scene"));
+  // The run record's rules (hopper/run_record.hpp): a summary.json that breaks them is said so in
+  // words, and what it does hold is still shown.
+  try {
+    hopper::ReadRunRecord(run.File("summary.json"));
+  } catch (const InputError& e) {
+    report.AddNote(std::string("summary.json is not a complete run record (") + e.what() +
+                   "); the report shows what it holds.");
+  }
   report.AddParagraph(
       "Report of the DEM run in " + fs::absolute(run_dir).lexically_normal().string() +
       ". Every number comes from the files of that folder; each table and figure names its "
