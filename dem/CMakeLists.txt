@@ -11,6 +11,7 @@ add_library(silo_dem
   src/time_step.cpp
   src/stability_watchdog.cpp
   src/insertion.cpp
+  src/pair_batch.cpp
   src/simulation.cpp
   src/contact_curve.cpp
   src/benchmark_scene.cpp)
@@ -19,6 +20,17 @@ target_include_directories(silo_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(silo_dem PUBLIC silo::core OpenMP::OpenMP_CXX PRIVATE fmt::fmt silo::warnings)
 # The pair loop is the hot path: optimise it fully, but stay portable (CI runs on another machine):
 # x86-64-v2 (SSE4.2, POPCNT) runs on every x86-64 CPU of the last decade; never -march=native.
+# Results must not depend on the instruction set: no contraction into fused multiply-adds (the
+# batched pair kernel is compiled for several ISAs, pair_batch.cpp), and sqrt without errno so
+# that it vectorises (results unchanged: IEEE sqrt either way).
+option(SILO_DEM_DISPATCH "Batched DEM pair kernel compiled for AVX-512/AVX2/baseline, picked at run time" ON)
+option(SILO_DEM_NATIVE "Build silo::dem for this host's instruction set (-march=native; not portable)" OFF)
+set(_silo_x86 $<AND:$<CXX_COMPILER_ID:GNU,Clang>,$<STREQUAL:${CMAKE_SYSTEM_PROCESSOR},x86_64>>)
 target_compile_options(silo_dem PRIVATE
   $<$<CONFIG:Release>:-O3>
-  $<$<AND:$<CXX_COMPILER_ID:GNU,Clang>,$<STREQUAL:${CMAKE_SYSTEM_PROCESSOR},x86_64>>:-march=x86-64-v2>)
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off -fno-math-errno>
+  $<$<AND:${_silo_x86},$<BOOL:${SILO_DEM_NATIVE}>>:-march=native>
+  $<$<AND:${_silo_x86},$<NOT:$<BOOL:${SILO_DEM_NATIVE}>>>:-march=x86-64-v2>)
+if(SILO_DEM_DISPATCH AND NOT SILO_DEM_NATIVE)
+  target_compile_definitions(silo_dem PRIVATE SILO_DEM_DISPATCH)
+endif()

@@ -1,17 +1,27 @@
 #include "silo/dem/contact_history.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 
 namespace silo::dem {
 
 void TransferHistory(const ContactList& old_list, const std::vector<std::int32_t>& old_index_of_id,
-                     const std::vector<std::uint32_t>& fresh_owner_id, ContactList& fresh) {
+                     const std::vector<std::uint32_t>& fresh_owner_id, ContactList& fresh,
+                     int threads) {
   const int hs = fresh.history_size;
-  std::fill(fresh.history.begin(), fresh.history.end(), 0.0);
-  if (old_list.history_size != hs || hs == 0) return;
   const std::size_t owners = fresh.owners();
-  // Serial: runs only at list rebuilds; a parallel region here would spawn a default team.
+  threads = std::max(1, threads);
+  if (old_list.history_size != hs || hs == 0) {
+    std::fill(fresh.history.begin(), fresh.history.end(), 0.0);
+    return;
+  }
+  // Owners are independent (each writes only its own entries), so the owner ranges run in
+  // parallel with the same result for any thread count; the explicit team size keeps a
+  // one-thread run from spawning the default team.
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
   for (std::size_t i = 0; i < owners; ++i) {
+    std::fill(fresh.History(fresh.offset[i]), fresh.History(fresh.offset[i + 1]), 0.0);
     const std::uint32_t id = fresh_owner_id[i];
     if (id >= old_index_of_id.size()) continue;
     const std::int32_t oi = old_index_of_id[id];

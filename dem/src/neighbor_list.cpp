@@ -180,22 +180,36 @@ void BuildPairListBruteForce(const Particles& p, double skin, ContactList& out,
   out.history.assign(out.partner.size() * out.history_size, 0.0);
 }
 
-void BuildWallList(const Particles& p, const Walls& walls, double skin, ContactList& out) {
+void BuildWallList(const Particles& p, const Walls& walls, double skin, ContactList& out,
+                   int threads) {
   const std::size_t n = p.size();
+  threads = std::max(1, threads);
   out.offset.assign(n + 1, 0);
-  out.partner.clear();
-  out.key.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 pos = p.Position(i);
-    for (std::size_t w = 0; w < walls.size(); ++w) {
-      if (!walls[w].active) continue;
-      if (walls[w].Query(pos, p.radius[i] + skin).near) {
-        out.partner.push_back(static_cast<std::uint32_t>(w));
-        out.key.push_back(static_cast<std::uint32_t>(w));
+  // Contiguous owner ranges per thread, joined in thread order: the list is the serial one.
+  std::vector<std::vector<std::uint32_t>> part(static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+    const int t = omp_get_thread_num();
+    const int nt = omp_get_num_threads();
+    auto& mine = part[t];
+    mine.clear();
+    for (std::size_t i = n * t / nt, end = n * (t + 1) / nt; i < end; ++i) {
+      const Vec3 pos = p.Position(i);
+      std::uint32_t c = 0;
+      for (std::size_t w = 0; w < walls.size(); ++w) {
+        if (!walls[w].active) continue;
+        if (walls[w].Query(pos, p.radius[i] + skin).near) {
+          mine.push_back(static_cast<std::uint32_t>(w));
+          ++c;
+        }
       }
+      out.offset[i + 1] = c;
     }
-    out.offset[i + 1] = static_cast<std::uint32_t>(out.partner.size());
   }
+  for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] += out.offset[i];
+  out.partner.clear();
+  for (const auto& mine : part) out.partner.insert(out.partner.end(), mine.begin(), mine.end());
+  out.key = out.partner;  // a wall entry's key is its wall index
   out.history.assign(out.partner.size() * out.history_size, 0.0);
 }
 

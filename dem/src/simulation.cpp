@@ -10,6 +10,7 @@
 #include "silo/core/error.hpp"
 #include "silo/core/validation.hpp"
 #include "silo/dem/integrator.hpp"
+#include "silo/dem/pair_batch.hpp"
 
 namespace silo::dem {
 
@@ -206,10 +207,11 @@ void Simulation::Rebuild(bool sort, const std::vector<std::uint8_t>* keep) {
       ++stats_.sorts;
     }
     cells_.BuildPairList(p, skin_, options_.threads, pairs_);
-    BuildWallList(p, walls_, skin_, wall_list_);
+    BuildWallList(p, walls_, skin_, wall_list_, options_.threads);
   }
-  if (old_pairs.owners() > 0) TransferHistory(old_pairs, index_of_id_, p.id, pairs_);
-  if (old_walls.owners() > 0) TransferHistory(old_walls, index_of_id_, p.id, wall_list_);
+  const int nt = options_.backend == ForceBackend::kBruteForce ? 1 : options_.threads;
+  if (old_pairs.owners() > 0) TransferHistory(old_pairs, index_of_id_, p.id, pairs_, nt);
+  if (old_walls.owners() > 0) TransferHistory(old_walls, index_of_id_, p.id, wall_list_, nt);
   xb_ = p.x;
   yb_ = p.y;
   zb_ = p.z;
@@ -231,9 +233,17 @@ void Simulation::ComputeForcesImpl() {
   const Vec3 g = options_.gravity;
   const int hs = history_size_;
   const PeriodicBox box = box_;
+  constexpr bool kRolling = M::RollingModel::kEnabled;
+  // One material for every particle (the usual case): the kernel reads one parameter set.
+  const bool uniform = n == 0 || std::all_of(p.material.begin(), p.material.end(),
+                                             [&](std::uint16_t m) { return m == p.material[0]; });
+  const std::size_t n_materials = materials_.size();
+  const PairParameters* params =
+      uniform && n > 0 ? &materials_.Pair(p.material[0], p.material[0]) : &materials_.Pair(0, 0);
   std::vector<double> max_ratio(nt, 0.0);
   std::vector<std::uint32_t> max_id(nt, 0);
   std::vector<std::size_t> n_pairs(nt, 0), n_walls(nt, 0);
+  if (batches_.size() < static_cast<std::size_t>(nt)) batches_.resize(static_cast<std::size_t>(nt));
 
 #pragma omp parallel num_threads(nt) if (nt > 1)
   {
@@ -265,77 +275,161 @@ void Simulation::ComputeForcesImpl() {
     double my_max = 0.0;
     std::uint32_t my_id = 0;
     std::size_t my_pairs = 0, my_walls = 0;
+    ForceBatch& fb = batches_[t];
+    PairBatch& batch = fb.pairs;
+    std::vector<std::uint32_t>& owner_end = fb.owner_end;
+    owner_end.resize(batch.capacity());
+    batch.Clear();
+    std::size_t first = partition_[t];  // first owner in the batch
+    const PairBatchParticles view{p.vx.data(), p.vy.data(),     p.vz.data(),  p.wx.data(),
+                                  p.wy.data(), p.wz.data(), p.radius.data(), p.mass.data()};
+
+    // Evaluates the batch, then adds its contacts, the walls and the body forces of owners
+    // [first, last) in list order: the same additions in the same order as one loop over
+    // contacts, so the sums are bitwise those of the per-contact loop.
+    auto flush = [&](std::size_t last) {
+      if constexpr (kRolling)
+        EvaluatePairBatchScalar<M>(batch, view, params, uniform, settings, dt,
+                                   pairs_.history.data(), hs);
+      else
+        EvaluatePairBatch(options_.cohesion, uniform, batch, view, params, settings, dt);
+      const double* bf[9];
+      for (int c = 0; c < 9; ++c) bf[c] = batch.col(static_cast<PairBatch::Column>(PairBatch::kFx + c));
+      const double* ratios = batch.col(PairBatch::kRatio);
+      const double* bh[3] = {batch.col(PairBatch::kH0), batch.col(PairBatch::kH1),
+                             batch.col(PairBatch::kH2)};
+      const std::uint32_t* partner = batch.partner();
+      const std::uint32_t* entry = batch.entry();
+      std::size_t k = 0;
+      for (std::size_t i = first; i < last; ++i) {
+        const Vec3 xi{p.x[i], p.y[i], p.z[i]};
+        const Vec3 vi{p.vx[i], p.vy[i], p.vz[i]};
+        const Vec3 wi{p.wx[i], p.wy[i], p.wz[i]};
+        const double ri = p.radius[i], mi = p.mass[i];
+        const std::uint16_t mat_i = p.material[i];
+        Vec3 fi, ti;
+        for (const std::size_t k_end = owner_end[i - first]; k < k_end; ++k) {
+          fi += Vec3{bf[0][k], bf[1][k], bf[2][k]};
+          ti += Vec3{bf[3][k], bf[4][k], bf[5][k]};
+          const std::uint32_t j = partner[k];
+          fx[j] -= bf[0][k];
+          fy[j] -= bf[1][k];
+          fz[j] -= bf[2][k];
+          tx[j] += bf[6][k];
+          ty[j] += bf[7][k];
+          tz[j] += bf[8][k];
+          if constexpr (!kRolling) {
+            double* h = pairs_.History(entry[k]);
+            h[0] = bh[0][k];
+            h[1] = bh[1][k];
+            h[2] = bh[2][k];
+          }
+          if (ratios[k] > my_max) {
+            my_max = ratios[k];
+            my_id = p.id[i];
+          }
+          ++my_pairs;
+        }
+        for (std::uint32_t e = wall_list_.offset[i]; e < wall_list_.offset[i + 1]; ++e) {
+          const Wall& wall = walls_[wall_list_.partner[e]];
+          double* h = wall_list_.History(e);
+          const WallProximity q = wall.Query(xi, ri);
+          if (!q.near) {
+            for (int c = 0; c < hs; ++c) h[c] = 0.0;
+            continue;
+          }
+          ContactGeometry geo = MakeWallContact(q.normal, q.distance, ri, mi);
+          geo.velocity_rel = vi;
+          geo.omega_i = wi;
+          const ContactResult res =
+              M::Evaluate(geo, materials_.Pair(mat_i, wall.material()), settings, dt, h);
+          fi += res.force;
+          ti += res.torque_i;
+          const double ratio = geo.overlap / ri;
+          if (ratio > my_max) {
+            my_max = ratio;
+            my_id = p.id[i];
+          }
+          ++my_walls;
+        }
+        if constexpr (Drag::kEnabled) fi += Drag::Force(vi, 2.0 * ri, fluid);
+        if (fluid.buoyancy) fi += (-fluid.density * 4.0 / 3.0 * kPi * ri * ri * ri) * g;
+        fx[i] += fi.x;
+        fy[i] += fi.y;
+        fz[i] += fi.z;
+        tx[i] += ti.x;
+        ty[i] += ti.y;
+        tz[i] += ti.z;
+      }
+      batch.Clear();
+      first = last;
+    };
+
+    // Gathers the touching pairs of consecutive owners into the batch (open contacts lose their
+    // history here), flushing whenever the next owner might not fit. Column pointers are held in
+    // locals, and the particle arrays are restrict (nothing writes them here), so that the stores
+    // into the batch do not force reloads.
+    double* col[PairBatch::kH2 + 1];
+    auto bind = [&] {
+      for (int c = 0; c <= PairBatch::kH2; ++c) col[c] = batch.col(static_cast<PairBatch::Column>(c));
+    };
+    bind();
+    const double* __restrict x = p.x.data();
+    const double* __restrict y = p.y.data();
+    const double* __restrict z = p.z.data();
+    const double* __restrict rad = p.radius.data();
+    const std::uint16_t* __restrict mat = p.material.data();
+    const std::uint32_t* __restrict partner = pairs_.partner.data();
+    double* __restrict hist = pairs_.history.data();
+    std::size_t k = 0;  // filled slots of the batch
     for (std::size_t i = partition_[t]; i < partition_[t + 1]; ++i) {
-      const Vec3 xi{p.x[i], p.y[i], p.z[i]};
-      const Vec3 vi{p.vx[i], p.vy[i], p.vz[i]};
-      const Vec3 wi{p.wx[i], p.wy[i], p.wz[i]};
-      const double ri = p.radius[i], mi = p.mass[i];
-      const std::uint16_t mat_i = p.material[i];
-      Vec3 fi, ti;
-      for (std::uint32_t e = pairs_.offset[i]; e < pairs_.offset[i + 1]; ++e) {
-        const std::uint32_t j = pairs_.partner[e];
-        double* h = pairs_.History(e);
-        Vec3 d{xi.x - p.x[j], xi.y - p.y[j], xi.z - p.z[j]};
+      const std::uint32_t e_begin = pairs_.offset[i], e_end = pairs_.offset[i + 1];
+      if (k + (e_end - e_begin) > batch.capacity() || i - first == batch.capacity()) {
+        batch.Resize(k);
+        flush(i);
+        k = 0;
+        if (e_end - e_begin > batch.capacity()) {
+          batch.Reserve(e_end - e_begin);
+          owner_end.resize(batch.capacity());
+          bind();
+        }
+      }
+      const double xi = x[i], yi = y[i], zi = z[i], ri = rad[i];
+      const std::size_t pair_row = static_cast<std::size_t>(mat[i]) * n_materials;
+      std::uint32_t* b_entry = batch.entry();
+      std::uint32_t* b_owner = batch.owner();
+      std::uint32_t* b_partner = batch.partner();
+      std::uint32_t* b_pair = batch.pair();
+      for (std::uint32_t e = e_begin; e < e_end; ++e) {
+        const std::uint32_t j = partner[e];
+        Vec3 d{xi - x[j], yi - y[j], zi - z[j]};
         if constexpr (kPeriodic) d = box.Image(d);
         const double r2 = Dot(d, d);
-        const double rsum = ri + p.radius[j];
+        const double rsum = ri + rad[j];
+        double* h = hist + static_cast<std::size_t>(e) * hs;
         if (r2 >= rsum * rsum) {
-          for (int k = 0; k < hs; ++k) h[k] = 0.0;  // contact open: history reset
+          for (int c = 0; c < hs; ++c) h[c] = 0.0;  // contact open: history reset
           continue;
         }
-        const double r = std::sqrt(r2);
-        ContactGeometry geo = MakePairContact(d, r, ri, p.radius[j], mi, p.mass[j]);
-        geo.velocity_rel = vi - Vec3{p.vx[j], p.vy[j], p.vz[j]};
-        geo.omega_i = wi;
-        geo.omega_j = {p.wx[j], p.wy[j], p.wz[j]};
-        const ContactResult res =
-            M::Evaluate(geo, materials_.Pair(mat_i, p.material[j]), settings, dt, h);
-        fi += res.force;
-        ti += res.torque_i;
-        fx[j] -= res.force.x;
-        fy[j] -= res.force.y;
-        fz[j] -= res.force.z;
-        tx[j] += res.torque_j.x;
-        ty[j] += res.torque_j.y;
-        tz[j] += res.torque_j.z;
-        const double ratio = geo.overlap / std::min(ri, p.radius[j]);
-        if (ratio > my_max) {
-          my_max = ratio;
-          my_id = p.id[i];
+        col[PairBatch::kDx][k] = d.x;
+        col[PairBatch::kDy][k] = d.y;
+        col[PairBatch::kDz][k] = d.z;
+        col[PairBatch::kR2][k] = r2;
+        if constexpr (!kRolling) {
+          col[PairBatch::kH0][k] = h[0];
+          col[PairBatch::kH1][k] = h[1];
+          col[PairBatch::kH2][k] = h[2];
         }
-        ++my_pairs;
+        b_owner[k] = static_cast<std::uint32_t>(i);
+        b_entry[k] = e;
+        b_partner[k] = j;
+        b_pair[k] = static_cast<std::uint32_t>(pair_row + mat[j]);
+        ++k;
       }
-      for (std::uint32_t e = wall_list_.offset[i]; e < wall_list_.offset[i + 1]; ++e) {
-        const Wall& wall = walls_[wall_list_.partner[e]];
-        double* h = wall_list_.History(e);
-        const WallProximity q = wall.Query(xi, ri);
-        if (!q.near) {
-          for (int k = 0; k < hs; ++k) h[k] = 0.0;
-          continue;
-        }
-        ContactGeometry geo = MakeWallContact(q.normal, q.distance, ri, mi);
-        geo.velocity_rel = vi;
-        geo.omega_i = wi;
-        const ContactResult res =
-            M::Evaluate(geo, materials_.Pair(mat_i, wall.material()), settings, dt, h);
-        fi += res.force;
-        ti += res.torque_i;
-        const double ratio = geo.overlap / ri;
-        if (ratio > my_max) {
-          my_max = ratio;
-          my_id = p.id[i];
-        }
-        ++my_walls;
-      }
-      if constexpr (Drag::kEnabled) fi += Drag::Force(vi, 2.0 * ri, fluid);
-      if (fluid.buoyancy) fi += (-fluid.density * 4.0 / 3.0 * kPi * ri * ri * ri) * g;
-      fx[i] += fi.x;
-      fy[i] += fi.y;
-      fz[i] += fi.z;
-      tx[i] += ti.x;
-      ty[i] += ti.y;
-      tz[i] += ti.z;
+      owner_end[i - first] = static_cast<std::uint32_t>(k);
     }
+    batch.Resize(k);
+    flush(partition_[t + 1]);
     max_ratio[t] = my_max;
     max_id[t] = my_id;
     n_pairs[t] = my_pairs;
@@ -346,13 +440,13 @@ void Simulation::ComputeForcesImpl() {
       const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
       for (int s = 1; s < nt; ++s) {
         const double* buf = buffers_[s - 1].data();
-        for (std::size_t k = b; k < e; ++k) {
-          p.fx[k] += buf[k];
-          p.fy[k] += buf[n + k];
-          p.fz[k] += buf[2 * n + k];
-          p.tx[k] += buf[3 * n + k];
-          p.ty[k] += buf[4 * n + k];
-          p.tz[k] += buf[5 * n + k];
+        for (std::size_t q = b; q < e; ++q) {
+          p.fx[q] += buf[q];
+          p.fy[q] += buf[n + q];
+          p.fz[q] += buf[2 * n + q];
+          p.tx[q] += buf[3 * n + q];
+          p.ty[q] += buf[4 * n + q];
+          p.tz[q] += buf[5 * n + q];
         }
       }
     }
@@ -537,6 +631,8 @@ std::size_t Simulation::MemoryBytes() const {
                   cells_.MemoryBytes() + (xb_.capacity() + yb_.capacity() + zb_.capacity()) * 8 +
                   index_of_id_.capacity() * 4 + partition_.capacity() * 8;
   for (const auto& buf : buffers_) b += buf.capacity() * 8;
+  for (const auto& fb : batches_)
+    b += fb.pairs.capacity() * (PairBatch::kColumns * 8 + 12) + fb.owner_end.capacity() * 4;
   if (!options_.watchdog.failure_dump_path.empty()) b += last_good_.particles.MemoryBytes();
   return b;
 }

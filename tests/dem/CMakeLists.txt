@@ -12,4 +12,5 @@ silo_add_test(dem
     periodic_test.cpp
     wall_plane_strip_test.cpp
     checkpoint_validation_test.cpp
+    pair_batch_test.cpp
   LIBS silo::dem)

@@ -31,8 +31,10 @@ struct ContactList {
 
 /// Copies the non-zero histories of `old_list` into `fresh`, matching owner by persistent id and
 /// entry by key. old_index_of_id[id] is the owner's index in old_list (or -1); fresh_owner_id[i]
-/// is the id of fresh owner i. Contacts absent from `fresh` are dropped (they are open).
+/// is the id of fresh owner i. Contacts absent from `fresh` are dropped (they are open). Owners are
+/// processed on `threads` OpenMP threads; the result does not depend on the count.
 void TransferHistory(const ContactList& old_list, const std::vector<std::int32_t>& old_index_of_id,
-                     const std::vector<std::uint32_t>& fresh_owner_id, ContactList& fresh);
+                     const std::vector<std::uint32_t>& fresh_owner_id, ContactList& fresh,
+                     int threads = 1);
 
 }  // namespace silo::dem

@@ -51,8 +51,10 @@ class CellList {
 void BuildPairListBruteForce(const Particles& p, double skin, ContactList& out,
                              const PeriodicBox& box = PeriodicBox{});
 
-/// Per particle, the active walls whose surface is closer than skin [m].
-void BuildWallList(const Particles& p, const Walls& walls, double skin, ContactList& out);
+/// Per particle, the active walls whose surface is closer than skin [m]; `threads` OpenMP threads
+/// (the list does not depend on the count).
+void BuildWallList(const Particles& p, const Walls& walls, double skin, ContactList& out,
+                   int threads = 1);
 
 /// Sorts each owner's entries by key, so that lists built by different paths compare equal.
 void SortEntriesByKey(ContactList& list);

@@ -32,6 +32,7 @@
 #include "silo/dem/kaskas_drag.hpp"
 #include "silo/dem/material.hpp"
 #include "silo/dem/neighbor_list.hpp"
+#include "silo/dem/pair_batch.hpp"
 #include "silo/dem/particles.hpp"
 #include "silo/dem/periodic.hpp"
 #include "silo/dem/stability_watchdog.hpp"
@@ -165,6 +166,11 @@ class Simulation {
   std::vector<double> xb_, yb_, zb_;          // positions at the last build
   std::vector<std::vector<double>> buffers_;  // per thread t >= 1: 6 N force/torque values
   std::vector<std::size_t> partition_;        // owner ranges per thread
+  struct ForceBatch {                         // per thread: touching pairs of a run of owners
+    PairBatch pairs;
+    std::vector<std::uint32_t> owner_end;     // batch end of each owner in the run
+  };
+  std::vector<ForceBatch> batches_;
   std::vector<std::int32_t> index_of_id_;
   SimulationStatistics stats_;
   TimeStepReport time_step_report_;

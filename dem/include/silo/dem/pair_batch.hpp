@@ -1,0 +1,246 @@
+// Particle-particle contacts evaluated in batches of structure-of-arrays columns, so that the
+// contact law runs as one vectorised loop (SSE2 / AVX2 / AVX-512 lanes) instead of one call per
+// contact. The force loop (simulation_forces.cpp) gathers the touching pairs of a run of owners
+// into a PairBatch, EvaluatePairBatch() computes every contact's force and torques, and the loop
+// then adds them to the particles in list order, exactly as the per-contact loop did.
+//
+// Contract: EvaluatePairBatch computes, lane by lane, the same IEEE operations in the same order
+// as MakePairContact + ContactModel<Cohesion, NoRolling>::Evaluate (contact_geometry.hpp,
+// contact_model.hpp); only the two branches of the Coulomb limit are both computed and one is
+// selected. Without contraction into fused multiply-adds (silo_dem is built with
+// -ffp-contract=off) the results are therefore bitwise those of the scalar kernel on every
+// instruction set; tests/dem/pair_batch_test.cpp checks this on random contacts. Rolling models
+// (history beyond the tangential shear, branches of their own) use the scalar kernel per contact
+// (EvaluatePairBatchScalar), the reference the batched path is tested against.
+//
+// The layout follows the SoA contact batches of GPU DEM codes (e.g. MFiX-Exa, LAMMPS KOKKOS
+// GRANULAR): one column per quantity, `capacity` entries each, 64-byte aligned.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <new>
+
+#include "silo/dem/contact_model.hpp"
+
+namespace silo::dem {
+
+class PairBatch {
+ public:
+  // Inputs: separation x_i - x_j (minimum image) and its square, tangential history (updated in
+  // place); the kernel reads radii, masses and velocities of i and j from the particle arrays by
+  // index (vector gathers), so the gather loop stores only these 7 values per contact. Outputs:
+  // force on i, torques on i and j, overlap / min(R_i, R_j) (the watchdog's ratio).
+  enum Column : int {
+    kDx, kDy, kDz, kR2, kH0, kH1, kH2,
+    kFx, kFy, kFz, kTix, kTiy, kTiz, kTjx, kTjy, kTjz, kRatio,
+    kColumns
+  };
+
+  explicit PairBatch(std::size_t capacity = 512) { Reserve(capacity); }
+  // A copy is an empty batch of the same capacity: the contents live only within one flush.
+  PairBatch(const PairBatch& o) { Reserve(o.capacity_); }
+  PairBatch& operator=(const PairBatch& o) {
+    Reserve(o.capacity_);
+    size_ = 0;
+    return *this;
+  }
+  PairBatch(PairBatch&&) noexcept = default;
+  PairBatch& operator=(PairBatch&&) noexcept = default;
+  std::size_t capacity() const { return capacity_; }
+  std::size_t size() const { return size_; }
+  void Clear() { size_ = 0; }
+  /// Grows the columns to hold at least `capacity` contacts (keeps nothing).
+  void Reserve(std::size_t capacity) {
+    if (capacity <= capacity_) return;
+    capacity_ = (capacity + 7) / 8 * 8;
+    // Columns one cache line further apart than their length: a stride of a multiple of 4 KiB
+    // maps entry k of every column into the same L1 set, and the gather loop, which writes 20
+    // columns at one k, then runs at a third of the speed of the per-contact loop (measured).
+    stride_ = capacity_ + 8;
+    data_.reset(static_cast<double*>(
+        ::operator new[](sizeof(double) * kColumns * stride_, std::align_val_t{64})));
+    entry_.reset(new std::uint32_t[capacity_]);
+    owner_.reset(new std::uint32_t[capacity_]);
+    partner_.reset(new std::uint32_t[capacity_]);
+    pair_.reset(new std::uint32_t[capacity_]);
+    size_ = 0;
+  }
+  double* col(Column c) { return data_.get() + static_cast<std::size_t>(c) * stride_; }
+  const double* col(Column c) const { return data_.get() + static_cast<std::size_t>(c) * stride_; }
+  std::uint32_t* entry() { return entry_.get(); }      ///< list entry of each contact
+  std::uint32_t* owner() { return owner_.get(); }      ///< index i of each contact
+  std::uint32_t* partner() { return partner_.get(); }  ///< index j of each contact
+  std::uint32_t* pair() { return pair_.get(); }        ///< index into the PairParameters table
+  /// Appends one slot and returns its index (capacity must suffice).
+  std::size_t Push() { return size_++; }
+  /// Sets the number of filled slots (<= capacity), for loops that fill the columns directly.
+  void Resize(std::size_t size) { size_ = size; }
+
+ private:
+  struct AlignedDelete {
+    void operator()(double* p) const { ::operator delete[](p, std::align_val_t{64}); }
+  };
+  std::unique_ptr<double[], AlignedDelete> data_;
+  std::unique_ptr<std::uint32_t[]> entry_, owner_, partner_, pair_;
+  std::size_t capacity_ = 0, stride_ = 0, size_ = 0;
+};
+
+/// The particle arrays the kernel reads by index (particles.hpp).
+struct PairBatchParticles {
+  const double *vx, *vy, *vz, *wx, *wy, *wz, *radius, *mass;
+};
+
+/// Vectorised kernel: ContactModel<Cohesion, NoRolling> on every contact of `b`. `params` is the
+/// PairParameters table indexed by b.pair(); with kUniform every contact uses params[0].
+template <class Cohesion, bool kUniform>
+inline void EvaluatePairBatchSimd(PairBatch& b, const PairBatchParticles& q,
+                                  const PairParameters* params, const ContactSettings& s,
+                                  double dt) {
+  const std::size_t count = b.size();
+  const bool no_tension = s.no_tension;
+  const bool net_basis = s.coulomb_basis == CoulombBasis::kNetNormalForce;
+  const double* __restrict dx = b.col(PairBatch::kDx);
+  const double* __restrict dy = b.col(PairBatch::kDy);
+  const double* __restrict dz = b.col(PairBatch::kDz);
+  const double* __restrict r2 = b.col(PairBatch::kR2);
+  const std::uint32_t* __restrict own = b.owner();
+  const std::uint32_t* __restrict par = b.partner();
+  const double* __restrict vx = q.vx;
+  const double* __restrict vy = q.vy;
+  const double* __restrict vz = q.vz;
+  const double* __restrict wx = q.wx;
+  const double* __restrict wy = q.wy;
+  const double* __restrict wz = q.wz;
+  const double* __restrict rad = q.radius;
+  const double* __restrict mass = q.mass;
+  double* __restrict h0 = b.col(PairBatch::kH0);
+  double* __restrict h1 = b.col(PairBatch::kH1);
+  double* __restrict h2 = b.col(PairBatch::kH2);
+  double* __restrict fx = b.col(PairBatch::kFx);
+  double* __restrict fy = b.col(PairBatch::kFy);
+  double* __restrict fz = b.col(PairBatch::kFz);
+  double* __restrict tix = b.col(PairBatch::kTix);
+  double* __restrict tiy = b.col(PairBatch::kTiy);
+  double* __restrict tiz = b.col(PairBatch::kTiz);
+  double* __restrict tjx = b.col(PairBatch::kTjx);
+  double* __restrict tjy = b.col(PairBatch::kTjy);
+  double* __restrict tjz = b.col(PairBatch::kTjz);
+  double* __restrict ratio = b.col(PairBatch::kRatio);
+  const std::uint32_t* __restrict pair = b.pair();
+#pragma omp simd
+  for (std::size_t k = 0; k < count; ++k) {
+    const PairParameters& p = params[kUniform ? 0 : pair[k]];
+    const std::uint32_t i = own[k], j = par[k];
+    // MakePairContact (contact_geometry.hpp), term by term.
+    const double r = std::sqrt(r2[k]);
+    const double inv_r = 1.0 / r;
+    const double nx = dx[k] * inv_r, ny = dy[k] * inv_r, nz = dz[k] * inv_r;
+    const double Ri = rad[i], Rj = rad[j];
+    const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j], dvz = vz[i] - vz[j];
+    const double overlap = Ri + Rj - r;
+    const double plane_distance = 0.5 * (r * r + Ri * Ri - Rj * Rj) * inv_r;
+    const double radius_eff = Ri * Rj / (Ri + Rj);
+    const double mass_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
+    const double lever_i = Ri - 0.5 * overlap;
+    const double lever_j = Rj - 0.5 * overlap;
+    // ContactModel::Evaluate: normal (NormalHertzTsuji::Evaluate).
+    const double v_n = dvx * nx + dvy * ny + dvz * nz;
+    const double sqrt_rd = std::sqrt(radius_eff * overlap);
+    const double s_n = 2.0 * p.youngs_eff * sqrt_rd;
+    const double k_n = (4.0 / 3.0) * p.youngs_eff * sqrt_rd;
+    const double gamma_n = -2.0 * kSqrtFiveSixths * p.beta * std::sqrt(s_n * mass_eff);
+    const double elastic = k_n * overlap;
+    double f_n = elastic - gamma_n * v_n;
+    f_n = (no_tension && f_n < 0.0) ? 0.0 : f_n;
+    double f_coulomb = std::abs(f_n);
+    if constexpr (Cohesion::kEnabled) {
+      ContactGeometry g;
+      g.overlap = overlap;
+      g.plane_distance = plane_distance;
+      g.radius_i = Ri;
+      g.radius_eff = radius_eff;
+      f_n -= Cohesion::Force(g, p.cohesion);
+      f_coulomb = net_basis ? std::abs(f_n) : f_coulomb;
+    }
+    // Contact-point velocity: v_t = v_rel - v_n n - (lever_i w_i + lever_j w_j) x n.
+    const double wlx = lever_i * wx[i] + lever_j * wx[j];
+    const double wly = lever_i * wy[i] + lever_j * wy[j];
+    const double wlz = lever_i * wz[i] + lever_j * wz[j];
+    const double vtx = dvx - v_n * nx - (wly * nz - wlz * ny);
+    const double vty = dvy - v_n * ny - (wlz * nx - wlx * nz);
+    const double vtz = dvz - v_n * nz - (wlx * ny - wly * nx);
+    // TangentialMindlinHistory::Evaluate, both branches computed, one selected.
+    double sx = h0[k] + vtx * dt, sy = h1[k] + vty * dt, sz = h2[k] + vtz * dt;
+    const double sn = sx * nx + sy * ny + sz * nz;
+    sx -= sn * nx;
+    sy -= sn * ny;
+    sz -= sn * nz;
+    const double k_t = 8.0 * p.shear_eff * sqrt_rd;
+    const double ex = -k_t * sx, ey = -k_t * sy, ez = -k_t * sz;
+    const double f_shear2 = k_t * k_t * (sx * sx + sy * sy + sz * sz);
+    const double f_limit = p.friction * f_coulomb;
+    const bool slip = f_shear2 > f_limit * f_limit;  // then f_shear2 > 0
+    const double scale = f_limit / std::sqrt(f_shear2);
+    const double gx = ex * scale, gy = ey * scale, gz = ez * scale;
+    const double inv_kt = -1.0 / k_t;
+    const double gamma_t = -2.0 * kSqrtFiveSixths * p.beta * std::sqrt(k_t * mass_eff);
+    const double ftx = slip ? gx : ex - gamma_t * vtx;
+    const double fty = slip ? gy : ey - gamma_t * vty;
+    const double ftz = slip ? gz : ez - gamma_t * vtz;
+    h0[k] = slip ? inv_kt * gx : sx;
+    h1[k] = slip ? inv_kt * gy : sy;
+    h2[k] = slip ? inv_kt * gz : sz;
+    // Result: force f_n n + f_t on i; torques -lever (n x f_t).
+    fx[k] = f_n * nx + ftx;
+    fy[k] = f_n * ny + fty;
+    fz[k] = f_n * nz + ftz;
+    const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
+    tix[k] = -lever_i * cx;
+    tiy[k] = -lever_i * cy;
+    tiz[k] = -lever_i * cz;
+    tjx[k] = -lever_j * cx;
+    tjy[k] = -lever_j * cy;
+    tjz[k] = -lever_j * cz;
+    ratio[k] = overlap / std::min(Ri, Rj);
+  }
+}
+
+/// Reference: MakePairContact + Model::Evaluate per contact (any composition, incl. rolling),
+/// history read from and written to `history` (the list's, history_size per entry, by b.entry()).
+template <class Model>
+inline void EvaluatePairBatchScalar(PairBatch& b, const PairBatchParticles& q,
+                                    const PairParameters* params, bool uniform,
+                                    const ContactSettings& s, double dt, double* history,
+                                    int history_size) {
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    const std::uint32_t i = b.owner()[k], j = b.partner()[k];
+    const double r = std::sqrt(b.col(PairBatch::kR2)[k]);
+    ContactGeometry g = MakePairContact(
+        {b.col(PairBatch::kDx)[k], b.col(PairBatch::kDy)[k], b.col(PairBatch::kDz)[k]}, r,
+        q.radius[i], q.radius[j], q.mass[i], q.mass[j]);
+    g.velocity_rel = Vec3{q.vx[i], q.vy[i], q.vz[i]} - Vec3{q.vx[j], q.vy[j], q.vz[j]};
+    g.omega_i = {q.wx[i], q.wy[i], q.wz[i]};
+    g.omega_j = {q.wx[j], q.wy[j], q.wz[j]};
+    double* h = history + static_cast<std::size_t>(b.entry()[k]) * history_size;
+    const ContactResult res = Model::Evaluate(g, params[uniform ? 0 : b.pair()[k]], s, dt, h);
+    const Vec3 out[3] = {res.force, res.torque_i, res.torque_j};
+    for (int v = 0; v < 3; ++v) {
+      b.col(static_cast<PairBatch::Column>(PairBatch::kFx + 3 * v))[k] = out[v].x;
+      b.col(static_cast<PairBatch::Column>(PairBatch::kFy + 3 * v))[k] = out[v].y;
+      b.col(static_cast<PairBatch::Column>(PairBatch::kFz + 3 * v))[k] = out[v].z;
+    }
+    b.col(PairBatch::kRatio)[k] = g.overlap / std::min(q.radius[i], q.radius[j]);
+  }
+}
+
+/// The vectorised kernel for the compositions without rolling resistance, compiled for several
+/// instruction sets and picked at run time (pair_batch.cpp); `uniform`: params[0] for all.
+void EvaluatePairBatch(CohesionChoice cohesion, bool uniform, PairBatch& b,
+                       const PairBatchParticles& q, const PairParameters* params,
+                       const ContactSettings& s, double dt);
+
+}  // namespace silo::dem

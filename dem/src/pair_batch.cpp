@@ -1,0 +1,45 @@
+// Run-time dispatch of the batched pair kernel (pair_batch.hpp): the function is compiled for
+// AVX-512, AVX2 and the portable baseline (x86-64-v2) and the loader picks the widest the CPU
+// has (GCC/Clang `target_clones`, an ifunc), so the default build stays portable and still uses
+// the host's vector width. SILO_DEM_DISPATCH=OFF (CMake) builds the baseline only. Every variant
+// computes bitwise the same results: IEEE +, -, *, /, sqrt lane by lane and no fused
+// multiply-adds (-ffp-contract=off on silo_dem), which tests/dem/pair_batch_test.cpp checks.
+#include "silo/dem/pair_batch.hpp"
+
+#if defined(SILO_DEM_DISPATCH) && defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define SILO_DEM_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default"), flatten))
+#else
+#define SILO_DEM_CLONES __attribute__((flatten))
+#endif
+
+namespace silo::dem {
+
+namespace {
+template <class Cohesion>
+void Dispatch(bool uniform, PairBatch& b, const PairBatchParticles& q, const PairParameters* params,
+              const ContactSettings& s, double dt) {
+  if (uniform)
+    EvaluatePairBatchSimd<Cohesion, true>(b, q, params, s, dt);
+  else
+    EvaluatePairBatchSimd<Cohesion, false>(b, q, params, s, dt);
+}
+}  // namespace
+
+SILO_DEM_CLONES
+void EvaluatePairBatch(CohesionChoice cohesion, bool uniform, PairBatch& b,
+                       const PairBatchParticles& q, const PairParameters* params,
+                       const ContactSettings& s, double dt) {
+  switch (cohesion) {
+    case CohesionChoice::kNone:
+      Dispatch<NoCohesion>(uniform, b, q, params, s, dt);
+      break;
+    case CohesionChoice::kSjkr:
+      Dispatch<CohesionSjkr>(uniform, b, q, params, s, dt);
+      break;
+    case CohesionChoice::kSjkr2:
+      Dispatch<CohesionSjkr2>(uniform, b, q, params, s, dt);
+      break;
+  }
+}
+
+}  // namespace silo::dem
