@@ -492,11 +492,21 @@ void Simulation::Step(std::int64_t steps) {
       Rebuild(sort);
     }
     ComputeForces();
-#pragma omp parallel for num_threads(nt) schedule(static) if (nt > 1)
-    for (int t = 0; t < nt; ++t) Kick(p, n * t / nt, n * (t + 1) / nt, dt, g);
+    // The watchdog's per-particle rules are scanned in the same parallel loop as the half kick;
+    // only when a particle fails does the serial CheckStability() run, which finds the same
+    // first failing particle in index order and writes the message, as it did alone.
+    const bool check =
+        options_.watchdog.enabled && (step_ + 1) % options_.watchdog.check_interval == 0;
+    bool unstable = false;
+#pragma omp parallel for num_threads(nt) schedule(static) reduction(|| : unstable) if (nt > 1)
+    for (int t = 0; t < nt; ++t) {
+      const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
+      Kick(p, b, e, dt, g);
+      if (check) unstable = unstable || AnyUnstable(b, e);
+    }
     ++step_;
     time_ += dt;
-    if (options_.watchdog.enabled && step_ % options_.watchdog.check_interval == 0)
+    if (check && (unstable || stats_.max_overlap_fraction > options_.watchdog.max_overlap_fraction))
       CheckStability();
     if (options_.removal.enabled && step_ % options_.removal.check_interval == 0) RemoveEscaped();
     if (!options_.watchdog.failure_dump_path.empty() &&
@@ -543,6 +553,20 @@ void Simulation::Fail(const std::string& what, std::size_t index, const std::str
                            options_.watchdog.failure_dump_path);
   }
   throw StabilityError(message, step_, id);
+}
+
+bool Simulation::AnyUnstable(std::size_t begin, std::size_t end) const {
+  // The three per-particle rules of CheckStability(), as the same expressions.
+  const Particles& p = particles_;
+  const double dt = options_.time_step;
+  const double limit2 = speed_limit_ * speed_limit_;
+  for (std::size_t i = begin; i < end; ++i) {
+    const double v2 = p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i];
+    const double sum = p.x[i] + p.y[i] + p.z[i] + v2 + p.wx[i] + p.wy[i] + p.wz[i];
+    if (!std::isfinite(sum) || (skin_ > 0.0 && v2 * dt * dt > skin_ * skin_) || v2 > limit2)
+      return true;
+  }
+  return false;
 }
 
 void Simulation::CheckStability() {
@@ -632,7 +656,7 @@ std::size_t Simulation::MemoryBytes() const {
                   index_of_id_.capacity() * 4 + partition_.capacity() * 8;
   for (const auto& buf : buffers_) b += buf.capacity() * 8;
   for (const auto& fb : batches_)
-    b += fb.pairs.capacity() * (PairBatch::kColumns * 8 + 12) + fb.owner_end.capacity() * 4;
+    b += fb.pairs.MemoryBytes() + fb.owner_end.capacity() * 4;
   if (!options_.watchdog.failure_dump_path.empty()) b += last_good_.particles.MemoryBytes();
   return b;
 }

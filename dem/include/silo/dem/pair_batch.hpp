@@ -51,6 +51,7 @@ class PairBatch {
   PairBatch(PairBatch&&) noexcept = default;
   PairBatch& operator=(PairBatch&&) noexcept = default;
   std::size_t capacity() const { return capacity_; }
+  std::size_t MemoryBytes() const { return capacity_ ? stride_ * kColumns * 8 + capacity_ * 16 : 0; }
   std::size_t size() const { return size_; }
   void Clear() { size_ = 0; }
   /// Grows the columns to hold at least `capacity` contacts (keeps nothing).

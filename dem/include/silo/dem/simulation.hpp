@@ -144,6 +144,8 @@ class Simulation {
     return box_.Image(particles_.Position(i) - particles_.Position(j));
   }
   void CheckStability();
+  /// True if a particle in [begin, end) breaks a per-particle rule of CheckStability().
+  bool AnyUnstable(std::size_t begin, std::size_t end) const;
   [[noreturn]] void Fail(const std::string& what, std::size_t index, const std::string& cause);
   void UpdatePartition();
 
