@@ -32,6 +32,7 @@
 #include "silo/dem/kaskas_drag.hpp"
 #include "silo/dem/material.hpp"
 #include "silo/dem/neighbor_list.hpp"
+#include "silo/dem/pair_batch.hpp"
 #include "silo/dem/particles.hpp"
 #include "silo/dem/periodic.hpp"
 #include "silo/dem/stability_watchdog.hpp"
@@ -143,6 +144,8 @@ class Simulation {
     return box_.Image(particles_.Position(i) - particles_.Position(j));
   }
   void CheckStability();
+  /// True if a particle in [begin, end) breaks a per-particle rule of CheckStability().
+  bool AnyUnstable(std::size_t begin, std::size_t end) const;
   [[noreturn]] void Fail(const std::string& what, std::size_t index, const std::string& cause);
   void UpdatePartition();
 
@@ -165,6 +168,11 @@ class Simulation {
   std::vector<double> xb_, yb_, zb_;          // positions at the last build
   std::vector<std::vector<double>> buffers_;  // per thread t >= 1: 6 N force/torque values
   std::vector<std::size_t> partition_;        // owner ranges per thread
+  struct ForceBatch {                         // per thread: touching pairs of a run of owners
+    PairBatch pairs;
+    std::vector<std::uint32_t> owner_end;     // batch end of each owner in the run
+  };
+  std::vector<ForceBatch> batches_;
   std::vector<std::int32_t> index_of_id_;
   SimulationStatistics stats_;
   TimeStepReport time_step_report_;
