@@ -14,7 +14,11 @@ add_library(silo_hopper
   src/outlet_reduction.cpp
   src/arching_calibration.cpp
   src/shear_cell.cpp
-  src/shear_cell_io.cpp)
+  src/shear_cell_io.cpp
+  src/liggghts_deck_info.cpp
+  src/liggghts_export.cpp
+  src/liggghts_import.cpp
+  src/liggghts_engine.cpp)
 add_library(silo::hopper ALIAS silo_hopper)
 target_include_directories(silo_hopper PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(silo_hopper PUBLIC silo::dem silo::dem_analysis silo::calibration silo::tomas silo::core PRIVATE fmt::fmt nlohmann_json::nlohmann_json Threads::Threads silo::warnings)

@@ -652,6 +652,7 @@ class HopperRunner {
 
     const auto& report = sim_.time_step_report();
     nlohmann::json j = {
+        {"engine", "silo"},  // "liggghts" for runs read back by liggghts_import.hpp
         {"scene", scene_.name},
         {"scene_file", scene_.source},
         {"completed", out.completed},

@@ -8,6 +8,7 @@
 #include "silo/core/checkpoint_file.hpp"
 #include "silo/core/error.hpp"
 #include "silo/hopper/hopper_run.hpp"
+#include "silo/hopper/liggghts_engine.hpp"
 #include "silo/hopper/scene_io.hpp"
 
 namespace silo::hopper {
@@ -20,16 +21,19 @@ std::string KeyedDescription(const HopperScene& scene) {
 }
 }  // namespace
 
-std::string RunDirOf(const HopperScene& scene, const std::string& runs_dir) {
+std::string RunDirOf(const HopperScene& scene, const std::string& runs_dir, const RunEngine& engine) {
   // The tag changes whenever the solver or the measurements change, so that no run from an older
-  // build is reused (v2: stationary window = longest in-band stretch).
-  return runs_dir + "/" + fmt::format("{:016x}", Fnv1a64("silo run v2\n" + KeyedDescription(scene)));
+  // build is reused (v2: stationary window = longest in-band stretch). A LIGGGHTS run is keyed
+  // apart (the process count is not in the key: it does not change the flow statistically).
+  const std::string tag = engine.name == "silo" ? "silo run v2\n" : "silo run v2 engine " + engine.name + "\n";
+  return runs_dir + "/" + fmt::format("{:016x}", Fnv1a64(tag + KeyedDescription(scene)));
 }
 
-CachedRun RunOrReuse(const HopperScene& scene, const std::string& runs_dir, int threads, bool progress) {
+CachedRun RunOrReuse(const HopperScene& scene, const std::string& runs_dir, int threads, bool progress,
+                     const RunEngine& engine) {
   const std::string description = KeyedDescription(scene);
   CachedRun out;
-  out.dir = RunDirOf(scene, runs_dir);
+  out.dir = RunDirOf(scene, runs_dir, engine);
   if (std::filesystem::exists(out.dir + "/summary.json")) {
     out.reused = true;
     return out;
@@ -41,7 +45,17 @@ CachedRun RunOrReuse(const HopperScene& scene, const std::string& runs_dir, int 
   run.resume = std::filesystem::exists(out.dir + "/checkpoint.bin");
   std::filesystem::create_directories(out.dir);
   WriteFileAtomically(out.dir + "/scene_echo.toml", description);
-  const RunSummary summary = RunHopper(scene, run);
+  RunSummary summary;
+  if (engine.name == "liggghts") {
+    LiggghtsRunOptions lig;
+    lig.out_dir = out.dir;
+    lig.processes = engine.processes;
+    lig.quiet = !progress;
+    lig.deck.threads = threads;
+    summary = RunLiggghtsEngine(scene, lig);
+  } else {
+    summary = RunHopper(scene, run);
+  }
   if (!summary.completed)
     throw Error(fmt::format("run {} ({}) did not complete: {}", out.dir, scene.name, summary.end_reason));
   return out;

@@ -23,7 +23,7 @@ std::vector<CachedRun> RunOrReuseAll(const std::vector<HopperScene>& scenes, con
   {
     std::vector<std::string> dirs;
     for (std::size_t i = 0; i < scenes.size(); ++i) {
-      const std::string d = RunDirOf(scenes[i], options.runs_dir);
+      const std::string d = RunDirOf(scenes[i], options.runs_dir, options.engine);
       const auto it = std::find(dirs.begin(), dirs.end(), d);
       first_of[i] = it == dirs.end() ? unique.size() : std::size_t(it - dirs.begin());
       if (it == dirs.end()) {
@@ -51,7 +51,7 @@ std::vector<CachedRun> RunOrReuseAll(const std::vector<HopperScene>& scenes, con
         if (slots) slots->Release();
       }
     } hold(options.slots);
-    return RunOrReuse(scene, options.runs_dir, options.threads, progress);
+    return RunOrReuse(scene, options.runs_dir, options.threads, progress, options.engine);
   };
   if (workers <= 1) {
     for (std::size_t u = 0; u < unique.size(); ++u)

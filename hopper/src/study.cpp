@@ -46,6 +46,8 @@ Study ReadStudy(const std::string& path) {
   if (!fs::exists(s.scene_path)) t.Fail("scene", "no such file: " + s.scene_path);
   s.threads = static_cast<int>(t.GetInt("threads", 1, 1, 1024));  // OpenMP threads per DEM run
   s.jobs = static_cast<int>(t.GetInt("jobs", 1, 1, 64));          // DEM runs at once
+  s.engine.name = t.GetChoice("engine", {"silo", "liggghts"}, "silo");  // docs/liggghts.md
+  s.engine.processes = static_cast<int>(t.GetInt("processes", 1, 1, 100000));  // MPI processes (liggghts)
   for (const InputTable& c : t.TableArray("case")) {
     StudyCase sc;
     sc.name = c.RequireString("name");
@@ -286,6 +288,7 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
   pool.runs_dir = out_dir + "/runs";
   pool.jobs = study.jobs;
   pool.threads = study.threads;
+  pool.engine = study.engine;
   pool.progress = progress;
   RunSlots slots(study.jobs);  // the discharges and the outlet reduction run side by side
   pool.slots = &slots;
@@ -480,7 +483,7 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
   json out = {{"study", study.name}, {"study_file", study.source}, {"scene", study.scene_path},
               {"cases", cases}, {"bmin", bmin}, {"dem_runs", result.dem_runs},
               {"cached_runs", result.cached_runs}, {"wall_time_s", result.wall_time_s},
-              {"jobs", study.jobs}, {"threads", study.threads},
+              {"jobs", study.jobs}, {"threads", study.threads}, {"engine", study.engine.name},
               {"particle_steps_in_run_folder", particle_steps},
               {"contact_curve", "contact_curve.csv"}};
   if (!fill_checks.empty()) out["fill_checks"] = fill_checks;

@@ -11,6 +11,7 @@
 #include "silo/core/error.hpp"
 #include "silo/hopper/hopper_builder.hpp"
 #include "silo/hopper/hopper_run.hpp"
+#include "silo/hopper/liggghts_engine.hpp"
 #include "silo/hopper/scene_io.hpp"
 
 namespace silo::cli {
@@ -24,6 +25,8 @@ struct DemRunOptions {
   hopper::RunOptions run;
   bool quiet = false;
   bool check = false;
+  std::string engine = "silo";  // silo | liggghts
+  hopper::LiggghtsRunOptions liggghts;
 };
 
 // --check: read and build (fill included), report the estimated cost, run nothing.
@@ -45,7 +48,17 @@ void Run(const DemRunOptions& o) {
   run.stop_requested = &g_stop;
   std::signal(SIGINT, RequestStop);
   std::signal(SIGTERM, RequestStop);
-  const hopper::RunSummary s = hopper::RunHopper(scene, run);
+  hopper::RunSummary s;
+  if (o.engine == "liggghts") {  // export, run, import (hopper/liggghts_engine.hpp)
+    hopper::LiggghtsRunOptions lig = o.liggghts;
+    lig.out_dir = run.out_dir;
+    lig.quiet = o.quiet;
+    lig.deck.threads = run.threads;
+    if (run.resume) throw Error("--resume: not available with --engine liggghts (rerun the deck's run.sh instead)");
+    s = hopper::RunLiggghtsEngine(scene, lig);
+  } else {
+    s = hopper::RunHopper(scene, run);
+  }
   std::cout << fmt::format("{}: {} ({})\n", scene.name, s.completed ? "completed" : "stopped", s.end_reason);
   if (s.arched) std::cout << fmt::format("  arched at t = {:.4g} s\n", s.arched_at);
   else if (s.v_outlet_steady > 0)
@@ -78,6 +91,17 @@ void RegisterDemRunCommand(CLI::App& dem) {
   cmd->add_flag("--check", o->check, "read the scene and build the filled hopper, print the estimated cost, run nothing");
   cmd->add_flag("--force", o->run.force,
                 "run even if the estimated cost exceeds 1e13 particle-steps (about a month on one core)");
+  cmd->add_option("--engine", o->engine,
+                  "silo (default) or liggghts: export the scene as a LIGGGHTS deck into OUT/liggghts, run it, import it "
+                  "(docs/liggghts.md)")
+      ->check(CLI::IsMember({"silo", "liggghts"}));
+  cmd->add_option("--processes", o->liggghts.processes, "MPI processes of --engine liggghts (mpirun -np N)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--facets", o->liggghts.deck.facets, "--engine liggghts: sectors of the cone/cylinder meshes");
+  cmd->add_option("--allow-missing", o->liggghts.deck.allow_missing,
+                  "--engine liggghts: scene features that may be dropped (drag)")
+      ->delimiter(',');
+  cmd->add_option("--mpirun-flags", o->liggghts.mpirun_flags, "--engine liggghts: extra mpirun flags (e.g. --oversubscribe)");
   cmd->callback([o] { Run(*o); });
 }
 

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   silo::cli::RegisterDemCommand(app);
   silo::cli::RegisterDemRunCommand(*app.get_subcommand("dem"));
   silo::cli::RegisterDemShearTestCommand(*app.get_subcommand("dem"));
+  silo::cli::RegisterDemLiggghtsCommands(*app.get_subcommand("dem"));
   silo::cli::RegisterCalibrateCohesionCommand(*app.get_subcommand("calibrate"));
   silo::cli::RegisterReportCommand(app);
   silo::cli::RegisterStudyCommand(app);

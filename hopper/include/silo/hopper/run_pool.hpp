@@ -31,6 +31,7 @@ struct RunPoolOptions {
   int threads = 1;       ///< OpenMP threads per run (>= 1)
   bool progress = false; ///< per-run progress (only with jobs = 1); else one line per run
   RunSlots* slots = nullptr;  ///< shared with other pools: each run holds one while it runs
+  RunEngine engine;      ///< silo (default) or liggghts (run_cache.hpp)
 };
 
 /// Runs (or reuses) every scene, in parallel; results in the order of `scenes`. If a run throws,

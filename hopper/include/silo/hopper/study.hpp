@@ -12,6 +12,8 @@
 //   scene = "scenes/paper_small.toml"
 //   threads = 1                    # OpenMP threads per DEM run
 //   jobs = 2                       # DEM runs at once (cases, points of a reduction round)
+//   engine = "silo"                # or "liggghts": every DEM run through LIGGGHTS (docs/liggghts.md)
+//   processes = 1                  # MPI processes per LIGGGHTS run
 //   [[case]]                       # one per cohesion level, outlet, ...
 //   name = "k1"
 //   cohesion_energy_density = 3.5e3   # J/m^3, particle-particle and particle-wall
@@ -48,6 +50,7 @@
 #include <vector>
 
 #include "silo/hopper/outlet_reduction.hpp"
+#include "silo/hopper/run_cache.hpp"
 #include "silo/hopper/scene.hpp"
 
 namespace silo::hopper {
@@ -91,6 +94,7 @@ struct Study {
   HopperScene base;
   int threads = 1;                ///< OpenMP threads per DEM run
   int jobs = 1;                   ///< DEM runs at once (run_pool.hpp)
+  RunEngine engine;               ///< engine = "silo" | "liggghts", processes (run_cache.hpp)
   std::vector<StudyCase> cases;
   std::optional<BminSpec> bmin;
   std::optional<SpeedVsErrorSpec> speed_vs_error;
