@@ -25,7 +25,8 @@ std::string RunDirOf(const HopperScene& scene, const std::string& runs_dir, cons
   // The tag changes whenever the solver or the measurements change, so that no run from an older
   // build is reused (v2: stationary window = longest in-band stretch). A LIGGGHTS run is keyed
   // apart (the process count is not in the key: it does not change the flow statistically).
-  const std::string tag = engine.name == "silo" ? "silo run v2\n" : "silo run v2 engine " + engine.name + "\n";
+  std::string tag = engine.name == "silo" ? "silo run v2\n" : "silo run v2 engine " + engine.name + "\n";
+  for (const auto& m : engine.allow_missing) tag += "without " + m + "\n";
   return runs_dir + "/" + fmt::format("{:016x}", Fnv1a64(tag + KeyedDescription(scene)));
 }
 
@@ -52,6 +53,7 @@ CachedRun RunOrReuse(const HopperScene& scene, const std::string& runs_dir, int 
     lig.processes = engine.processes;
     lig.quiet = !progress;
     lig.deck.threads = threads;
+    lig.deck.allow_missing = engine.allow_missing;
     summary = RunLiggghtsEngine(scene, lig);
   } else {
     summary = RunHopper(scene, run);

@@ -48,6 +48,9 @@ Study ReadStudy(const std::string& path) {
   s.jobs = static_cast<int>(t.GetInt("jobs", 1, 1, 64));          // DEM runs at once
   s.engine.name = t.GetChoice("engine", {"silo", "liggghts"}, "silo");  // docs/liggghts.md
   s.engine.processes = static_cast<int>(t.GetInt("processes", 1, 1, 100000));  // MPI processes (liggghts)
+  s.engine.allow_missing = t.GetStringArray("allow_missing");  // liggghts: "drag" may be dropped
+  for (const auto& m : s.engine.allow_missing)
+    if (m != "drag") t.Fail("allow_missing", "\"" + m + "\": only \"drag\" may be dropped (docs/liggghts.md)");
   for (const InputTable& c : t.TableArray("case")) {
     StudyCase sc;
     sc.name = c.RequireString("name");

@@ -14,6 +14,7 @@
 #include "silo/hopper/liggghts_export.hpp"
 #include "silo/hopper/liggghts_import.hpp"
 #include "silo/hopper/scene_io.hpp"
+#include "silo/hopper/study.hpp"
 
 namespace silo::hopper {
 namespace {
@@ -156,6 +157,27 @@ TEST(LiggghtsImport, UnfinishedRunIsAnError) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("did not finish"), std::string::npos) << e.what();
   }
+}
+
+// Study files choose the engine; a LIGGGHTS run is cached apart from silo's run of the same scene.
+TEST(LiggghtsStudy, EngineKeysAreReadAndKeyTheCache) {
+  const fs::path dir = fs::temp_directory_path() / "silo_liggghts_study";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string scene = std::string(SILO_SOURCE_DIR) + "/studies/scenes/small_free_flowing.toml";
+  auto study = [&](const std::string& extra) {
+    WriteFileAtomically((dir / "s.toml").string(),
+                        fmt::format("scene = \"{}\"\n{}\n[[case]]\nname = \"a\"\ncohesion_energy_density = 0\n", scene, extra));
+    return ReadStudy((dir / "s.toml").string());
+  };
+  EXPECT_EQ(study("").engine.name, "silo");
+  const Study s = study("engine = \"liggghts\"\nprocesses = 4\nallow_missing = [\"drag\"]");
+  EXPECT_EQ(s.engine.name, "liggghts");
+  EXPECT_EQ(s.engine.processes, 4);
+  EXPECT_EQ(s.engine.allow_missing, std::vector<std::string>{"drag"});
+  EXPECT_NE(RunDirOf(s.base, "runs", s.engine), RunDirOf(s.base, "runs"));
+  EXPECT_THROW(study("engine = \"lammps\""), InputError);
+  EXPECT_THROW(study("engine = \"liggghts\"\nallow_missing = [\"gravity\"]"), InputError);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "silo/hopper/scene.hpp"
 
@@ -14,6 +15,7 @@ namespace silo::hopper {
 struct RunEngine {
   std::string name = "silo";  ///< "silo" | "liggghts"
   int processes = 1;          ///< MPI processes (liggghts)
+  std::vector<std::string> allow_missing;  ///< liggghts: features that may be dropped ("drag")
 };
 
 struct CachedRun {

@@ -14,6 +14,7 @@
 //   jobs = 2                       # DEM runs at once (cases, points of a reduction round)
 //   engine = "silo"                # or "liggghts": every DEM run through LIGGGHTS (docs/liggghts.md)
 //   processes = 1                  # MPI processes per LIGGGHTS run
+//   allow_missing = ["drag"]       # liggghts: run without the scene's Kaskas air drag (recorded)
 //   [[case]]                       # one per cohesion level, outlet, ...
 //   name = "k1"
 //   cohesion_energy_density = 3.5e3   # J/m^3, particle-particle and particle-wall
