@@ -17,6 +17,7 @@ std::string DeckInfoJson(const LiggghtsDeckInfo& i) {
                             {"insertion_top", i.insertion_top},
                             {"wall_top", i.wall_top},
                             {"facets", i.facets},
+                            {"rings", i.rings},
                             {"processes", i.processes},
                             {"contact_area", i.contact_area},
                             {"curvature_deg", i.curvature_deg},
@@ -59,6 +60,7 @@ LiggghtsDeckInfo ReadDeckInfo(const std::string& path) {
   get(j, "insertion_top", i.insertion_top);
   get(j, "wall_top", i.wall_top);
   get(j, "facets", i.facets);
+  get(j, "rings", i.rings);
   get(j, "processes", i.processes);
   get(j, "contact_area", i.contact_area);
   get(j, "curvature_deg", i.curvature_deg);

@@ -23,6 +23,7 @@ struct LiggghtsDeckInfo {
   std::size_t particles = 0;
   double insertion_top = 0, wall_top = 0;  ///< [m]
   int facets = 0;
+  int rings = 1;                     ///< 0: auto (liggghts_export.hpp)
   int processes = 1;
   std::string contact_area;
   double curvature_deg = 0;

@@ -91,6 +91,7 @@ bool LiggghtsExportOptions::IsValid(std::string* error) const {
                        contact_area.starts_with("constant ");
   return Check(error, facets == 0 || (facets >= 6 && facets <= 100000), "facets", facets,
                "must be 0 (default) or in [6, 100000] sectors") &&
+         Check(error, rings >= 0 && rings <= 100000, "rings", rings, "must be 0 (auto) or in [1, 100000]") &&
          Check(error, area_ok, "contact_area", contact_area,
                "must be empty, \"overlap\", \"projection\" or \"constant <area m^2>\"") &&
          Check(error, curvature_deg >= 0 && curvature_deg < 60, "curvature_deg", curvature_deg,
@@ -105,16 +106,30 @@ const std::string& LiggghtsDeck::File(const std::string& name) const {
   throw Error("LIGGGHTS deck has no file " + name);
 }
 
-std::string FrustumStl(const std::string& name, double r0, double z0, double r1, double z1, int sectors) {
-  std::string body;
-  for (int k = 0; k < sectors; ++k) {
-    const double a0 = 2.0 * kPi * k / sectors, a1 = 2.0 * kPi * (k + 1) / sectors;
-    const double p00[3] = {r0 * std::cos(a0), r0 * std::sin(a0), z0}, p01[3] = {r0 * std::cos(a1), r0 * std::sin(a1), z0};
-    const double p10[3] = {r1 * std::cos(a0), r1 * std::sin(a0), z1}, p11[3] = {r1 * std::cos(a1), r1 * std::sin(a1), z1};
-    // Counter-clockwise seen from the axis: the normals point inwards, to the particles.
-    AddTriangle(body, p00, p11, p01);
-    AddTriangle(body, p00, p10, p11);
+std::string FrustumStl(const std::string& name, double r0, double z0, double r1, double z1, int sectors, int rings) {
+  if (rings <= 0) {
+    const double slant = std::hypot(r1 - r0, z1 - z0), width = kPi * (r0 + r1) / sectors;
+    rings = std::max(1, static_cast<int>(std::lround(slant / width)));
   }
+  std::string body;
+  auto point = [&](int k, int j, double* p) {
+    const double a = 2.0 * kPi * k / sectors, f = double(j) / rings;
+    const double r = r0 + f * (r1 - r0);
+    p[0] = r * std::cos(a);
+    p[1] = r * std::sin(a);
+    p[2] = z0 + f * (z1 - z0);
+  };
+  for (int j = 0; j < rings; ++j)
+    for (int k = 0; k < sectors; ++k) {
+      double p00[3], p01[3], p10[3], p11[3];
+      point(k, j, p00);
+      point(k + 1, j, p01);
+      point(k, j + 1, p10);
+      point(k + 1, j + 1, p11);
+      // Counter-clockwise seen from the axis: the normals point inwards, to the particles.
+      AddTriangle(body, p00, p11, p01);
+      AddTriangle(body, p00, p10, p11);
+    }
   return Solid(name, body);
 }
 
@@ -160,6 +175,7 @@ LiggghtsDeck ExportLiggghtsDeck(const HopperScene& scene, const LiggghtsExportOp
   info.insertion_top = model.insertion_top;
   info.wall_top = model.wall_top;
   info.facets = facets;
+  info.rings = options.rings;
   info.processes = options.processes;
   info.contact_area = options.contact_area;
   info.curvature_deg = options.curvature_deg;
@@ -201,11 +217,11 @@ LiggghtsDeck ExportLiggghtsDeck(const HopperScene& scene, const LiggghtsExportOp
     meshes.emplace_back("walls_slot", "slot_walls.stl");
     plug_file = "slot_plug.stl";
   } else {
-    deck.files.emplace_back("cone.stl", FrustumStl("cone", g.OutletRadius(), 0.0, g.TopRadius(), g.cone_height, facets));
+    deck.files.emplace_back("cone.stl", FrustumStl("cone", g.OutletRadius(), 0.0, g.TopRadius(), g.cone_height, facets, options.rings));
     meshes.emplace_back("cone", "cone.stl");
     if (model.wall_top > g.cone_height) {
       deck.files.emplace_back("cylinder.stl",
-                              FrustumStl("cylinder", g.TopRadius(), g.cone_height, g.TopRadius(), model.wall_top, facets));
+                              FrustumStl("cylinder", g.TopRadius(), g.cone_height, g.TopRadius(), model.wall_top, facets, options.rings));
       meshes.emplace_back("cylinder", "cylinder.stl");
     }
     // The plug: a square of two triangles under the outlet, half-width b/2 + one diameter (as
@@ -266,8 +282,8 @@ LiggghtsDeck ExportLiggghtsDeck(const HopperScene& scene, const LiggghtsExportOp
   in += "# Run: ./run.sh N   (mpirun -np N liggghts -in in.silo); import: silo dem import liggghts . --out RUN\n";
   in += fmt::format("# {} particles (silo's fill, seed {}), dt = {} s ({:.1f} % of the Rayleigh/Hertz bound {} s).\n",
                     p.size(), scene.fill.seed, G(dt), 100.0 * model.time_step.fraction, G(model.time_step.bound));
-  in += fmt::format("# Walls: STL meshes, {} sectors around the axis (2 triangles each); docs/liggghts.md says why.\n",
-                    g.IsSlot() ? 0 : facets);
+  in += fmt::format("# Walls: STL meshes, {} sectors around the axis, {} ring(s) along the slant; docs/liggghts.md says why.\n",
+                    g.IsSlot() ? 0 : facets, options.rings == 0 ? std::string("auto") : std::to_string(options.rings));
   if (deck.missing.empty()) in += "# Features of the scene not represented: none.\n";
   for (const auto& m : deck.missing) in += "# NOT REPRESENTED (--allow-missing): " + m + "\n";
   in += "\n# --- system: SI units, granular atoms; walls are not periodic, a slot is periodic along y\n";

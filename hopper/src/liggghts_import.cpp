@@ -489,6 +489,7 @@ RunSummary ImportLiggghtsRun(const std::string& deck_dir, const std::string& out
        {{"deck", fs::absolute(deck_dir).lexically_normal().string()},
         {"processes", wall_json.is_object() ? wall_json.value("processes", info.processes) : info.processes},
         {"facets", info.facets},
+        {"rings", info.rings},
         {"contact_area", info.contact_area},
         {"curvature_deg", info.curvature_deg},
         {"not_represented", info.missing},

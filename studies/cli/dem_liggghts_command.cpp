@@ -65,6 +65,8 @@ void RegisterDemLiggghtsCommands(CLI::App& dem) {
   el->add_option("--facets", ex->options.facets,
                  fmt::format("sectors of the cone/cylinder meshes around the axis (default {})",
                              hopper::kDefaultLiggghtsFacets));
+  el->add_option("--rings", ex->options.rings,
+                 "rings of the cone/cylinder meshes along the slant (0: triangles about as tall as wide; default 1)");
   el->add_option("--contact-area", ex->options.contact_area,
                  "fix wall/gran contact_area value: overlap, projection or 'constant A' (LIGGGHTS 3.8: heat conduction only)");
   el->add_option("--curvature", ex->options.curvature_deg,

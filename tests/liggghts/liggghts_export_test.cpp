@@ -80,6 +80,23 @@ TEST(LiggghtsExport, ConeMeshVerticesLieOnTheScenesCone) {
   EXPECT_NE(deck.File("cylinder.stl").find("endsolid cylinder"), std::string::npos);
 }
 
+TEST(LiggghtsExport, RingsSplitTheSlantIntoNearSquareCells) {
+  // r from 4 to 8 mm over 10 mm of height, 36 sectors: width at mid-height 2 pi 6 mm / 36 = 1.05 mm,
+  // slant 10.8 mm, so about 10 rings; every vertex on the frustum.
+  const std::string stl = FrustumStl("f", 4e-3, 0.0, 8e-3, 10e-3, 36, 0);
+  std::istringstream in(stl);
+  int facets = 0;
+  for (std::string word; in >> word;) {
+    if (word == "facet") ++facets;
+    if (word != "vertex") continue;
+    double x, y, z;
+    in >> x >> y >> z;
+    EXPECT_NEAR(std::hypot(x, y), 4e-3 + 0.4 * z, 1e-12);
+  }
+  EXPECT_EQ(facets, 2 * 36 * 10);
+  EXPECT_EQ(FrustumStl("f", 4e-3, 0.0, 8e-3, 10e-3, 36, 3), FrustumStl("f", 4e-3, 0.0, 8e-3, 10e-3, 36, 3));
+}
+
 TEST(LiggghtsExport, FillFileHoldsSilosParticles) {
   const LiggghtsDeck deck = ExportLiggghtsDeck(SmallScene("small_free_flowing.toml"), {});
   const std::string& data = deck.File("particles.data");

@@ -38,9 +38,14 @@ namespace silo::hopper {
 inline constexpr int kDefaultLiggghtsFacets = 180;
 
 struct LiggghtsExportOptions {
-  /// Sectors of the cone and cylinder meshes around the axis (each sector: two triangles); the
-  /// vertices lie on the scene's cone. 0: kDefaultLiggghtsFacets.
+  /// Sectors of the cone and cylinder meshes around the axis; the vertices lie on the scene's
+  /// cone. 0: kDefaultLiggghtsFacets.
   int facets = 0;
+  /// Rings of each sector along the slant (each ring: two triangles per sector). 1: one slender
+  /// pair per sector over the whole height; 0: as many as make the triangles about as tall as
+  /// wide, which LIGGGHTS needs for a `curvature` above the sector angle (its rule: curvature
+  /// below every angle of every triangle).
+  int rings = 1;
   /// Scene features LIGGGHTS cannot represent that may be dropped (recorded in the deck's
   /// header): "drag" (Kaskas air drag needs CFD coupling in LIGGGHTS).
   std::vector<std::string> allow_missing;
@@ -74,7 +79,8 @@ LiggghtsDeck ExportLiggghtsDeck(const HopperScene& scene, const LiggghtsExportOp
 void WriteLiggghtsDeck(const LiggghtsDeck& deck, const std::string& dir);
 
 /// An ASCII STL of the frustum between (r0, z0) and (r1, z1) about the z axis in `sectors`
-/// sectors of two triangles each, vertices on the circles; normals point to the axis.
-std::string FrustumStl(const std::string& name, double r0, double z0, double r1, double z1, int sectors);
+/// sectors and `rings` rings (two triangles per cell), vertices on the frustum; normals point to
+/// the axis. rings = 0: cells about as tall (along the slant) as wide at mid-height.
+std::string FrustumStl(const std::string& name, double r0, double z0, double r1, double z1, int sectors, int rings = 1);
 
 }  // namespace silo::hopper
