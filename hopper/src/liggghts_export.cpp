@@ -385,6 +385,8 @@ LiggghtsDeck ExportLiggghtsDeck(const HopperScene& scene, const LiggghtsExportOp
   sh += "# Screen output goes to a file: LIGGGHTS 3.8's mesh walls crash with `-screen none`.\n";
   sh += "status=0\n\"${launch[@]}\" \"$liggghts\" -in in.silo -echo none -log log.liggghts > screen.txt 2>&1 || status=$?\n";
   sh += "end=$(date +%s.%N)\n";
+  sh += "# A run that stopped early (a signal, an abort LIGGGHTS reports as success) has no done.txt.\n";
+  sh += "if (( status == 0 )) && [[ ! -e done.txt ]]; then status=1; fi\n";
   sh += "printf '{\"processes\": %d, \"wall_time_s\": %s, \"exit_status\": %d}\\n' \"$np\" \"$(awk -v a=\"$start\" -v b=\"$end\" 'BEGIN{print b-a}')\" \"$status\" > wall_time.json\n";
   sh += "if (( status != 0 )); then echo \"run.sh: liggghts failed (exit $status); last lines of screen.txt:\" >&2; tail -n 20 screen.txt >&2; fi\n";
   sh += "exit $status\n";

@@ -23,6 +23,8 @@ start=$(date +%s.%N)
 status=0
 "${launch[@]}" "$liggghts" -in in.silo -echo none -log log.liggghts > screen.txt 2>&1 || status=$?
 end=$(date +%s.%N)
+# A run that stopped early (a signal, an abort LIGGGHTS reports as success) has no done.txt.
+if (( status == 0 )) && [[ ! -e done.txt ]]; then status=1; fi
 printf '{"processes": %d, "wall_time_s": %s, "exit_status": %d}\n' "$np" "$(awk -v a="$start" -v b="$end" 'BEGIN{print b-a}')" "$status" > wall_time.json
 if (( status != 0 )); then echo "run.sh: liggghts failed (exit $status); last lines of screen.txt:" >&2; tail -n 20 screen.txt >&2; fi
 exit $status
