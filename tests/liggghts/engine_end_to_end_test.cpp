@@ -47,7 +47,9 @@ RunSummary RunLiggghts(const HopperScene& scene, const std::string& dir, int pro
   LiggghtsRunOptions o;
   o.out_dir = dir;
   o.processes = processes;
-  o.mpirun_flags = "--oversubscribe";
+  // Yield when idle: on a machine shared with other ctest jobs, busy-polling ranks lose whole
+  // scheduler slices (measured: 160 s against 47 s for the 2-process run here).
+  o.mpirun_flags = "--oversubscribe --mca mpi_yield_when_idle 1";
   o.quiet = true;
   return RunLiggghtsEngine(scene, o);
 }

@@ -35,7 +35,7 @@ namespace silo::hopper {
 
 /// Facets around the axis of the cone and cylinder meshes when not given (docs/liggghts.md
 /// explains the choice by the facet-count measurement).
-inline constexpr int kDefaultLiggghtsFacets = 180;
+inline constexpr int kDefaultLiggghtsFacets = 60;
 
 struct LiggghtsExportOptions {
   /// Sectors of the cone and cylinder meshes around the axis; the vertices lie on the scene's
