@@ -295,6 +295,8 @@ LiggghtsDeck ExportLiggghtsDeck(const HopperScene& scene, const LiggghtsExportOp
   in += fmt::format("# skin as silo's (a quarter of the largest diameter); mesh walls need bin lists\n");
   in += fmt::format("neighbor        {} bin\nneigh_modify    delay 0\n\n", G(0.25 * d_max));
   in += fmt::format("# --- materials (fix property/global; pair values: particle-particle, particle-wall)\n");
+  if (std::max(mp.youngs_modulus, mw.youngs_modulus) > 1e9)  // global_properties.cpp: E <= 1e9 Pa in SI otherwise
+    in += "hard_particles  yes   # LIGGGHTS refuses E > 1e9 Pa in SI units without it\n";
   in += fmt::format("fix m1 all property/global youngsModulus peratomtype {} {}\n", G(mp.youngs_modulus), G(mw.youngs_modulus));
   in += fmt::format("fix m2 all property/global poissonsRatio peratomtype {} {}\n", G(mp.poisson_ratio), G(mw.poisson_ratio));
   in += fmt::format("fix m3 all property/global coefficientRestitution peratomtypepair 2 {}\n", Pair2(pp.restitution, pw.restitution));

@@ -9,7 +9,7 @@
 //  - seed 1 on LIGGGHTS with 1 and 2 MPI processes: statistically the same steady flow (the
 //    difference within 3 combined standard errors of the stationary-window means);
 //  - small_cohesive.toml arches on both.
-// Cost on the 2-core CI machine: about 3 minutes in all (numbers in docs/liggghts.md).
+// Cost: 123 s in all on the shared 2-core development machine (numbers in docs/liggghts.md).
 #include <gtest/gtest.h>
 
 #include <cmath>

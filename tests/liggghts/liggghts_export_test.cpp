@@ -139,6 +139,9 @@ TEST(LiggghtsExport, ModelWordsFollowTheScene) {
   EXPECT_NE(in.find("coefficientRollingFriction peratomtypepair 2 0.1 0 0 0"), std::string::npos);
   EXPECT_NE(in.find("mesh n_meshes 3 meshes cone cylinder plug contact_area projection"), std::string::npos);
   EXPECT_NE(in.find("fix cone all mesh/surface file cone.stl type 2 curvature 5"), std::string::npos);
+  EXPECT_EQ(in.find("hard_particles"), std::string::npos);  // E = 10 MPa
+  for (auto& m : scene.materials) m.youngs_modulus = 3e12;   // the paper's modulus as printed
+  EXPECT_NE(ExportLiggghtsDeck(scene, {}).File("in.silo").find("hard_particles  yes"), std::string::npos);
   scene.fill.settle_with_cohesion = false;
   const std::string later = ExportLiggghtsDeck(scene, {}).File("in.silo");
   EXPECT_NE(later.find("cohesionEnergyDensity peratomtypepair 2 0 0 0 0"), std::string::npos);
