@@ -47,6 +47,11 @@ Study ReadStudy(const std::string& path) {
   if (!fs::exists(s.scene_path)) t.Fail("scene", "no such file: " + s.scene_path);
   s.threads = static_cast<int>(t.GetInt("threads", 1, 1, 1024));  // OpenMP threads per DEM run
   s.jobs = static_cast<int>(t.GetInt("jobs", 1, 1, 64));          // DEM runs at once
+  s.engine.name = t.GetChoice("engine", {"silo", "liggghts"}, "silo");  // docs/liggghts.md
+  s.engine.processes = static_cast<int>(t.GetInt("processes", 1, 1, 100000));  // MPI processes (liggghts)
+  s.engine.allow_missing = t.GetStringArray("allow_missing");  // liggghts: "drag" may be dropped
+  for (const auto& m : s.engine.allow_missing)
+    if (m != "drag") t.Fail("allow_missing", "\"" + m + "\": only \"drag\" may be dropped (docs/liggghts.md)");
   for (const InputTable& c : t.TableArray("case")) {
     StudyCase sc;
     sc.name = c.RequireString("name");
@@ -298,6 +303,7 @@ struct StudyRun {
     pool.runs_dir = out_dir + "/runs";
     pool.jobs = study.jobs;
     pool.threads = study.threads;
+    pool.engine = study.engine;
     pool.progress = progress;
     pool.slots = &slots;
   }
@@ -555,7 +561,7 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
   json out = {{"study", study.name}, {"study_file", study.source}, {"scene", study.scene_path},
               {"cases", cases}, {"bmin", bmin}, {"dem_runs", result.dem_runs},
               {"cached_runs", result.cached_runs}, {"wall_time_s", result.wall_time_s},
-              {"jobs", study.jobs}, {"threads", study.threads},
+              {"jobs", study.jobs}, {"threads", study.threads}, {"engine", study.engine.name},
               {"particle_steps_in_run_folder", result.particle_steps},
               {"contact_curve", "contact_curve.csv"}};
   if (!fill_checks.empty()) out["fill_checks"] = fill_checks;

@@ -12,6 +12,9 @@
 //   scene = "scenes/paper_small.toml"
 //   threads = 1                    # OpenMP threads per DEM run
 //   jobs = 2                       # DEM runs at once (cases, points of a reduction round)
+//   engine = "silo"                # or "liggghts": every DEM run through LIGGGHTS (docs/liggghts.md)
+//   processes = 1                  # MPI processes per LIGGGHTS run
+//   allow_missing = ["drag"]       # liggghts: run without the scene's Kaskas air drag (recorded)
 //   [[case]]                       # one per cohesion level, outlet, ...
 //   name = "k1"
 //   cohesion_energy_density = 3.5e3   # J/m^3, particle-particle and particle-wall
@@ -51,6 +54,7 @@
 #include <vector>
 
 #include "silo/hopper/outlet_reduction.hpp"
+#include "silo/hopper/run_cache.hpp"
 #include "silo/hopper/scene.hpp"
 #include "silo/hopper/study_shear_test.hpp"
 
@@ -95,6 +99,7 @@ struct Study {
   HopperScene base;
   int threads = 1;                ///< OpenMP threads per DEM run
   int jobs = 1;                   ///< DEM runs at once (run_pool.hpp)
+  RunEngine engine;               ///< engine = "silo" | "liggghts", processes (run_cache.hpp)
   std::vector<StudyCase> cases;
   std::optional<BminSpec> bmin;
   std::optional<SpeedVsErrorSpec> speed_vs_error;
