@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/error.hpp"
@@ -19,7 +20,8 @@ namespace {
 const std::string kStudies = std::string(SILO_SOURCE_DIR) + "/studies/";
 
 std::string WriteStudy(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / "silo_study_test";
+  // One folder per process: worktrees that run the suite at the same time do not share it.
+  const auto dir = std::filesystem::temp_directory_path() / ("silo_study_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto path = dir / name;
   std::ofstream(path) << text;
@@ -105,7 +107,7 @@ TEST(Study, TinyBisectionStudyAndItsCachedRerun) {
                    "[[case]]\nname = \"dry\"\n[bmin]\ncases = [\"dry\"]\nlower_fraction = 0.27\n"
                    "iterations = 1\nno_flow_hold = 0.03\nmax_time = 0.08\n");
   const Study study = ReadStudy(path);
-  const std::string out = (std::filesystem::temp_directory_path() / "silo_study_test" / "tiny_out").string();
+  const std::string out = (std::filesystem::temp_directory_path() / ("silo_study_test_" + std::to_string(::getpid())) / "tiny_out").string();
   std::filesystem::remove_all(out);
   const StudyResult first = RunStudy(study, out, false);
   ASSERT_EQ(first.bmin.size(), 1u);
