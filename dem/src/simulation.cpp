@@ -761,6 +761,18 @@ ContactList RestoreList(const CheckpointFile& f, const StateCheck& check, const 
 }
 }  // namespace
 
+namespace {
+// The slots of the positional "dem.counters" and "dem.scalars" sections of a checkpoint, named
+// once for SaveState and RestoreState (issue 15): the format is today's, so every checkpoint
+// written before the names reads the same.
+enum Counter : std::size_t {
+  kCounterParticles, kCounterNextId, kCounterStep, kCounterRebuilds, kCounterSorts, kCounterRemoved,
+  kCounterPairContacts, kCounterWallContacts, kCounterMaxOverlapParticle, kCounterHistorySize,
+  kCounterMaterials, kCounterWalls, kCounters
+};
+enum Scalar : std::size_t { kScalarTime, kScalarRemovedMass, kScalarMaxOverlapFraction, kScalarSkin, kScalars };
+}  // namespace
+
 void Simulation::SaveState(CheckpointFile& f) const {
   if (!initialized_) throw Error("Simulation::SaveState called before Initialize()");
   Particles& p = const_cast<Particles&>(particles_);  // read-only use of the array pointers
@@ -772,16 +784,26 @@ void Simulation::SaveState(CheckpointFile& f) const {
   f.PutU32("dem.particles.id", p.id);
   f.PutU32("dem.particles.material",
            std::vector<std::uint32_t>(p.material.begin(), p.material.end()));
-  f.PutU64(
-      "dem.counters",
-      std::vector<std::uint64_t>{
-          n, p.next_id, static_cast<std::uint64_t>(step_),
-          static_cast<std::uint64_t>(stats_.rebuilds), static_cast<std::uint64_t>(stats_.sorts),
-          static_cast<std::uint64_t>(stats_.removed_particles), stats_.pair_contacts,
-          stats_.wall_contacts, stats_.max_overlap_particle,
-          static_cast<std::uint64_t>(history_size_), materials_.size(), walls_.size()});
-  f.PutDoubles("dem.scalars",
-               std::vector<double>{time_, stats_.removed_mass, stats_.max_overlap_fraction, skin_});
+  std::vector<std::uint64_t> counters(kCounters);
+  counters[kCounterParticles] = n;
+  counters[kCounterNextId] = p.next_id;
+  counters[kCounterStep] = static_cast<std::uint64_t>(step_);
+  counters[kCounterRebuilds] = static_cast<std::uint64_t>(stats_.rebuilds);
+  counters[kCounterSorts] = static_cast<std::uint64_t>(stats_.sorts);
+  counters[kCounterRemoved] = static_cast<std::uint64_t>(stats_.removed_particles);
+  counters[kCounterPairContacts] = stats_.pair_contacts;
+  counters[kCounterWallContacts] = stats_.wall_contacts;
+  counters[kCounterMaxOverlapParticle] = stats_.max_overlap_particle;
+  counters[kCounterHistorySize] = static_cast<std::uint64_t>(history_size_);
+  counters[kCounterMaterials] = materials_.size();
+  counters[kCounterWalls] = walls_.size();
+  f.PutU64("dem.counters", counters);
+  std::vector<double> scalars(kScalars);
+  scalars[kScalarTime] = time_;
+  scalars[kScalarRemovedMass] = stats_.removed_mass;
+  scalars[kScalarMaxOverlapFraction] = stats_.max_overlap_fraction;
+  scalars[kScalarSkin] = skin_;
+  f.PutDoubles("dem.scalars", scalars);
   std::vector<double> xb;
   for (const auto* a : {&xb_, &yb_, &zb_}) xb.insert(xb.end(), a->begin(), a->end());
   f.PutDoubles("dem.build_positions", xb);
@@ -800,9 +822,9 @@ void Simulation::RestoreState(const CheckpointFile& f) {
   // Everything is read and checked first; the simulation changes only once all of it passed.
   const StateCheck check(f);
   const auto c = f.U64("dem.counters");
-  check.That(c.size() == 12, "dem.counters", fmt::format("{} values: must be 12", c.size()));
-  if (c[9] != static_cast<std::uint64_t>(history_size_) || c[10] != materials_.size() ||
-      c[11] != walls_.size())
+  check.That(c.size() == kCounters, "dem.counters", fmt::format("{} values: must be {}", c.size(), std::size_t(kCounters)));
+  if (c[kCounterHistorySize] != static_cast<std::uint64_t>(history_size_) || c[kCounterMaterials] != materials_.size() ||
+      c[kCounterWalls] != walls_.size())
     throw Error(
         "DEM checkpoint: written for a different contact model, material table or wall "
         "set");
@@ -814,16 +836,16 @@ void Simulation::RestoreState(const CheckpointFile& f) {
     throw Error("DEM checkpoint: written for different periodic boundaries");
   constexpr std::uint64_t kMaxIndex = std::numeric_limits<std::int32_t>::max();
   constexpr std::uint64_t kMaxCount = std::numeric_limits<std::int64_t>::max();
-  check.That(c[0] <= kMaxIndex, "dem.counters", fmt::format("particles = {}: must be < 2^31", c[0]));
-  const std::size_t n = c[0];
-  check.That(c[5] <= kMaxIndex, "dem.counters", fmt::format("removed particles = {}: must be < 2^31", c[5]));
-  check.That(c[1] <= n + c[5], "dem.counters",
-             fmt::format("next id = {}: must be <= particles {} + removed {} (ids are handed out once)", c[1], n,
-                         c[5]));
-  for (int k : {2, 3, 4})
+  check.That(c[kCounterParticles] <= kMaxIndex, "dem.counters", fmt::format("particles = {}: must be < 2^31", c[kCounterParticles]));
+  const std::size_t n = c[kCounterParticles];
+  check.That(c[kCounterRemoved] <= kMaxIndex, "dem.counters", fmt::format("removed particles = {}: must be < 2^31", c[kCounterRemoved]));
+  check.That(c[kCounterNextId] <= n + c[kCounterRemoved], "dem.counters",
+             fmt::format("next id = {}: must be <= particles {} + removed {} (ids are handed out once)", c[kCounterNextId], n,
+                         c[kCounterRemoved]));
+  for (std::size_t k : {kCounterStep, kCounterRebuilds, kCounterSorts})
     check.That(c[k] <= kMaxCount, "dem.counters", fmt::format("[{}] = {}: must be < 2^63", k, c[k]));
-  check.That(c[8] <= std::numeric_limits<std::uint32_t>::max(), "dem.counters",
-             fmt::format("max overlap particle = {}: must be a 32-bit id", c[8]));
+  check.That(c[kCounterMaxOverlapParticle] <= std::numeric_limits<std::uint32_t>::max(), "dem.counters",
+             fmt::format("max overlap particle = {}: must be a 32-bit id", c[kCounterMaxOverlapParticle]));
   const auto arrays = f.Doubles("dem.particles.arrays");
   const auto ids = f.U32("dem.particles.id");
   const auto mats = f.U32("dem.particles.material");
@@ -833,7 +855,7 @@ void Simulation::RestoreState(const CheckpointFile& f) {
   check.That(ids.size() == n, "dem.particles.id", fmt::format("{} ids for {} particles", ids.size(), n));
   check.That(mats.size() == n, "dem.particles.material", fmt::format("{} materials for {} particles", mats.size(), n));
   check.That(xb.size() == 3 * n, "dem.build_positions", fmt::format("{} values: must be 3 x {} particles", xb.size(), n));
-  const std::uint64_t next_id = c[1];
+  const std::uint64_t next_id = c[kCounterNextId];
   check.Each(ids, "dem.particles.id", [&](std::uint32_t id) { return id < next_id; },
              fmt::format("must be < the next id {}", next_id));
   {
@@ -853,13 +875,13 @@ void Simulation::RestoreState(const CheckpointFile& f) {
   }
   check.Each(xb, "dem.build_positions", Finite, "must be finite");
   const auto sc = f.Doubles("dem.scalars");
-  check.That(sc.size() == 4, "dem.scalars", fmt::format("{} values: must be 4", sc.size()));
-  check.That(std::isfinite(sc[0]) && sc[0] >= 0, "dem.scalars", fmt::format("time = {}: must be finite and >= 0", sc[0]));
-  check.That(std::isfinite(sc[1]) && sc[1] >= 0, "dem.scalars",
-             fmt::format("removed mass = {}: must be finite and >= 0", sc[1]));
-  check.That(std::isfinite(sc[2]) && sc[2] >= 0, "dem.scalars",
-             fmt::format("max overlap fraction = {}: must be finite and >= 0", sc[2]));
-  check.That(std::isfinite(sc[3]) && sc[3] >= 0, "dem.scalars", fmt::format("skin = {}: must be finite and >= 0", sc[3]));
+  check.That(sc.size() == kScalars, "dem.scalars", fmt::format("{} values: must be {}", sc.size(), std::size_t(kScalars)));
+  check.That(std::isfinite(sc[kScalarTime]) && sc[kScalarTime] >= 0, "dem.scalars", fmt::format("time = {}: must be finite and >= 0", sc[kScalarTime]));
+  check.That(std::isfinite(sc[kScalarRemovedMass]) && sc[kScalarRemovedMass] >= 0, "dem.scalars",
+             fmt::format("removed mass = {}: must be finite and >= 0", sc[kScalarRemovedMass]));
+  check.That(std::isfinite(sc[kScalarMaxOverlapFraction]) && sc[kScalarMaxOverlapFraction] >= 0, "dem.scalars",
+             fmt::format("max overlap fraction = {}: must be finite and >= 0", sc[kScalarMaxOverlapFraction]));
+  check.That(std::isfinite(sc[kScalarSkin]) && sc[kScalarSkin] >= 0, "dem.scalars", fmt::format("skin = {}: must be finite and >= 0", sc[kScalarSkin]));
   const auto flags = f.U32("dem.wall_flags");
   check.That(flags.size() == walls_.size(), "dem.wall_flags",
              fmt::format("{} flags for {} walls", flags.size(), walls_.size()));
@@ -877,19 +899,19 @@ void Simulation::RestoreState(const CheckpointFile& f) {
               arrays.begin() + static_cast<std::ptrdiff_t>((k + 1) * n), targets[k]);
   p.id = ids;
   p.material.assign(mats.begin(), mats.end());
-  p.next_id = static_cast<std::uint32_t>(c[1]);
+  p.next_id = static_cast<std::uint32_t>(c[kCounterNextId]);
   particles_ = std::move(p);
-  step_ = static_cast<std::int64_t>(c[2]);
-  stats_.rebuilds = static_cast<std::int64_t>(c[3]);
-  stats_.sorts = static_cast<std::int64_t>(c[4]);
-  stats_.removed_particles = static_cast<std::int64_t>(c[5]);
-  stats_.pair_contacts = c[6];
-  stats_.wall_contacts = c[7];
-  stats_.max_overlap_particle = static_cast<std::uint32_t>(c[8]);
-  time_ = sc[0];
-  stats_.removed_mass = sc[1];
-  stats_.max_overlap_fraction = sc[2];
-  skin_ = sc[3];
+  step_ = static_cast<std::int64_t>(c[kCounterStep]);
+  stats_.rebuilds = static_cast<std::int64_t>(c[kCounterRebuilds]);
+  stats_.sorts = static_cast<std::int64_t>(c[kCounterSorts]);
+  stats_.removed_particles = static_cast<std::int64_t>(c[kCounterRemoved]);
+  stats_.pair_contacts = c[kCounterPairContacts];
+  stats_.wall_contacts = c[kCounterWallContacts];
+  stats_.max_overlap_particle = static_cast<std::uint32_t>(c[kCounterMaxOverlapParticle]);
+  time_ = sc[kScalarTime];
+  stats_.removed_mass = sc[kScalarRemovedMass];
+  stats_.max_overlap_fraction = sc[kScalarMaxOverlapFraction];
+  skin_ = sc[kScalarSkin];
   xb_.assign(xb.begin(), xb.begin() + static_cast<std::ptrdiff_t>(n));
   yb_.assign(xb.begin() + static_cast<std::ptrdiff_t>(n),
              xb.begin() + static_cast<std::ptrdiff_t>(2 * n));
