@@ -693,55 +693,14 @@ class HopperRunner {
     out.particle_steps = s.particle_steps;
     out.particle_steps_per_second = wall > 0 ? s.particle_steps / wall : 0.0;
 
-    const auto& report = sim_.time_step_report();
-    RunRecord r;
-    r.scene = scene_.name;
-    r.scene_file = scene_.source;
-    r.completed = out.completed;
-    r.end_reason = out.end_reason;
-    r.arched = out.arched;
-    if (out.arched) r.arched_at = out.arched_at;
-    r.mass_flow_steady = out.mass_flow_steady;
-    r.v_outlet_steady = out.v_outlet_steady;
-    r.outlet_porosity = out.outlet_porosity;
-    r.t76_measured = out.t76_measured;
-    r.stationary_found = out.stationary_found;
-    r.stationary_start = out.stationary_start;
-    r.stationary_end = out.stationary_end;
+    RunRecord r = RecordOfRun(scene_, out, sim_.time_step_report(), model_.wall_top, zone_.height);
     r.stationary_reason = out.arched ? "arched" : window.reason;
-    r.particles = out.particles;
-    r.steps = out.steps;
     r.settle_steps = s.settle_steps;
     r.settled = s.settled;
     r.settle_time = s.settle_time;
     r.packing_reused = packing_reused_;
-    r.wall_time_s = out.wall_time_s;
-    r.particle_steps = out.particle_steps;
-    r.particle_steps_per_second = out.particle_steps_per_second;
     r.threads = opts_.threads;
-    r.initial_mass = out.initial_mass;
-    r.discharged_mass = out.discharged_mass;
     r.removed_mass = sim_.statistics().removed_mass - s.removed_before;
-    r.remaining_mass = out.remaining_mass;
-    r.derived_json = nlohmann::json{{"rayleigh_time", report.rayleigh_time},
-                                    {"hertz_time", report.hertz_time},
-                                    {"time_step_bound", report.bound},
-                                    {"time_step", report.time_step},
-                                    {"time_step_fraction", report.fraction},
-                                    {"impact_overlap", report.impact_overlap},
-                                    {"stiffness_at_impact_overlap", report.impact_stiffness},
-                                    {"time_step_warnings", report.warnings},
-                                    {"cone_top_radius", scene_.geometry.TopRadius()},
-                                    {"wall_top", model_.wall_top},
-                                    {"outlet_zone_height", zone_.height}}
-                         .dump();
-    r.scene_echo = DescribeScene(scene_);
-    r.geometry = slot ? "slot" : "cone";
-    if (slot) {
-      r.depth = scene_.geometry.depth;
-      // Plane flow: the mass flow per unit slot length, as TOMAS' wedge and Beverloo's slot give it.
-      r.mass_flow_per_depth = out.mass_flow_steady / scene_.geometry.depth;
-    }
     WriteRunRecord(r, dir_ + "/summary.json");
   }
 

@@ -443,55 +443,16 @@ RunSummary ImportLiggghtsRun(const std::string& deck_dir, const std::string& out
   out.wall_time_s = lig_wall;
   out.particle_steps = particle_steps;
   out.particle_steps_per_second = lig_wall > 0 ? particle_steps / lig_wall : 0.0;
-  const auto& report = info.time_step_report;
-  const bool slot = scene.geometry.IsSlot();
-  RunRecord r;
+  RunRecord r = RecordOfRun(scene, out, info.time_step_report, info.wall_top,
+                            scene.output.zone_height * scene.particles.MeanDiameter());
   r.engine = "liggghts";
-  r.scene = scene.name;
-  r.scene_file = scene.source;
-  r.completed = out.completed;
-  r.end_reason = out.end_reason;
-  r.arched = out.arched;
-  if (out.arched) r.arched_at = out.arched_at;
-  r.mass_flow_steady = out.mass_flow_steady;
-  r.v_outlet_steady = out.v_outlet_steady;
-  r.outlet_porosity = out.outlet_porosity;
-  r.t76_measured = out.t76_measured;
-  r.stationary_found = window.contains("t_end");
-  if (r.stationary_found) {
-    r.stationary_start = window.at("t_start").get<double>();
-    r.stationary_end = window.at("t_end").get<double>();
-  } else if (window.contains("reason")) {
-    r.stationary_reason = window.at("reason").get<std::string>();
-  }
-  r.particles = out.particles;
-  r.steps = out.steps;
+  if (!out.stationary_found && window.contains("reason")) r.stationary_reason = window.at("reason").get<std::string>();
   r.settle_steps = open_step;
   r.settled = settled;
   r.settle_time = double(open_step) * info.time_step;
   r.packing_reused = false;
-  r.wall_time_s = out.wall_time_s;
-  r.particle_steps = out.particle_steps;
-  r.particle_steps_per_second = out.particle_steps_per_second;
   r.threads = 1;
-  r.initial_mass = out.initial_mass;
-  r.discharged_mass = out.discharged_mass;
   r.removed_mass = out.initial_mass - out.remaining_mass;
-  r.remaining_mass = out.remaining_mass;
-  r.derived_json = nlohmann::json{{"rayleigh_time", report.rayleigh_time},
-                                  {"hertz_time", report.hertz_time},
-                                  {"time_step_bound", report.bound},
-                                  {"time_step", report.time_step},
-                                  {"time_step_fraction", report.fraction},
-                                  {"impact_overlap", report.impact_overlap},
-                                  {"stiffness_at_impact_overlap", report.impact_stiffness},
-                                  {"time_step_warnings", report.warnings},
-                                  {"cone_top_radius", scene.geometry.TopRadius()},
-                                  {"wall_top", info.wall_top},
-                                  {"outlet_zone_height", scene.output.zone_height * scene.particles.MeanDiameter()}}
-                       .dump();
-  r.scene_echo = DescribeScene(scene);
-  r.geometry = slot ? "slot" : "cone";
   r.engine_json =
       nlohmann::json{{"deck", fs::absolute(deck_dir).lexically_normal().string()},
                      {"processes", wall_json.is_object() ? wall_json.value("processes", info.processes) : info.processes},
@@ -503,10 +464,6 @@ RunSummary ImportLiggghtsRun(const std::string& deck_dir, const std::string& out
                      {"frames", m.samples() + 1},
                      {"import_wall_time_s", import_wall}}
           .dump();
-  if (slot) {
-    r.depth = scene.geometry.depth;
-    r.mass_flow_per_depth = out.mass_flow_steady / scene.geometry.depth;
-  }
   WriteRunRecord(r, out_dir + "/summary.json");
   return out;
 }

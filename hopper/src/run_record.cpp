@@ -7,6 +7,7 @@
 
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/error.hpp"
+#include "silo/hopper/scene_io.hpp"
 
 namespace silo::hopper {
 
@@ -51,6 +52,53 @@ class Reader {
 };
 
 }  // namespace
+
+RunRecord RecordOfRun(const HopperScene& scene, const RunSummary& out, const dem::TimeStepReport& report,
+                      double wall_top, double zone_height) {
+  RunRecord r;
+  r.scene = scene.name;
+  r.scene_file = scene.source;
+  r.completed = out.completed;
+  r.end_reason = out.end_reason;
+  r.arched = out.arched;
+  if (out.arched) r.arched_at = out.arched_at;
+  r.mass_flow_steady = out.mass_flow_steady;
+  r.v_outlet_steady = out.v_outlet_steady;
+  r.outlet_porosity = out.outlet_porosity;
+  r.t76_measured = out.t76_measured;
+  r.stationary_found = out.stationary_found;
+  r.stationary_start = out.stationary_start;
+  r.stationary_end = out.stationary_end;
+  r.particles = out.particles;
+  r.steps = out.steps;
+  r.wall_time_s = out.wall_time_s;
+  r.particle_steps = out.particle_steps;
+  r.particle_steps_per_second = out.particle_steps_per_second;
+  r.initial_mass = out.initial_mass;
+  r.discharged_mass = out.discharged_mass;
+  r.remaining_mass = out.remaining_mass;
+  r.derived_json = json{{"rayleigh_time", report.rayleigh_time},
+                        {"hertz_time", report.hertz_time},
+                        {"time_step_bound", report.bound},
+                        {"time_step", report.time_step},
+                        {"time_step_fraction", report.fraction},
+                        {"impact_overlap", report.impact_overlap},
+                        {"stiffness_at_impact_overlap", report.impact_stiffness},
+                        {"time_step_warnings", report.warnings},
+                        {"cone_top_radius", scene.geometry.TopRadius()},
+                        {"wall_top", wall_top},
+                        {"outlet_zone_height", zone_height}}
+                       .dump();
+  r.scene_echo = DescribeScene(scene);
+  const bool slot = scene.geometry.IsSlot();
+  r.geometry = slot ? "slot" : "cone";
+  if (slot) {
+    r.depth = scene.geometry.depth;
+    // Plane flow: the mass flow per unit slot length, as TOMAS' wedge and Beverloo's slot give it.
+    r.mass_flow_per_depth = out.mass_flow_steady / scene.geometry.depth;
+  }
+  return r;
+}
 
 std::string RunRecordJson(const RunRecord& r) {
   json j = {{"version", r.version},

@@ -51,25 +51,32 @@ ShearTestSpec ReadShearTestSpec(const InputTable& t, const std::string& study_di
 
 namespace {
 
-// The points and Mohr circles of each level, and the Jenike chain's answer for the hopper.
+// The cost, warnings and measured points from the tester's own record (summary.json): the points
+// are shown also when the Jenike chain refuses them.
+void ReadTesterRecord(ShearTestCaseResult& r) {
+  const json summary = json::parse(ReadFile(r.dir + "/summary.json"));
+  r.particle_steps = summary.at("particle_steps").get<double>();
+  r.wall_seconds = summary.at("wall_seconds").get<double>();
+  r.max_inertial_number = summary.at("max_inertial_number").get<double>();
+  r.warnings = summary.at("warnings").get<std::vector<std::string>>();
+  for (const json& level : summary.at("levels")) {
+    ShearLevelSummary s;
+    s.sigma_pre = level.at("pre_shear").at("sigma").get<double>();
+    s.tau_pre = level.at("pre_shear").at("tau").get<double>();
+    s.bulk_density = level.at("pre_shear").at("bulk_density").get<double>();
+    for (const json& q : level.at("shear")) s.failure.emplace_back(q.at("sigma").get<double>(), q.at("tau").get<double>());
+    r.levels.push_back(s);
+  }
+  for (const json& w : summary.at("wall_test")) r.wall.emplace_back(w.at("sigma").get<double>(), w.at("tau").get<double>());
+}
+
+// The yield locus and Mohr circles of each level, and the Jenike chain's answer for the hopper.
 void Evaluate(ShearTestCaseResult& r, const ShearTestSpec& spec) {
   namespace jk = tomas::jenike;
   const std::string file = r.dir + "/shear_test.toml";
   jk::CriticalOutletOptions options;
   options.arch_factor = spec.arch_factor;
   options.compute_mass_flow_limit = false;  // the hopper's half-angle is checked, the limit is not needed
-  {  // the measured points, from the tester's own record: shown also when the chain refuses them
-    const json summary = json::parse(ReadFile(r.dir + "/summary.json"));
-    for (const json& level : summary.at("levels")) {
-      ShearLevelSummary s;
-      s.sigma_pre = level.at("pre_shear").at("sigma").get<double>();
-      s.tau_pre = level.at("pre_shear").at("tau").get<double>();
-      s.bulk_density = level.at("pre_shear").at("bulk_density").get<double>();
-      for (const json& q : level.at("shear")) s.failure.emplace_back(q.at("sigma").get<double>(), q.at("tau").get<double>());
-      r.levels.push_back(s);
-    }
-    for (const json& w : summary.at("wall_test")) r.wall.emplace_back(w.at("sigma").get<double>(), w.at("tau").get<double>());
-  }
   try {
     const jk::ShearTestOutlet o = jk::EvaluateShearTestFile(file, tomas::HopperShape::kCone, r.half_angle, options);
     for (std::size_t i = 0; i < o.test.levels.size() && i < r.levels.size(); ++i) {
@@ -135,11 +142,7 @@ ShearTestCaseResult RunOne(const ShearTestSpec& spec, const std::string& name, c
     WriteShearCurves(result, r.dir + "/curves");
     WriteFileAtomically(r.dir + "/summary.json", ShearSummaryJson(s, result));  // last: marks it complete
   }
-  const json summary = json::parse(ReadFile(r.dir + "/summary.json"));
-  r.particle_steps = summary.at("particle_steps").get<double>();
-  r.wall_seconds = summary.at("wall_seconds").get<double>();
-  r.max_inertial_number = summary.at("max_inertial_number").get<double>();
-  r.warnings = summary.at("warnings").get<std::vector<std::string>>();
+  ReadTesterRecord(r);
   Evaluate(r, spec);
   return r;
 }

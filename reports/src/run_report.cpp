@@ -106,37 +106,15 @@ std::string FitWindowRule(const hopper::RunFitWindow& w) {
   return w.stationary ? "the end of the stationary window" : "80 % of the mass discharged: no stationary window";
 }
 
-TomasBase ResolveTomasBase(const RunFiles& run, const json& summary) {
-  TomasBase out;
-  if (run.scene != nullptr) {  // a study case: its scene is the base scene with the case's overrides
-    out.scene_path = run.scene_label;
-    const std::string echo = Text(summary, "scene_echo", "");
-    hopper::HopperScene keyed = *run.scene;
-    keyed.source.clear();
-    if (!echo.empty() && hopper::DescribeScene(*run.scene) != echo && hopper::DescribeScene(keyed) != echo) {
-      out.reason = "the scene of " + run.scene_label + " differs from the scene_echo in summary.json (the study "
-                   "or its scene was edited after the run)";
-      return out;
-    }
-    out.scene = *run.scene;
-    const std::optional<double> porosity = Number(summary, "outlet_porosity");
-    if (porosity && *porosity > 0 && *porosity < 1) {
-      tomas::OutflowParameters p = hopper::TomasParametersOf(*run.scene, *porosity);
-      p.b_min = 0.0;
-      RequireValid(p);
-      out.params = p;
-    } else {
-      out.reason = "summary.json has no outlet porosity in (0, 1) (no stationary outflow was measured)";
-    }
-    return out;
-  }
+// The scene file named in summary.json: as written by `silo dem run` (relative to where it ran),
+// else relative to the run folder or one of its parents (out/<study>/<run> under the repository).
+// Empty, with the reason in *reason, when it is not found.
+std::string FindSceneFile(const RunFiles& run, const json& summary, std::string* reason) {
   const std::string scene_file = Text(summary, "scene_file", "");
   if (scene_file.empty()) {
-    out.reason = "summary.json names no scene file";
-    return out;
+    *reason = "summary.json names no scene file";
+    return "";
   }
-  // As written by `silo dem run` (relative to where it ran), else relative to the run folder or
-  // one of its parents (out/<study>/<run> under the repository).
   std::vector<fs::path> candidates{fs::path(scene_file)};
   if (fs::path(scene_file).is_relative()) {
     fs::path base = fs::absolute(run.dir);
@@ -144,29 +122,37 @@ TomasBase ResolveTomasBase(const RunFiles& run, const json& summary) {
       candidates.push_back(base / scene_file);
   }
   for (const fs::path& c : candidates)
-    if (fs::is_regular_file(c)) {
-      out.scene_path = c.string();
-      break;
-    }
-  if (out.scene_path.empty()) {
-    out.reason = "the scene file " + scene_file +
-                 " named in summary.json was not found (looked where the run " +
-                 "was started and above the run folder)";
-    return out;
+    if (fs::is_regular_file(c)) return c.string();
+  *reason = "the scene file " + scene_file +
+            " named in summary.json was not found (looked where the run was started and above the run folder)";
+  return "";
+}
+
+TomasBase ResolveTomasBase(const RunFiles& run, const json& summary) {
+  TomasBase out;
+  // A study case's scene is the base scene with the case's overrides (given); a single run's is the
+  // scene file it names.
+  if (run.scene != nullptr) {
+    out.scene_path = run.scene_label;
+  } else {
+    out.scene_path = FindSceneFile(run, summary, &out.reason);
+    if (out.scene_path.empty()) return out;
   }
-  const hopper::HopperScene scene = hopper::ReadScene(out.scene_path);
+  const hopper::HopperScene scene = run.scene != nullptr ? *run.scene : hopper::ReadScene(out.scene_path);
   const std::string echo = Text(summary, "scene_echo", "");
   if (!echo.empty() && hopper::DescribeScene(scene) != echo) {
-    out.reason = "the scene file " + out.scene_path +
-                 " differs from the scene_echo in summary.json (it was " +
-                 "edited after the run), so its parameters would not describe this run";
+    out.reason = run.scene != nullptr
+                     ? "the scene of " + run.scene_label + " differs from the scene_echo in summary.json (the study "
+                       "or its scene was edited after the run)"
+                     : "the scene file " + out.scene_path +
+                           " differs from the scene_echo in summary.json (it was edited after the run), so its "
+                           "parameters would not describe this run";
     return out;
   }
   out.scene = scene;
   const std::optional<double> porosity = Number(summary, "outlet_porosity");
   if (!porosity || *porosity <= 0 || *porosity >= 1) {
-    out.reason =
-        "summary.json has no outlet porosity in (0, 1) (no stationary outflow was measured)";
+    out.reason = "summary.json has no outlet porosity in (0, 1) (no stationary outflow was measured)";
     return out;
   }
   tomas::OutflowParameters p = hopper::TomasParametersOf(scene, *porosity);

@@ -10,29 +10,14 @@
 #include <numbers>
 
 #include "silo/hopper/shear_cell.hpp"
+#include "small_cell.hpp"
 #include "silo/tomas/shear_test.hpp"
 #include "silo/tomas/shear_test_evaluation.hpp"
 
 namespace silo::hopper {
 namespace {
 
-ShearCellScene SmallScene(double cohesion, std::uint64_t seed = 1) {
-  ShearCellScene s;
-  s.name = "material test cell";
-  s.particle_material = {"particle", 10e6, 0.3, 1190};
-  s.wall_material = {"wall", 10e6, 0.3, 1190};
-  s.diameter_min = s.diameter_max = 1e-3;
-  s.particle_particle = {0.5, 0.5, 0.0, cohesion};
-  s.particle_wall = s.particle_particle;
-  s.time.step_fraction = 0.15;
-  s.cell.width_diameters = 6;
-  s.cell.height_diameters = 8;
-  s.cell.seed = seed;
-  s.procedure.pre_shear_stresses = {1000};
-  s.procedure.pre_shear_strain = 0.3;
-  s.procedure.failure_strain = 0.08;
-  return s;
-}
+using testing::SmallShearCell;
 
 tomas::jenike::MohrCircles CirclesOf(const ShearTestResult& r) {
   tomas::jenike::ShearTest test;
@@ -52,7 +37,7 @@ TEST(ShearCellMaterial, CohesionRaisesSigmaCMonotonicallyOverThreeLevels) {
   const double levels[] = {0.0, 0.2e6, 0.3e6};
   double previous = -1, sigma_1 = 0;
   for (double k : levels) {
-    const auto c = CirclesOf(RunShearTests(SmallScene(k)));
+    const auto c = CirclesOf(RunShearTests(SmallShearCell(k)));
     std::printf("k = %.3g J/m^3: tau_c %.4g Pa, phi_lin %.2f deg, sigma_1 %.4g Pa, sigma_c %.4g Pa\n", k, c.tau_c,
                 c.phi_lin * 180 / std::numbers::pi, c.sigma_1, c.sigma_c);
     RecordProperty("sigma_c_k" + std::to_string(int(k)), std::to_string(c.sigma_c));
@@ -68,7 +53,7 @@ TEST(ShearCellMaterial, TwoSeedsAgreeWithinTheScatter) {
   // Two fills of the non-cohesive cell: the steady pre-shear tau/sigma of one run scatters by about
   // 5 % (the drift of tau/sigma between the last two quarters of a pre-shear is 3-10 % in this cell,
   // docs/shear_test.md), so two seeds must agree within 10 % and their linear-locus angles within 4 deg.
-  const auto a = RunShearTests(SmallScene(0.0, 1)), b = RunShearTests(SmallScene(0.0, 2));
+  const auto a = RunShearTests(SmallShearCell(0.0, 1)), b = RunShearTests(SmallShearCell(0.0, 2));
   const double ra = a.levels[0].pre_shear.tau / a.levels[0].pre_shear.sigma;
   const double rb = b.levels[0].pre_shear.tau / b.levels[0].pre_shear.sigma;
   const auto ca = CirclesOf(a), cb = CirclesOf(b);
@@ -85,7 +70,7 @@ TEST(ShearCellMaterial, WallTestObeysTheCoulombBound) {
   // Non-cohesive spheres sliding on a flat wall: each contact's tangential force is at most mu
   // times its normal force, so tau_w / sigma_w <= mu_w = 0.5 (5 % allowed for the stress noise of
   // the lid: sigma is the mean of the forces on the two layers). Rolling lets it be well below mu.
-  ShearCellScene s = SmallScene(0.0);
+  ShearCellScene s = SmallShearCell(0.0);
   s.procedure.wall_stresses = {1000};
   s.procedure.wall_strain_per_point = 0.2;
   const ShearTestResult r = RunShearTests(s);

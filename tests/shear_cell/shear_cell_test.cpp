@@ -10,6 +10,7 @@
 
 #include "silo/core/error.hpp"
 #include "silo/hopper/shear_cell.hpp"
+#include "small_cell.hpp"
 #include "silo/hopper/shear_cell_io.hpp"
 #include "silo/tomas/shear_test.hpp"
 #include "silo/tomas/shear_test_evaluation.hpp"
@@ -19,31 +20,16 @@ namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
-ShearCellScene SmallScene(double cohesion) {
-  ShearCellScene s;
-  s.name = "test cell";
-  s.particle_material = {"particle", 10e6, 0.3, 1190};
-  s.wall_material = {"wall", 10e6, 0.3, 1190};
-  s.diameter_min = s.diameter_max = 1e-3;
-  s.particle_particle = {0.5, 0.5, 0.0, cohesion};
-  s.particle_wall = s.particle_particle;
-  s.time.step_fraction = 0.15;
-  s.cell.width_diameters = 6;
-  s.cell.height_diameters = 8;
-  s.procedure.pre_shear_stresses = {1000};
-  s.procedure.pre_shear_strain = 0.3;
-  s.procedure.failure_strain = 0.08;
-  return s;
-}
+using testing::SmallShearCell;
 
 const ShearTestResult& NonCohesive() {
-  static const ShearTestResult r = RunShearTests(SmallScene(0.0));
+  static const ShearTestResult r = RunShearTests(SmallShearCell(0.0));
   return r;
 }
 const ShearTestResult& Cohesive() {
   // k = 0.2 MJ/m^3: the sjkr pull-off force at the equilibrium overlap (k pi R delta_eq, ~2e-3 N)
   // is about twice the load per contact at 1 kPa (sigma d^2 = 1e-3 N).
-  static const ShearTestResult r = RunShearTests(SmallScene(0.2e6));
+  static const ShearTestResult r = RunShearTests(SmallShearCell(0.2e6));
   return r;
 }
 
@@ -58,7 +44,7 @@ TEST(ShearCell, InertialNumber) {
   EXPECT_DOUBLE_EQ(InertialNumber(1.0, 1e-3, 1000.0, 1000.0), 1e-3);
   EXPECT_NEAR(ShearSpeedForInertialNumber(1e-3, 0.01, 1e-3, 1000.0, 1000.0), 0.01, 1e-15);
   // Faster than quasi-static is refused unless asked for, with the reason.
-  ShearCellScene s = SmallScene(0.0);
+  ShearCellScene s = SmallShearCell(0.0);
   s.procedure.inertial_number = 2e-3;
   std::string error;
   EXPECT_FALSE(s.IsValid(&error));

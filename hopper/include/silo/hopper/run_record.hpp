@@ -13,6 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "silo/dem/time_step.hpp"
+#include "silo/hopper/hopper_run.hpp"
+#include "silo/hopper/scene.hpp"
+
 namespace silo::hopper {
 
 struct RunRecord {
@@ -52,6 +56,13 @@ struct RunRecord {
   /// The work of the run: particle_steps, or particles x steps for records that predate it.
   double Work() const { return particle_steps > 0 ? particle_steps : double(particles) * double(steps); }
 };
+
+/// The part of a run's record that every engine fills the same way: from the scene, the run's
+/// measured summary, its time-step report and the wall top and outlet-zone height [m] it used.
+/// The caller adds what only it knows: the stationary window's reason, the settling, the packing,
+/// threads, removed mass, the engine and its block.
+RunRecord RecordOfRun(const HopperScene& scene, const RunSummary& summary, const dem::TimeStepReport& report,
+                      double wall_top, double zone_height);
 
 std::string RunRecordJson(const RunRecord& record);  ///< summary.json text (2-space indent)
 RunRecord ParseRunRecord(const std::string& text, const std::string& source);
