@@ -6,6 +6,8 @@ add_library(silo_hopper
   src/hopper_builder.cpp
   src/slot_hopper.cpp
   src/hopper_run.cpp
+  src/run_checkpoint.cpp
+  src/discharge_measurement.cpp
   src/cohesion_runner.cpp
   src/run_cache.cpp
   src/run_fit.cpp

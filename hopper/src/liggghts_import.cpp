@@ -16,11 +16,7 @@
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/csv.hpp"
 #include "silo/core/error.hpp"
-#include "silo/dem/analysis/coarse_graining.hpp"
-#include "silo/dem/analysis/flow_state.hpp"
-#include "silo/dem/analysis/outlet_meter.hpp"
-#include "silo/dem/analysis/plane_coarse_graining.hpp"
-#include "silo/dem/analysis/vtk_writer.hpp"
+#include "silo/hopper/discharge_measurement.hpp"
 #include "silo/hopper/hopper_builder.hpp"
 #include "silo/hopper/scene_io.hpp"
 
@@ -102,9 +98,10 @@ ParticleView View(const LiggghtsDumpFrame& f) {
   return v;
 }
 
-int GridBins(double extent, double bin) {  // as hopper_run.cpp
-  const double bins = extent / bin;
-  return bins >= 4000.0 ? 4000 : std::max(4, static_cast<int>(bins >= 0 ? bins : 0.0));
+double TotalMass(const LiggghtsDumpFrame& f) {
+  double m = 0;
+  for (double mass : f.mass) m += mass;
+  return m;
 }
 
 std::int64_t ReadStepFile(const std::string& path) {
@@ -115,196 +112,6 @@ std::int64_t ReadStepFile(const std::string& path) {
     throw InputError({path, 1}, "", Abbreviate(text), "must hold one step number >= 0");
   return static_cast<std::int64_t>(std::llround(v));
 }
-
-// The measurements of one run over the frames: the same state and order as HopperRunner
-// (hopper_run.cpp): outputs and end condition at the start of each interval, a sample at its end.
-class FrameMeasurer {
- public:
-  FrameMeasurer(const HopperScene& scene, const LiggghtsDeckInfo& info, std::string dir)
-      : scene_(scene),
-        info_(info),
-        dir_(std::move(dir)),
-        zone_{0.0, scene.geometry.OutletRadius(), scene.output.zone_height * scene.particles.MeanDiameter(),
-              scene.geometry.IsSlot() ? dem::analysis::OutletShape::kSlot : dem::analysis::OutletShape::kDisc,
-              scene.geometry.depth},
-        counter_(zone_),
-        no_flow_(scene.discharge.no_flow_velocity, scene.discharge.no_flow_hold),
-        pvd_(dir_ + "/particles.pvd") {
-    bins_ = scene.geometry.IsSlot() ? 2 * scene.output.radial_bins : scene.output.radial_bins;
-    interval_ = double(info.sample_steps) * info.time_step;
-    field_times_ = scene.output.field_times;
-    std::sort(field_times_.begin(), field_times_.end());
-  }
-
-  void Open(const LiggghtsDumpFrame& f) {
-    initial_mass_ = 0;
-    for (double m : f.mass) initial_mass_ += m;
-    counter_.Update(View(f));
-  }
-
-  // Outputs due at t and the end condition (empty: go on), as HopperRunner::Discharge.
-  std::string AtIntervalStart(double t, const LiggghtsDumpFrame& f) {
-    WriteOutputsAt(t, f);
-    return EndCondition(t, f);
-  }
-
-  void Sample(double t, const LiggghtsDumpFrame& f) {
-    const ParticleView view = View(f);
-    const auto sample = dem::analysis::MeasureOutletZone(view, zone_);
-    const double crossed = counter_.Update(view);
-    const auto [sum, count] = scene_.geometry.IsSlot() ? dem::analysis::SampleSlotProfile(view, zone_, bins_)
-                                                       : dem::analysis::SampleRadialProfile(view, zone_, bins_);
-    profile_sum_.insert(profile_sum_.end(), sum.begin(), sum.end());
-    profile_n_.insert(profile_n_.end(), count.begin(), count.end());
-    double vm = 0;
-    for (double vz : f.vz) vm += -vz;
-    vm = f.size() > 0 ? vm / double(f.size()) : 0.0;
-    if (double(f.size()) >= scene_.discharge.empty_fraction * double(info_.particles)) no_flow_.Update(t, vm);
-    ts_.push_back(t);
-    v_out_.push_back(sample.v_outlet);
-    mass_flow_.push_back(crossed / interval_);
-    discharged_.push_back(counter_.total_mass());
-    left_.push_back(double(f.size()));
-    solid_.push_back(sample.solid_fraction);
-    v_mean_.push_back(vm);
-    in_zone_.push_back(double(sample.particles_in_zone));
-  }
-
-  // The summary and the profile, as HopperRunner::Finish; returns the JSON to extend.
-  nlohmann::json Finish(RunSummary& out, const LiggghtsDumpFrame& last) {
-    out.arched = no_flow_.arched();
-    out.arched_at = no_flow_.arched_at();
-    out.particles = info_.particles;
-    dem::analysis::StationaryWindowOptions wopt;
-    wopt.min_duration = ts_.empty() ? 0.0 : std::max(10.0 * interval_, 0.2 * ts_.back());
-    const auto window = dem::analysis::DetectStationaryWindow(ts_, v_out_, wopt);
-    out.stationary_found = window.found && !out.arched;
-    const bool slot = scene_.geometry.IsSlot();
-    CsvWriter profile = slot ? CsvWriter({"x", "x_over_half_width", "v_axial", "samples"})
-                             : CsvWriter({"r", "v_axial", "samples"});
-    if (out.stationary_found) {
-      out.stationary_start = window.t_start;
-      out.stationary_end = window.t_end;
-      double mf = 0, sf = 0;
-      for (std::size_t i = window.first; i <= window.last; ++i) {
-        mf += mass_flow_[i];
-        sf += solid_[i];
-      }
-      const double n = double(window.last - window.first + 1);
-      out.v_outlet_steady = window.mean;
-      out.mass_flow_steady = mf / n;
-      out.outlet_porosity = 1.0 - sf / n;
-      const double v76 = std::tanh(1.0) * window.mean;
-      for (std::size_t i = 0; i < ts_.size(); ++i)
-        if (v_out_[i] >= v76) {
-          const double v0 = i > 0 ? v_out_[i - 1] : 0.0, t0 = i > 0 ? ts_[i - 1] : 0.0;
-          out.t76_measured = t0 + (ts_[i] - t0) * (v76 - v0) / (v_out_[i] - v0);
-          break;
-        }
-      for (int k = 0; k < bins_; ++k) {
-        double sum = 0, count = 0;
-        for (std::size_t i = window.first; i <= window.last; ++i) {
-          sum += profile_sum_[i * bins_ + k];
-          count += profile_n_[i * bins_ + k];
-        }
-        if (slot) {
-          const double x = -zone_.outlet_radius + (k + 0.5) * 2.0 * zone_.outlet_radius / bins_;
-          profile.AddRow({x, x / zone_.outlet_radius, count > 0 ? sum / count : 0.0, count});
-        } else {
-          profile.AddRow({(k + 0.5) * zone_.outlet_radius / bins_, count > 0 ? sum / count : 0.0, count});
-        }
-      }
-    }
-    profile.Write(dir_ + (slot ? "/slot_profile.csv" : "/radial_profile.csv"));
-    CsvWriter csv({"t", "v_outlet", "mass_flow", "discharged_mass", "particles_left", "outlet_solid_fraction",
-                   "v_mean_axial", "particles_in_zone"});
-    for (std::size_t i = 0; i < ts_.size(); ++i)
-      csv.AddRow({ts_[i], v_out_[i], mass_flow_[i], discharged_[i], left_[i], solid_[i], v_mean_[i], in_zone_[i]});
-    csv.Write(dir_ + "/timeseries.csv");
-    out.discharged_mass = counter_.total_mass();
-    out.initial_mass = initial_mass_;
-    out.remaining_mass = 0;
-    for (double m : last.mass) out.remaining_mass += m;
-    nlohmann::json window_json =
-        out.stationary_found ? nlohmann::json{{"t_start", out.stationary_start}, {"t_end", out.stationary_end}}
-                             : nlohmann::json{{"found", false}, {"reason", out.arched ? "arched" : window.reason}};
-    return window_json;
-  }
-
-  std::size_t samples() const { return ts_.size(); }
-
- private:
-  std::string EndCondition(double t, const LiggghtsDumpFrame& f) const {
-    const auto& d = scene_.discharge;
-    if (t >= d.max_time - 0.5 * interval_) return "max_time reached";
-    if (f.size() == 0) return "hopper empty";
-    if (d.end == DischargeEnd::kEmpty && double(f.size()) < d.empty_fraction * double(info_.particles))
-      return "hopper empty (below empty_fraction)";
-    if (no_flow_.arched() && d.end != DischargeEnd::kTime)
-      return fmt::format("arched at t = {:.4g} s (no flow for {} s)", no_flow_.arched_at(), d.no_flow_hold);
-    if (d.end == DischargeEnd::kStationary && ts_.size() > 20) {
-      dem::analysis::StationaryWindowOptions w;
-      w.min_duration = d.stationary_duration;
-      const auto window = dem::analysis::DetectStationaryWindow(ts_, v_out_, w);
-      if (window.found && window.last + 3 >= ts_.size()) return "stationary flow reached";
-    }
-    return "";
-  }
-
-  void WriteOutputsAt(double t, const LiggghtsDumpFrame& f) {
-    const double snap = scene_.output.snapshot_interval;
-    if (snap > 0 && t >= next_snapshot_ - 1e-12) {
-      const std::string name = fmt::format("particles_{:05d}.vtu", snapshot_index_++);
-      dem::analysis::WriteParticlesVtu(dir_ + "/" + name, View(f));
-      pvd_.Add(t, name);
-      next_snapshot_ += snap;
-      if (!(next_snapshot_ > t - 1e-12)) next_snapshot_ = (std::floor(t / snap) + 1.0) * snap;
-    }
-    while (next_field_ < field_times_.size() && t >= field_times_[next_field_] - 0.5 * interval_) {
-      const double d = scene_.particles.MeanDiameter();
-      const std::string path = dir_ + fmt::format("/fields_t{:.4f}.csv", field_times_[next_field_]);
-      ++next_field_;
-      if (scene_.geometry.IsSlot()) {
-        dem::analysis::PlaneGrid grid;
-        grid.x_max = scene_.geometry.TopRadius();
-        grid.x_min = -grid.x_max;
-        grid.width = scene_.output.field_width * d;
-        grid.x_bins = GridBins(grid.x_max - grid.x_min, 0.5 * d);
-        grid.z_min = 0.0;
-        grid.z_max = std::max(info_.wall_top, 4 * grid.width);
-        grid.z_bins = GridBins(grid.z_max, 0.5 * d);
-        grid.depth = scene_.geometry.depth;
-        dem::analysis::CoarseGrainPlane(View(f), grid).WriteCsv(path);
-        continue;
-      }
-      dem::analysis::AxisymmetricGrid grid;
-      grid.r_max = scene_.geometry.TopRadius();
-      grid.width = scene_.output.field_width * d;
-      grid.r_bins = GridBins(grid.r_max, 0.5 * d);
-      grid.z_min = 0.0;
-      grid.z_max = std::max(info_.wall_top, 4 * grid.width);
-      grid.z_bins = GridBins(grid.z_max, 0.5 * d);
-      dem::analysis::CoarseGrain(View(f), grid).WriteCsv(path);
-    }
-  }
-
-  const HopperScene& scene_;
-  const LiggghtsDeckInfo& info_;
-  std::string dir_;
-  dem::analysis::OutletZone zone_;
-  dem::analysis::OutletCrossingCounter counter_;
-  dem::analysis::NoFlowDetector no_flow_;
-  dem::analysis::PvdSeries pvd_;
-  int bins_ = 10;
-  double interval_ = 0;
-  std::vector<double> field_times_;
-  std::size_t next_field_ = 0;
-  double next_snapshot_ = 0;
-  std::uint64_t snapshot_index_ = 0;
-  double initial_mass_ = 0;
-  std::vector<double> ts_, v_out_, mass_flow_, discharged_, left_, solid_, v_mean_, in_zone_;
-  std::vector<double> profile_sum_, profile_n_;
-};
 
 }  // namespace
 
@@ -393,7 +200,10 @@ RunSummary ImportLiggghtsRun(const std::string& deck_dir, const std::string& out
   fs::create_directories(out_dir);
   WriteHopperVtp(out_dir + "/hopper.vtp", scene, info.wall_top);
 
-  FrameMeasurer m(scene, info, out_dir);
+  // The same measurement as a silo run (DischargeMeasurement), in the same order: outputs and the
+  // end condition at the start of each interval, a sample at its end.
+  DischargeMeasurement m(scene, info.particles, double(info.sample_steps) * info.time_step, out_dir);
+  OutputSchedule outputs;
   RunSummary out;
   double particle_steps = double(info.particles) * double(open_step);  // the settle kept every particle
   LiggghtsDumpFrame frame;
@@ -404,12 +214,14 @@ RunSummary ImportLiggghtsRun(const std::string& deck_dir, const std::string& out
   }
   if (k == paths.size() || frame.step != open_step)
     throw Error(fmt::format("{}: no frame at the opening step {} (open_step.txt)", deck_dir + "/frames", open_step));
-  m.Open(frame);
+  m.Open(View(frame));
+  out.initial_mass = TotalMass(frame);
   std::int64_t last_step = frame.step;
   std::string end;
   for (;;) {
     const double t = double(frame.step - open_step) * info.time_step;
-    end = m.AtIntervalStart(t, frame);
+    m.WriteOutputsAt(t, View(frame), info.wall_top, outputs);
+    end = m.EndCondition(t, frame.size());
     if (!end.empty()) break;
     if (++k >= paths.size()) {
       end = "LIGGGHTS stopped before silo's end condition (last frame)";
@@ -422,11 +234,14 @@ RunSummary ImportLiggghtsRun(const std::string& deck_dir, const std::string& out
     particle_steps += double(frame.size()) * double(info.sample_steps);
     frame = std::move(next);
     last_step = frame.step;
-    m.Sample(double(frame.step - open_step) * info.time_step, frame);
+    m.Sample(double(frame.step - open_step) * info.time_step, View(frame));
   }
   out.completed = true;
   out.end_reason = end;
-  const nlohmann::json window = m.Finish(out, frame);
+  out.particles = info.particles;
+  const std::string stationary_reason = m.Finish(out);
+  m.series().WriteTimeseries(out_dir + "/timeseries.csv");
+  out.remaining_mass = TotalMass(frame);
 
   double lig_wall = 0;
   nlohmann::json wall_json = nullptr;
@@ -446,7 +261,7 @@ RunSummary ImportLiggghtsRun(const std::string& deck_dir, const std::string& out
   RunRecord r = RecordOfRun(scene, out, info.time_step_report, info.wall_top,
                             scene.output.zone_height * scene.particles.MeanDiameter());
   r.engine = "liggghts";
-  if (!out.stationary_found && window.contains("reason")) r.stationary_reason = window.at("reason").get<std::string>();
+  r.stationary_reason = stationary_reason;
   r.settle_steps = open_step;
   r.settled = settled;
   r.settle_time = double(open_step) * info.time_step;
@@ -461,7 +276,7 @@ RunSummary ImportLiggghtsRun(const std::string& deck_dir, const std::string& out
                      {"contact_area", info.contact_area},
                      {"curvature_deg", info.curvature_deg},
                      {"not_represented", info.missing},
-                     {"frames", m.samples() + 1},
+                     {"frames", m.series().size() + 1},
                      {"import_wall_time_s", import_wall}}
           .dump();
   WriteRunRecord(r, out_dir + "/summary.json");
