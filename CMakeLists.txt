@@ -29,7 +29,7 @@ find_package(Threads REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(tomas)
-add_subdirectory(dem/analysis)
+add_subdirectory(analysis)
 if(SILO_WITH_DEM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dem/CMakeLists.txt)
   add_subdirectory(dem)
   add_subdirectory(hopper)

@@ -26,4 +26,4 @@ add_library(silo_hopper
   src/liggghts_engine.cpp)
 add_library(silo::hopper ALIAS silo_hopper)
 target_include_directories(silo_hopper PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(silo_hopper PUBLIC silo::dem silo::dem_analysis silo::calibration silo::tomas silo::core PRIVATE fmt::fmt nlohmann_json::nlohmann_json Threads::Threads silo::warnings)
+target_link_libraries(silo_hopper PUBLIC silo::dem silo::analysis silo::calibration silo::tomas silo::core PRIVATE fmt::fmt nlohmann_json::nlohmann_json Threads::Threads silo::warnings)

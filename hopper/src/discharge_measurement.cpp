@@ -7,14 +7,13 @@
 #include <limits>
 
 #include "silo/core/csv.hpp"
-#include "silo/dem/analysis/coarse_graining.hpp"
-#include "silo/dem/analysis/plane_coarse_graining.hpp"
+#include "silo/analysis/coarse_graining.hpp"
 
 namespace silo::hopper {
 
 namespace {
 
-using dem::analysis::ParticleView;
+using analysis::ParticleView;
 
 // Bins of the coarse-graining grids: one per `bin` over `extent`, at least 4, at most 4000 (the
 // scene's bounds keep real hoppers far below; the cap keeps the grid's size bounded regardless).
@@ -23,9 +22,9 @@ int GridBins(double extent, double bin) {
   return bins >= 4000.0 ? 4000 : std::max(4, static_cast<int>(bins >= 0 ? bins : 0.0));
 }
 
-dem::analysis::OutletZone ZoneOf(const HopperScene& scene) {
+analysis::OutletZone ZoneOf(const HopperScene& scene) {
   return {0.0, scene.geometry.OutletRadius(), scene.output.zone_height * scene.particles.MeanDiameter(),
-          scene.geometry.IsSlot() ? dem::analysis::OutletShape::kSlot : dem::analysis::OutletShape::kDisc,
+          scene.geometry.IsSlot() ? analysis::OutletShape::kSlot : analysis::OutletShape::kDisc,
           scene.geometry.depth};
 }
 
@@ -71,10 +70,10 @@ void DischargeMeasurement::Open(const ParticleView& particles) { counter_.Update
 
 void DischargeMeasurement::Sample(double t, const ParticleView& particles) {
   DischargeSeries& s = series_;
-  const auto sample = dem::analysis::MeasureOutletZone(particles, zone_);
+  const auto sample = analysis::MeasureOutletZone(particles, zone_);
   const double crossed = counter_.Update(particles);
-  const auto [sum, count] = scene_.geometry.IsSlot() ? dem::analysis::SampleSlotProfile(particles, zone_, bins_)
-                                                     : dem::analysis::SampleRadialProfile(particles, zone_, bins_);
+  const auto [sum, count] = scene_.geometry.IsSlot() ? analysis::SampleSlotProfile(particles, zone_, bins_)
+                                                     : analysis::SampleRadialProfile(particles, zone_, bins_);
   s.profile_sum.insert(s.profile_sum.end(), sum.begin(), sum.end());
   s.profile_n.insert(s.profile_n.end(), count.begin(), count.end());
   const double vm = MeanDownwardVelocity(particles.vz);
@@ -101,9 +100,9 @@ std::string DischargeMeasurement::EndCondition(double t, std::size_t particles_l
   if (no_flow_.arched() && d.end != DischargeEnd::kTime)
     return fmt::format("arched at t = {:.4g} s (no flow for {} s)", no_flow_.arched_at(), d.no_flow_hold);
   if (d.end == DischargeEnd::kStationary && series_.size() > 20) {
-    dem::analysis::StationaryWindowOptions w;
+    analysis::StationaryWindowOptions w;
     w.min_duration = d.stationary_duration;
-    const auto window = dem::analysis::DetectStationaryWindow(series_.t, series_.v_outlet, w);
+    const auto window = analysis::DetectStationaryWindow(series_.t, series_.v_outlet, w);
     if (window.found && window.last + 3 >= series_.size()) return "stationary flow reached";
   }
   return "";
@@ -121,7 +120,7 @@ void DischargeMeasurement::WriteOutputsAt(double t, const ParticleView& particle
       per_particle = contacts();
       view.contacts = per_particle;
     }
-    dem::analysis::WriteParticlesVtu(dir_ + "/" + name, view);
+    analysis::WriteParticlesVtu(dir_ + "/" + name, view);
     pvd_.Add(t, name);
     schedule.pvd_times.push_back(t);
     schedule.pvd_files += name + "\n";
@@ -140,7 +139,7 @@ void DischargeMeasurement::WriteFields(double field_time, const ParticleView& pa
   const double width = scene_.output.field_width * d;
   const double z_max = std::max(wall_top, 4 * width);
   if (scene_.geometry.IsSlot()) {
-    dem::analysis::PlaneGrid grid;
+    analysis::PlaneGrid grid;
     grid.x_max = scene_.geometry.TopRadius();
     grid.x_min = -grid.x_max;
     grid.width = width;
@@ -149,17 +148,17 @@ void DischargeMeasurement::WriteFields(double field_time, const ParticleView& pa
     grid.z_max = z_max;
     grid.z_bins = GridBins(grid.z_max, 0.5 * d);
     grid.depth = scene_.geometry.depth;
-    dem::analysis::CoarseGrainPlane(particles, grid).WriteCsv(path);
+    analysis::CoarseGrainPlane(particles, grid).WriteCsv(path);
     return;
   }
-  dem::analysis::AxisymmetricGrid grid;
+  analysis::AxisymmetricGrid grid;
   grid.r_max = scene_.geometry.TopRadius();
   grid.width = width;
   grid.r_bins = GridBins(grid.r_max, 0.5 * d);
   grid.z_min = 0.0;
   grid.z_max = z_max;
   grid.z_bins = GridBins(grid.z_max, 0.5 * d);
-  dem::analysis::CoarseGrain(particles, grid).WriteCsv(path);
+  analysis::CoarseGrain(particles, grid).WriteCsv(path);
 }
 
 std::string DischargeMeasurement::Finish(RunSummary& out) const {
@@ -168,9 +167,9 @@ std::string DischargeMeasurement::Finish(RunSummary& out) const {
   out.arched_at = no_flow_.arched_at();
   // A steady value needs a steady stretch: at least 10 samples and a fifth of the discharge
   // (bursty cohesive flows otherwise yield a window of a few samples at the very end).
-  dem::analysis::StationaryWindowOptions wopt;
+  analysis::StationaryWindowOptions wopt;
   wopt.min_duration = s.t.empty() ? 0.0 : std::max(10.0 * interval_, 0.2 * s.t.back());
-  const auto window = dem::analysis::DetectStationaryWindow(s.t, s.v_outlet, wopt);
+  const auto window = analysis::DetectStationaryWindow(s.t, s.v_outlet, wopt);
   out.stationary_found = window.found && !out.arched;
   const bool slot = scene_.geometry.IsSlot();
   CsvWriter profile = slot ? CsvWriter({"x", "x_over_half_width", "v_axial", "samples"})

@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "silo/core/error.hpp"
-#include "silo/dem/analysis/vtk_writer.hpp"
+#include "silo/analysis/vtk_writer.hpp"
 #include "silo/dem/insertion.hpp"
 #include "silo/dem/time_step.hpp"
 #include "slot_hopper.hpp"
@@ -93,9 +93,9 @@ std::vector<std::pair<double, double>> HopperProfile(const HopperScene& s, doubl
 void WriteHopperVtp(const std::string& path, const HopperScene& scene, double wall_top) {
   const HopperGeometry& g = scene.geometry;
   if (g.IsSlot())
-    dem::analysis::WriteExtrudedProfilesVtp(path, slot::WallProfiles(g, wall_top), -0.5 * g.depth, 0.5 * g.depth);
+    analysis::WriteExtrudedProfilesVtp(path, slot::WallProfiles(g, wall_top), -0.5 * g.depth, 0.5 * g.depth);
   else
-    dem::analysis::WriteRevolvedSurfaceVtp(path, HopperProfile(scene, wall_top));
+    analysis::WriteRevolvedSurfaceVtp(path, HopperProfile(scene, wall_top));
 }
 
 HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string& failure_dump_path,

@@ -27,7 +27,7 @@ namespace silo::hopper {
 namespace {
 
 namespace fs = std::filesystem;
-using dem::analysis::ParticleView;
+using analysis::ParticleView;
 using Clock = std::chrono::steady_clock;
 
 ParticleView View(const dem::Particles& p) {

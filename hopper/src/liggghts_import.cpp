@@ -25,7 +25,7 @@ namespace silo::hopper {
 namespace {
 
 namespace fs = std::filesystem;
-using dem::analysis::ParticleView;
+using analysis::ParticleView;
 
 // Splits a line into whitespace-separated words (views into `line`).
 std::vector<std::string_view> Words(std::string_view line) {

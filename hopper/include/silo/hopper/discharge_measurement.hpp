@@ -2,7 +2,7 @@
 // series, the outlet profile, the no-flow detector, the end condition, the field and snapshot
 // outputs, and the steady values of the finished run. silo's own runs (hopper_run.cpp) and the
 // import of a LIGGGHTS run (liggghts_import.cpp) both measure through this one class, on
-// particle arrays (dem::analysis::ParticleView), so that the two engines' outputs are the same
+// particle arrays (analysis::ParticleView), so that the two engines' outputs are the same
 // measurement of the same quantities in the same order: outputs and the end condition at the start
 // of each sample interval (DischargeMeasurement::WriteOutputsAt, EndCondition), a sample at its
 // end (Sample), the steady values and the profile once at the end (Finish).
@@ -16,10 +16,10 @@
 #include <string>
 #include <vector>
 
-#include "silo/dem/analysis/flow_state.hpp"
-#include "silo/dem/analysis/outlet_meter.hpp"
-#include "silo/dem/analysis/particle_view.hpp"
-#include "silo/dem/analysis/vtk_writer.hpp"
+#include "silo/analysis/flow_state.hpp"
+#include "silo/analysis/outlet_meter.hpp"
+#include "silo/analysis/particle_view.hpp"
+#include "silo/analysis/vtk_writer.hpp"
 #include "silo/hopper/hopper_run.hpp"
 #include "silo/hopper/scene.hpp"
 
@@ -68,15 +68,15 @@ class DischargeMeasurement {
   DischargeMeasurement(const HopperScene& scene, std::size_t particles, double interval, std::string dir);
 
   /// At the opening: the crossing counter's reference positions.
-  void Open(const dem::analysis::ParticleView& particles);
+  void Open(const analysis::ParticleView& particles);
   /// One sample at time t since the opening, at the end of an interval.
-  void Sample(double t, const dem::analysis::ParticleView& particles);
+  void Sample(double t, const analysis::ParticleView& particles);
   /// Why the discharge ends at t ("" = go on): max_time, empty, arched, stationary.
   std::string EndCondition(double t, std::size_t particles_left) const;
   /// Snapshots and coarse-grained fields due at t, advancing `schedule`. `wall_top` [m] bounds the
   /// field grid; `contacts` (optional) gives each particle's number of touching contacts for the
   /// snapshot, computed only when one is due.
-  void WriteOutputsAt(double t, const dem::analysis::ParticleView& particles, double wall_top,
+  void WriteOutputsAt(double t, const analysis::ParticleView& particles, double wall_top,
                       OutputSchedule& schedule,
                       const std::function<std::vector<std::uint32_t>()>& contacts = {});
   /// The steady values (window, flows, porosity, t76), arched; writes radial_profile.csv or
@@ -84,9 +84,9 @@ class DischargeMeasurement {
   std::string Finish(RunSummary& out) const;
 
   const DischargeSeries& series() const { return series_; }
-  const dem::analysis::OutletZone& zone() const { return zone_; }
-  const dem::analysis::OutletCrossingCounter& counter() const { return counter_; }
-  const dem::analysis::NoFlowDetector& no_flow() const { return no_flow_; }
+  const analysis::OutletZone& zone() const { return zone_; }
+  const analysis::OutletCrossingCounter& counter() const { return counter_; }
+  const analysis::NoFlowDetector& no_flow() const { return no_flow_; }
   int profile_bins() const { return bins_; }
   double discharged_mass() const { return counter_.total_mass(); }
 
@@ -97,7 +97,7 @@ class DischargeMeasurement {
                bool arched, const OutputSchedule& schedule);
 
  private:
-  void WriteFields(double field_time, const dem::analysis::ParticleView& particles, double wall_top) const;
+  void WriteFields(double field_time, const analysis::ParticleView& particles, double wall_top) const;
 
   const HopperScene& scene_;
   std::string dir_;
@@ -105,10 +105,10 @@ class DischargeMeasurement {
   double interval_;
   int bins_;
   std::vector<double> field_times_;  // sorted
-  dem::analysis::OutletZone zone_;
-  dem::analysis::OutletCrossingCounter counter_;
-  dem::analysis::NoFlowDetector no_flow_;
-  dem::analysis::PvdSeries pvd_;
+  analysis::OutletZone zone_;
+  analysis::OutletCrossingCounter counter_;
+  analysis::NoFlowDetector no_flow_;
+  analysis::PvdSeries pvd_;
   DischargeSeries series_;
 };
 

@@ -3,7 +3,7 @@
 // Contract. ImportLiggghtsRun(deck_dir, out_dir) reads the deck's scene.toml, silo_deck.json,
 // open_step.txt, settled.txt, wall_time.json and the text dumps frames/frame_<step>.dump (one per
 // sample interval from the opening of the outlet, `dump custom` with the columns id type x y z vx
-// vy vz omegax omegay omegaz radius mass), measures every frame with dem/analysis exactly as
+// vy vz omegax omegay omegaz radius mass), measures every frame with analysis/ exactly as
 // `silo dem run` measures its samples (outlet zone, crossing counter, radial or slot profile,
 // no-flow detector, stationary window, end condition), and writes the same files as a silo run
 // (hopper_run.hpp): timeseries.csv, radial_profile.csv or slot_profile.csv, fields_t*.csv,

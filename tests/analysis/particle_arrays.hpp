@@ -4,9 +4,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "silo/dem/analysis/particle_view.hpp"
+#include "silo/analysis/particle_view.hpp"
 
-namespace silo::dem::analysis::testing {
+namespace silo::analysis::testing {
 
 struct ParticleArrays {
   std::vector<double> x, y, z, vx, vy, vz, radius, mass, wx, wy, wz;
@@ -29,4 +29,4 @@ struct ParticleArrays {
   }
 };
 
-}  // namespace silo::dem::analysis::testing
+}  // namespace silo::analysis::testing

@@ -1,4 +1,4 @@
-#include "silo/dem/analysis/outlet_meter.hpp"
+#include "silo/analysis/outlet_meter.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include "silo/core/error.hpp"
 #include "silo/core/validation.hpp"
 
-namespace silo::dem::analysis {
+namespace silo::analysis {
 
 bool OutletZone::IsValid(std::string* error) const {
   return Check(error, std::isfinite(outlet_z), "outlet_z", outlet_z, "must be finite [m]") &&
@@ -140,4 +140,4 @@ double RadialProfile::MeanVelocity(int k) const {
   return count_[k] > 0 ? sum_[k] / double(count_[k]) : 0.0;
 }
 
-}  // namespace silo::dem::analysis
+}  // namespace silo::analysis

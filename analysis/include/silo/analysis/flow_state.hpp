@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace silo::dem::analysis {
+namespace silo::analysis {
 
 struct StationaryWindowOptions {
   double relative_band = 0.10;     ///< allowed |v_smooth - mean| / mean [-]
@@ -56,4 +56,4 @@ class NoFlowDetector {
   bool arched_ = false;
 };
 
-}  // namespace silo::dem::analysis
+}  // namespace silo::analysis

@@ -1,10 +1,10 @@
-#include "silo/dem/analysis/particle_view.hpp"
+#include "silo/analysis/particle_view.hpp"
 
 #include <string>
 
 #include "silo/core/error.hpp"
 
-namespace silo::dem::analysis {
+namespace silo::analysis {
 
 void ParticleView::Validate() const {
   const std::size_t n = radius.size();
@@ -27,4 +27,4 @@ void ParticleView::Validate() const {
   check(contacts.size(), "contacts", true);
 }
 
-}  // namespace silo::dem::analysis
+}  // namespace silo::analysis

@@ -6,13 +6,13 @@
 #include "particle_arrays.hpp"
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/error.hpp"
-#include "silo/dem/analysis/vtk_writer.hpp"
+#include "silo/analysis/vtk_writer.hpp"
 
-namespace silo::dem::analysis {
+namespace silo::analysis {
 namespace {
 
 std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / "silo_dem_analysis_test" / name).string();
+  return (std::filesystem::temp_directory_path() / "silo_analysis_test" / name).string();
 }
 
 TEST(Vtk, WritesParticlesSurfaceAndSeries) {
@@ -52,4 +52,4 @@ TEST(Vtk, WritesParticlesSurfaceAndSeries) {
 }
 
 }  // namespace
-}  // namespace silo::dem::analysis
+}  // namespace silo::analysis

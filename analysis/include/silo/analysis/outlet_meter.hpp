@@ -18,9 +18,9 @@
 #include <unordered_set>
 #include <vector>
 
-#include "silo/dem/analysis/particle_view.hpp"
+#include "silo/analysis/particle_view.hpp"
 
-namespace silo::dem::analysis {
+namespace silo::analysis {
 
 enum class OutletShape : std::uint8_t { kDisc, kSlot };
 
@@ -104,4 +104,4 @@ class RadialProfile {
   std::vector<std::size_t> count_;
 };
 
-}  // namespace silo::dem::analysis
+}  // namespace silo::analysis

@@ -1,4 +1,4 @@
-#include "silo/dem/analysis/vtk_writer.hpp"
+#include "silo/analysis/vtk_writer.hpp"
 
 #include <fmt/format.h>
 
@@ -9,7 +9,7 @@
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/error.hpp"
 
-namespace silo::dem::analysis {
+namespace silo::analysis {
 
 namespace {
 
@@ -138,4 +138,4 @@ void PvdSeries::Add(double time, const std::string& relative_file) {
   WriteFileAtomically(path_, out);
 }
 
-}  // namespace silo::dem::analysis
+}  // namespace silo::analysis

@@ -1,5 +1,5 @@
 // Outlet meters on prescribed particle motions with known answers.
-#include "silo/dem/analysis/outlet_meter.hpp"
+#include "silo/analysis/outlet_meter.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include "particle_arrays.hpp"
 #include "silo/core/error.hpp"
 
-namespace silo::dem::analysis {
+namespace silo::analysis {
 namespace {
 
 using testing::ParticleArrays;
@@ -137,4 +137,4 @@ TEST(OutletMeter, RejectsBadZoneAndMismatchedArrays) {
 }
 
 }  // namespace
-}  // namespace silo::dem::analysis
+}  // namespace silo::analysis

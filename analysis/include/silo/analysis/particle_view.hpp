@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <span>
 
-namespace silo::dem::analysis {
+namespace silo::analysis {
 
 struct ParticleView {
   std::span<const double> x, y, z;
@@ -24,4 +24,4 @@ struct ParticleView {
   void Validate() const;
 };
 
-}  // namespace silo::dem::analysis
+}  // namespace silo::analysis

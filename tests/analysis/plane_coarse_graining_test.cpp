@@ -1,6 +1,6 @@
 // Plane-flow (x-z) coarse-grained fields of the slot hopper, on a known lattice and on rigid
 // motions, as the axisymmetric fields are tested (coarse_graining_test.cpp).
-#include "silo/dem/analysis/plane_coarse_graining.hpp"
+#include "silo/analysis/coarse_graining.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include "particle_arrays.hpp"
 #include "silo/core/error.hpp"
 
-namespace silo::dem::analysis {
+namespace silo::analysis {
 namespace {
 
 using testing::ParticleArrays;
@@ -118,4 +118,4 @@ TEST(PlaneCoarseGraining, BadGridIsRejected) {
 }
 
 }  // namespace
-}  // namespace silo::dem::analysis
+}  // namespace silo::analysis

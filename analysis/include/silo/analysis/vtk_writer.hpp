@@ -13,9 +13,9 @@
 #include <utility>
 #include <vector>
 
-#include "silo/dem/analysis/particle_view.hpp"
+#include "silo/analysis/particle_view.hpp"
 
-namespace silo::dem::analysis {
+namespace silo::analysis {
 
 /// Writes a .vtu snapshot of the particles.
 void WriteParticlesVtu(const std::string& path, const ParticleView& particles);
@@ -41,4 +41,4 @@ class PvdSeries {
   std::vector<std::pair<double, std::string>> entries_;
 };
 
-}  // namespace silo::dem::analysis
+}  // namespace silo::analysis

@@ -1,4 +1,4 @@
-#include "silo/dem/analysis/flow_state.hpp"
+#include "silo/analysis/flow_state.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include "silo/core/error.hpp"
 #include "silo/core/validation.hpp"
 
-namespace silo::dem::analysis {
+namespace silo::analysis {
 
 bool StationaryWindowOptions::IsValid(std::string* error) const {
   return Check(error, relative_band > 0 && relative_band < 1, "relative_band", relative_band,
@@ -115,4 +115,4 @@ bool NoFlowDetector::Update(double t, double v) {
   return arched_;
 }
 
-}  // namespace silo::dem::analysis
+}  // namespace silo::analysis

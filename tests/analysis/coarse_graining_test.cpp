@@ -1,5 +1,5 @@
 // Coarse-grained fields on a known lattice packing and on rigid-body motions.
-#include "silo/dem/analysis/coarse_graining.hpp"
+#include "silo/analysis/coarse_graining.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 
 #include "particle_arrays.hpp"
 
-namespace silo::dem::analysis {
+namespace silo::analysis {
 namespace {
 
 using testing::ParticleArrays;
@@ -93,4 +93,4 @@ TEST(CoarseGraining, MassIsConservedOnTheGrid) {
 }
 
 }  // namespace
-}  // namespace silo::dem::analysis
+}  // namespace silo::analysis

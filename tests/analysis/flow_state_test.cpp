@@ -1,4 +1,4 @@
-#include "silo/dem/analysis/flow_state.hpp"
+#include "silo/analysis/flow_state.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 
 #include "silo/core/error.hpp"
 
-namespace silo::dem::analysis {
+namespace silo::analysis {
 namespace {
 
 TEST(StationaryWindow, FindsThePlateauOfARiseAndEmptying) {
@@ -58,4 +58,4 @@ TEST(NoFlowDetector, PaperCriterionNeedsTheFullHoldTime) {
 }
 
 }  // namespace
-}  // namespace silo::dem::analysis
+}  // namespace silo::analysis
