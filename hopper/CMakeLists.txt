@@ -3,6 +3,7 @@
 add_library(silo_hopper
   src/scene.cpp
   src/scene_io.cpp
+  src/scene_variants.cpp
   src/hopper_builder.cpp
   src/slot_hopper.cpp
   src/hopper_run.cpp

@@ -8,7 +8,7 @@
 #include "silo/core/input_table.hpp"
 #include "silo/core/units.hpp"
 #include "silo/core/validation.hpp"
-#include "silo/hopper/cohesion_runner.hpp"
+#include "silo/hopper/scene_variants.hpp"
 #include "silo/hopper/run_pool.hpp"
 #include "silo/hopper/scene_io.hpp"
 

@@ -7,7 +7,7 @@
 #include "silo/calibration/outflow_curve.hpp"
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/csv.hpp"
-#include "silo/hopper/cohesion_runner.hpp"
+#include "silo/hopper/scene_variants.hpp"
 
 namespace silo::hopper {
 

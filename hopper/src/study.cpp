@@ -17,7 +17,7 @@
 #include "silo/core/error.hpp"
 #include "silo/core/input_table.hpp"
 #include "silo/core/units.hpp"
-#include "silo/hopper/cohesion_runner.hpp"
+#include "silo/hopper/scene_variants.hpp"
 #include "silo/hopper/run_cache.hpp"
 #include "silo/hopper/run_fit.hpp"
 #include "silo/hopper/run_pool.hpp"
@@ -134,28 +134,11 @@ Study ReadStudy(const std::string& path) {
   return s;
 }
 
-HopperScene WithOutlet(const HopperScene& scene, double b) {
-  HopperScene s = scene;
-  const double dh = 0.5 * (scene.geometry.outlet_diameter - b) / std::tan(scene.geometry.half_angle);
-  s.geometry.outlet_diameter = b;
-  s.geometry.cone_height = scene.geometry.cone_height + dh;  // same top, same half-angle
-  if (s.fill.height > 0) s.fill.height += dh;                 // same fill level
-  return s;
-}
-
 HopperScene ApplyCase(const HopperScene& base, const StudyCase& c) {
   HopperScene s = base;
   if (c.cohesion_energy_density) s = WithCohesion(s, *c.cohesion_energy_density, true);
   if (c.outlet_diameter) s = WithOutlet(s, *c.outlet_diameter);
-  if (c.youngs_modulus) {
-    const double ratio = *c.youngs_modulus / s.materials.at(s.MaterialIndex(s.particles.material)).youngs_modulus;
-    for (auto& m : s.materials) m.youngs_modulus = *c.youngs_modulus;
-    if (c.rescale_cohesion) {  // same sjkr pull-off force: pull-off ~ k^3 / E^2
-      const double f = std::cbrt(ratio * ratio);
-      s.particle_particle.cohesion_energy_density *= f;
-      s.particle_wall.cohesion_energy_density *= f;
-    }
-  }
+  if (c.youngs_modulus) s = WithYoungsModulus(s, *c.youngs_modulus, c.rescale_cohesion);
   if (c.step_fraction) {
     s.time.step.reset();
     s.time.step_fraction = *c.step_fraction;

@@ -18,7 +18,7 @@
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/csv.hpp"
 #include "silo/core/error.hpp"
-#include "silo/hopper/cohesion_runner.hpp"
+#include "silo/hopper/scene_variants.hpp"
 #include "silo/hopper/run_fit.hpp"
 #include "silo/hopper/run_record.hpp"
 #include "silo/hopper/scene_io.hpp"

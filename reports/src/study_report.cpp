@@ -11,7 +11,7 @@
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/csv.hpp"
 #include "silo/core/error.hpp"
-#include "silo/hopper/cohesion_runner.hpp"
+#include "silo/hopper/scene_variants.hpp"
 #include "silo/hopper/scene_io.hpp"
 #include "silo/hopper/study.hpp"
 #include "silo/reports/html_report.hpp"

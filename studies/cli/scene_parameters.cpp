@@ -2,7 +2,7 @@
 
 #include "silo/core/error.hpp"
 #ifdef SILO_HAVE_DEM
-#include "silo/hopper/cohesion_runner.hpp"
+#include "silo/hopper/scene_variants.hpp"
 #include "silo/hopper/scene_io.hpp"
 #endif
 

@@ -162,7 +162,7 @@ TEST(SceneIo, SlotSceneAndItsErrors) {
 }  // namespace
 }  // namespace silo::hopper
 
-#include "silo/hopper/cohesion_runner.hpp"
+#include "silo/hopper/scene_variants.hpp"
 
 namespace silo::hopper {
 namespace {

@@ -10,7 +10,7 @@
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/constants.hpp"
 #include "silo/core/csv.hpp"
-#include "silo/hopper/cohesion_runner.hpp"
+#include "silo/hopper/scene_variants.hpp"
 #include "silo/hopper/hopper_run.hpp"
 #include "silo/hopper/scene_io.hpp"
 #include "test_paths.hpp"

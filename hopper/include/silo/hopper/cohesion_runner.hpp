@@ -10,6 +10,7 @@
 
 #include "silo/calibration/cohesion_fit.hpp"
 #include "silo/hopper/scene.hpp"
+#include "silo/hopper/scene_variants.hpp"
 #include "silo/tomas/outflow_parameters.hpp"
 
 namespace silo::hopper {
@@ -25,14 +26,7 @@ struct CohesionRunnerOptions {
   double bulk_upper = 0.7;
 };
 
-/// TOMAS parameters matching a scene (geometry, particles, air), with the given bulk porosity.
-tomas::OutflowParameters TomasParametersOf(const HopperScene& scene, double porosity);
-
 /// A runner that runs `scene` with k for each replicate seed (cached) and averages the results.
 calibration::CohesionRunner MakeDemCohesionRunner(const HopperScene& scene, CohesionRunnerOptions options);
-
-/// The scene with cohesion energy density k applied (particle-particle, and particle-wall if
-/// wall_cohesion_follows); a scene with cohesion_model "none" gets "sjkr".
-HopperScene WithCohesion(const HopperScene& scene, double k, bool wall_cohesion_follows);
 
 }  // namespace silo::hopper

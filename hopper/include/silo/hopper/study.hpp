@@ -56,6 +56,7 @@
 #include "silo/hopper/outlet_reduction.hpp"
 #include "silo/hopper/run_cache.hpp"
 #include "silo/hopper/scene.hpp"
+#include "silo/hopper/scene_variants.hpp"
 #include "silo/hopper/study_shear_test.hpp"
 
 namespace silo::hopper {
@@ -125,10 +126,9 @@ struct FillCheck {
 
 Study ReadStudy(const std::string& path);
 
-/// The base scene with a case's overrides; an outlet change keeps the cone top and the half-angle
-/// (the cone extends downwards), as the paper's outlet reduction does.
+/// The base scene with a case's overrides (through scene_variants: k, then the outlet, then the
+/// modulus, then the rest).
 HopperScene ApplyCase(const HopperScene& base, const StudyCase& c);
-HopperScene WithOutlet(const HopperScene& scene, double outlet_diameter);
 
 struct CaseResult {
   std::string name;
