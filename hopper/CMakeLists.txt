@@ -14,8 +14,6 @@ add_library(silo_hopper
   src/run_fit.cpp
   src/run_record.cpp
   src/cohesion_calibration.cpp
-  src/study.cpp
-  src/study_shear_test.cpp
   src/run_pool.cpp
   src/outlet_reduction.cpp
   src/arching_calibration.cpp

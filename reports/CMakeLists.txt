@@ -8,6 +8,6 @@ add_library(silo_reports
   src/shear_test_report.cpp)
 add_library(silo::reports ALIAS silo_reports)
 target_include_directories(silo_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(silo_reports PUBLIC silo::core silo::hopper
+target_link_libraries(silo_reports PUBLIC silo::core silo::hopper silo::studies
   PRIVATE silo::calibration silo::tomas fmt::fmt nlohmann_json::nlohmann_json silo::warnings)
 target_compile_definitions(silo_reports PRIVATE SILO_VERSION="${PROJECT_VERSION}")

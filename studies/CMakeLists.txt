@@ -1,4 +1,14 @@
-# The `silo` command-line program (build/bin/silo); scenes and studies are data files here.
+# silo::studies - what a user runs: a study file's cases, outlet reduction, fill check,
+# speed-vs-error and shear tests over the experiment's runs (hopper/), with the run cache; and the
+# `silo` command-line program (build/bin/silo, cli/). Scenes and studies are data files here.
+if(TARGET silo::hopper)  # studies run DEM (SILO_WITH_DEM)
+  add_library(silo_studies src/study.cpp src/study_shear_test.cpp)
+  add_library(silo::studies ALIAS silo_studies)
+  target_include_directories(silo_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(silo_studies PUBLIC silo::hopper silo::calibration silo::tomas silo::core
+    PRIVATE fmt::fmt nlohmann_json::nlohmann_json silo::warnings)
+endif()
+
 set(SILO_CLI_SOURCES
   cli/main.cpp
   cli/outflow_flags.cpp
@@ -13,6 +23,6 @@ target_link_libraries(silo PRIVATE silo::calibration silo::tomas silo::core CLI1
 if(TARGET silo::hopper)  # the DEM modules (SILO_WITH_DEM)
   target_sources(silo PRIVATE cli/dem_command.cpp cli/dem_run_command.cpp cli/dem_shear_test_command.cpp cli/dem_liggghts_command.cpp cli/calibrate_cohesion_command.cpp
     cli/report_command.cpp cli/study_command.cpp)
-  target_link_libraries(silo PRIVATE silo::dem silo::hopper silo::reports)
+  target_link_libraries(silo PRIVATE silo::dem silo::hopper silo::studies silo::reports)
   target_compile_definitions(silo PRIVATE SILO_HAVE_DEM)
 endif()

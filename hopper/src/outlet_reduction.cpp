@@ -11,7 +11,7 @@
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/units.hpp"
 #include "silo/hopper/scene_io.hpp"
-#include "silo/hopper/study.hpp"  // WithOutlet
+#include "silo/hopper/scene_variants.hpp"
 
 namespace silo::hopper {
 

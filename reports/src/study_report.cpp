@@ -13,7 +13,7 @@
 #include "silo/core/error.hpp"
 #include "silo/hopper/scene_variants.hpp"
 #include "silo/hopper/scene_io.hpp"
-#include "silo/hopper/study.hpp"
+#include "silo/studies/study.hpp"
 #include "silo/reports/html_report.hpp"
 #include "silo/reports/run_report.hpp"
 #include "silo/reports/svg_plot.hpp"
@@ -184,8 +184,8 @@ void AddSpeedVsError(HtmlReport& report, const json& sve, const std::string& sou
 std::map<std::string, hopper::HopperScene> CaseScenes(const std::string& study_file) {
   std::map<std::string, hopper::HopperScene> scenes;
   try {
-    const hopper::Study definition = hopper::ReadStudy(study_file);
-    for (const hopper::StudyCase& c : definition.cases) scenes[c.name] = hopper::ApplyCase(definition.base, c);
+    const studies::Study definition = studies::ReadStudy(study_file);
+    for (const studies::StudyCase& c : definition.cases) scenes[c.name] = studies::ApplyCase(definition.base, c);
   } catch (const Error&) {
   }
   return scenes;

@@ -8,7 +8,7 @@
 
 #include "commands.hpp"
 #include "silo/core/error.hpp"
-#include "silo/hopper/study.hpp"
+#include "silo/studies/study.hpp"
 
 namespace silo::cli {
 namespace {
@@ -22,7 +22,7 @@ struct StudyOptions {
 };
 
 void Run(const StudyOptions& o) {
-  hopper::Study study = hopper::ReadStudy(o.study);
+  studies::Study study = studies::ReadStudy(o.study);
   study.fill_check_cases = o.check_fill;
   const std::string out = o.out.empty() ? "out/" + study.name : o.out;
   // A study always reuses and resumes what its folder holds; --resume also insists that there is
@@ -31,7 +31,7 @@ void Run(const StudyOptions& o) {
     throw InputError(InputLocation{}, "--resume", out,
                      "no study to resume in this folder (it has no runs/ or shear_tests/); leave out --resume to "
                      "start one");
-  const hopper::StudyResult r = hopper::RunStudy(study, out, !o.quiet);
+  const studies::StudyResult r = studies::RunStudy(study, out, !o.quiet);
   std::cout << fmt::format("study {}: {} DEM runs, {} reused from the cache, {:.0f} s, {} at a time; "
                            "{:.3g} particle-steps in {}/runs\n", study.name, r.dem_runs, r.cached_runs,
                            r.wall_time_s, study.jobs, r.particle_steps, out);

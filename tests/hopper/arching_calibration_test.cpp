@@ -12,10 +12,12 @@
 #include <fstream>
 
 #include "silo/hopper/scene_io.hpp"
-#include "silo/hopper/study.hpp"
+#include "silo/studies/study.hpp"
 
 namespace silo::hopper {
 namespace {
+
+using namespace silo::studies;  // the study that drives these runs
 
 const std::string kScene = std::string(SILO_TEST_DATA_DIR) + "/hopper/tiny_cohesive.toml";
 

@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "silo/hopper/scene_io.hpp"
-#include "silo/hopper/study.hpp"
+#include "silo/hopper/scene_variants.hpp"
 #include "test_paths.hpp"
 
 namespace silo::hopper {

@@ -15,10 +15,12 @@
 #include "silo/hopper/run_record.hpp"
 #include "silo/hopper/liggghts_import.hpp"
 #include "silo/hopper/scene_io.hpp"
-#include "silo/hopper/study.hpp"
+#include "silo/studies/study.hpp"
 
 namespace silo::hopper {
 namespace {
+
+using namespace silo::studies;  // the study that drives these runs
 
 namespace fs = std::filesystem;
 const std::string kData = std::string(SILO_TEST_DATA_DIR) + "/liggghts/";

@@ -12,7 +12,7 @@
 
 #include "silo/core/atomic_file.hpp"
 #include "headless_chromium.hpp"
-#include "silo/hopper/study.hpp"
+#include "silo/studies/study.hpp"
 
 namespace silo::reports {
 namespace {
@@ -29,8 +29,8 @@ TEST(StudyReport, TwoCasesSideBySideWithTable2AndNoBadValues) {
                                     << "[[case]]\nname = \"strong\"\ncohesion_energy_density = 3e5\n"
                                     << "[shear_test]\nscene = \"" << SILO_SOURCE_DIR
                                     << "/tests/data/hopper/tiny_shear.toml\"\ncases = [\"strong\"]\n";
-  const hopper::Study study = hopper::ReadStudy((dir / "study.toml").string());
-  hopper::RunStudy(study, (dir / "out").string(), false);
+  const studies::Study study = studies::ReadStudy((dir / "study.toml").string());
+  studies::RunStudy(study, (dir / "out").string(), false);
   WriteStudyReport((dir / "out").string(), (dir / "out/report.html").string());
   const std::string html = ReadFile((dir / "out/report.html").string());
   int svgs = 0;

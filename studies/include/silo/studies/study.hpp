@@ -57,9 +57,13 @@
 #include "silo/hopper/run_cache.hpp"
 #include "silo/hopper/scene.hpp"
 #include "silo/hopper/scene_variants.hpp"
-#include "silo/hopper/study_shear_test.hpp"
+#include "silo/studies/study_shear_test.hpp"
 
-namespace silo::hopper {
+namespace silo::studies {
+
+using hopper::BminResult;
+using hopper::BminSpec;
+using hopper::RunEngine;
 
 struct StudyCase {
   std::string name;
@@ -166,4 +170,4 @@ struct StudyResult {
 /// Runs (or reuses) everything and writes DIR/study.json; DIR/runs/<hash>/ hold the runs.
 StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progress);
 
-}  // namespace silo::hopper
+}  // namespace silo::studies

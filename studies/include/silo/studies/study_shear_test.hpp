@@ -29,7 +29,12 @@
 #include "silo/hopper/shear_cell.hpp"
 #include "silo/tomas/critical_outlet.hpp"
 
-namespace silo::hopper {
+namespace silo::studies {
+
+using hopper::HopperScene;
+using hopper::RunSlots;
+using hopper::ShearCellGeometry;
+using hopper::ShearProcedure;
 
 struct ShearTestSpec {
   std::string scene_path;             ///< the shear-cell scene file (cell and procedure)
@@ -85,4 +90,4 @@ std::vector<ShearTestCaseResult> RunShearTestStep(const ShearTestSpec& spec,
 /// The study.json entry of one result.
 std::string ShearTestCaseJson(const ShearTestCaseResult& r);
 
-}  // namespace silo::hopper
+}  // namespace silo::studies

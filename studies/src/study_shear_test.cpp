@@ -1,4 +1,4 @@
-#include "silo/hopper/study_shear_test.hpp"
+#include "silo/studies/study_shear_test.hpp"
 
 #include <fmt/format.h>
 
@@ -16,7 +16,9 @@
 #include "silo/hopper/shear_cell_io.hpp"
 #include "silo/tomas/shear_test_material.hpp"
 
-namespace silo::hopper {
+namespace silo::studies {
+
+using namespace hopper;  // a study is made of the experiment's scenes and runs
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -236,4 +238,4 @@ std::string ShearTestCaseJson(const ShearTestCaseResult& r) {
   return j.dump();
 }
 
-}  // namespace silo::hopper
+}  // namespace silo::studies

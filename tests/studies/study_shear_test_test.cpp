@@ -9,9 +9,11 @@
 
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/error.hpp"
-#include "silo/hopper/study.hpp"
+#include "silo/studies/study.hpp"
 
-namespace silo::hopper {
+namespace silo::studies {
+
+using namespace hopper;
 namespace {
 
 namespace fs = std::filesystem;
@@ -96,4 +98,4 @@ TEST(StudyShearTest, BadSectionsNameTheKey) {
 }
 
 }  // namespace
-}  // namespace silo::hopper
+}  // namespace silo::studies

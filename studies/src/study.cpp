@@ -1,4 +1,4 @@
-#include "silo/hopper/study.hpp"
+#include "silo/studies/study.hpp"
 
 #include <fmt/format.h>
 
@@ -27,7 +27,9 @@
 #include "silo/tomas/outflow_prediction.hpp"
 #include "silo/hopper/scene_io.hpp"
 
-namespace silo::hopper {
+namespace silo::studies {
+
+using namespace hopper;  // a study is made of the experiment's scenes and runs
 
 namespace fs = std::filesystem;
 
@@ -554,4 +556,4 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
   return result;
 }
 
-}  // namespace silo::hopper
+}  // namespace silo::studies

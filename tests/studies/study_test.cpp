@@ -1,6 +1,6 @@
 // Studies: the file format, outlet reduction at constant half-angle, and a tiny real study whose
 // rerun is served entirely from the run cache.
-#include "silo/hopper/study.hpp"
+#include "silo/studies/study.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +14,9 @@
 #include "silo/core/error.hpp"
 #include "silo/hopper/scene_io.hpp"
 
-namespace silo::hopper {
+namespace silo::studies {
+
+using namespace hopper;
 namespace {
 
 const std::string kStudies = std::string(SILO_SOURCE_DIR) + "/studies/";
@@ -126,4 +128,4 @@ TEST(Study, TinyBisectionStudyAndItsCachedRerun) {
 }
 
 }  // namespace
-}  // namespace silo::hopper
+}  // namespace silo::studies
