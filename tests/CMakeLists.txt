@@ -1,8 +1,8 @@
-# GoogleTest suites, one folder per module. Each test binary is build/bin/test_<name>.
+# GoogleTest suites, one folder per module (a module's sub-suites in sub-folders: tomas/jenike,
+# hopper/shear_cell, hopper/liggghts). Each test binary is build/bin/test_<name>.
 add_subdirectory(core)
 add_subdirectory(tomas)
 add_subdirectory(cli)
-add_subdirectory(jenike)
 add_subdirectory(calibration)
 add_subdirectory(analysis)
 if(TARGET silo::dem AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dem/CMakeLists.txt)
@@ -11,8 +11,6 @@ endif()
 if(TARGET silo::hopper)
   add_subdirectory(hopper)
   add_subdirectory(studies)
-  add_subdirectory(shear_cell)
   add_subdirectory(reports)
   add_subdirectory(fuzz)
-  add_subdirectory(liggghts)
 endif()

@@ -11,3 +11,5 @@ add_test(NAME hopper.slot_restart_bit_identical
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/restart_test.sh $<TARGET_FILE:silo>
           ${PROJECT_SOURCE_DIR}/studies/scenes/small_slot.toml ${CMAKE_BINARY_DIR}/slot_restart_test)
 set_tests_properties(hopper.slot_restart_bit_identical PROPERTIES LABELS hopper TIMEOUT 300)
+add_subdirectory(shear_cell)  # the virtual shear tester (hopper/shear_cell*)
+add_subdirectory(liggghts)    # LIGGGHTS as the second engine (hopper/liggghts_*)

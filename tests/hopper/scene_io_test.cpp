@@ -17,7 +17,7 @@ using testing::kScenes;
 TEST(SceneIo, ShippedScenesParseAndValidate) {
   for (const auto& entry : std::filesystem::directory_iterator(kScenes)) {
     if (entry.path().extension() != ".toml") continue;
-    // Shear-cell scenes (shear_*.toml) are their own format, read by shear_cell_io (tests/shear_cell).
+    // Shear-cell scenes (shear_*.toml) are their own format, read by shear_cell_io (tests/hopper/shear_cell).
     if (entry.path().filename().string().rfind("shear_", 0) == 0) continue;
     EXPECT_NO_THROW(ReadScene(entry.path().string())) << entry.path();
   }
