@@ -11,6 +11,7 @@ endif()
 
 set(SILO_CLI_SOURCES
   cli/main.cpp
+  cli/common_options.cpp
   cli/outflow_flags.cpp
   cli/tomas_command.cpp
   cli/calibrate_command.cpp

@@ -16,6 +16,7 @@
 #include "silo/core/input_table.hpp"
 #include "silo/core/units.hpp"
 #include "silo/core/validation.hpp"
+#include "silo/hopper/cohesion_runner.hpp"
 #include "silo/hopper/scene_variants.hpp"
 
 namespace silo::hopper {
@@ -179,6 +180,26 @@ std::string CohesionFitJson(const calibration::CohesionFitResult& r, int replica
       {"within_budget", r.within_budget}, {"note", r.note}, {"final_run", RunJson(r.final_run)},
       {"runs", runs}};
   return j.dump();
+}
+
+std::vector<calibration::CohesionFitResult> CalibrateCohesion(const CohesionCalibrationStudy& study,
+                                                              const HopperScene& scene,
+                                                              const calibration::CohesionTarget& target,
+                                                              const std::string& cache_dir, int threads,
+                                                              bool fit_tomas) {
+  CohesionRunnerOptions options;
+  options.cache_dir = cache_dir;
+  options.threads = threads;
+  options.wall_cohesion_follows = study.wall_cohesion_follows;
+  options.replicates = study.replicates;
+  options.fit_tomas = study.MatchesTomas() || fit_tomas;
+  options.bulk_lower = study.bulk_lower;
+  options.bulk_upper = study.bulk_upper;
+  const calibration::CohesionRunner runner = MakeDemCohesionRunner(scene, options);
+  std::vector<calibration::CohesionFitResult> results;
+  if (study.strategy != "direct") results.push_back(calibration::FitCohesionSurrogate(runner, target, study.fit));
+  if (study.strategy != "surrogate") results.push_back(calibration::FitCohesionDirect(runner, target, study.fit));
+  return results;
 }
 
 }  // namespace silo::hopper

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "common_options.hpp"
 #include "silo/calibration/cohesion_fit.hpp"
 #include "silo/calibration/discharge_rate.hpp"
 #include "silo/calibration/outflow_curve.hpp"
@@ -22,7 +23,6 @@
 #include "silo/core/validation.hpp"
 #include "silo/hopper/arching_calibration.hpp"
 #include "silo/hopper/cohesion_calibration.hpp"
-#include "silo/hopper/cohesion_runner.hpp"
 #include "silo/hopper/scene_io.hpp"
 
 namespace silo::cli {
@@ -47,7 +47,7 @@ void RunArching(const Options& o) {
   const nlohmann::json out = nlohmann::json::parse(hopper::ArchingCalibrationJson(study, r, o.study));
   WriteFileAtomically(o.out + "/cohesion_fit.json", out.dump(2) + "\n");
   if (o.json) {
-    std::cout << out.dump(2) << "\n";
+    PrintJson(out);
     return;
   }
   std::cout << fmt::format("target b_min/b = {:.3g} +- {:.3g} by outlet reduction (b = {:.4g} m)\n",
@@ -74,26 +74,15 @@ void Run(const Options& o) {
       hopper::BuildCohesionTarget(study, scene, o.targets, o.target_mass_flow, o.target_b_min, &target_text);
   const nlohmann::json target_json = nlohmann::json::parse(target_text);
 
-  hopper::CohesionRunnerOptions runner_options;
-  runner_options.cache_dir = o.out + "/runs";
-  runner_options.threads = o.threads;
-  runner_options.wall_cohesion_follows = study.wall_cohesion_follows;
-  runner_options.replicates = study.replicates;
-  runner_options.fit_tomas = study.MatchesTomas() || o.target_b_min.has_value();
-  runner_options.bulk_lower = study.bulk_lower;
-  runner_options.bulk_upper = study.bulk_upper;
-  const calibration::CohesionRunner runner = hopper::MakeDemCohesionRunner(scene, runner_options);
-
   nlohmann::json out = {{"study", o.study}, {"scene", study.scene_path}, {"target_curves", o.targets},
                         {"replicates", study.replicates}, {"target", target_json},
                         {"results", nlohmann::json::array()}};
-  std::vector<calibration::CohesionFitResult> results;
-  if (study.strategy != "direct") results.push_back(calibration::FitCohesionSurrogate(runner, target, study.fit));
-  if (study.strategy != "surrogate") results.push_back(calibration::FitCohesionDirect(runner, target, study.fit));
+  const std::vector<calibration::CohesionFitResult> results =
+      hopper::CalibrateCohesion(study, scene, target, o.out + "/runs", o.threads, o.target_b_min.has_value());
   for (const auto& r : results) out["results"].push_back(nlohmann::json::parse(hopper::CohesionFitJson(r, study.replicates)));
   WriteFileAtomically(o.out + "/cohesion_fit.json", out.dump(2) + "\n");
   if (o.json) {
-    std::cout << out.dump(2) << "\n";
+    PrintJson(out);
     return;
   }
   std::cout << "target (" << o.targets.size() << " curve(s)):";
@@ -136,10 +125,10 @@ void RegisterCalibrateCohesionCommand(CLI::App& calibrate) {
                   "target b_min/b by outlet reduction (overrides the study's b_min_over_b; study target kind\n"
                   "\"b_min_by_outlet_reduction\": the k at which the outlet reduction gives this b_min/b)")
       ->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--out", o->out, "output folder: runs/ (cached DEM runs) and cohesion_fit.json");
-  cmd->add_option("--threads", o->threads, "OpenMP threads per DEM run")->check(CLI::Range(1, 1024));
-  cmd->add_flag("--json", o->json, "print the results as JSON");
-  cmd->callback([o] { Run(*o); });
+  AddOutOption(*cmd, o->out, "output folder: runs/ (cached DEM runs) and cohesion_fit.json");
+  AddThreadsOption(*cmd, o->threads, "OpenMP threads per DEM run");
+  AddJsonFlag(*cmd, o->json, "print the results as JSON");
+  SetRun(*cmd, o, Run);
 }
 
 }  // namespace silo::cli

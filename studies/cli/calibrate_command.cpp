@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "common_options.hpp"
 #include "scene_parameters.hpp"
 #include "outflow_flags.hpp"
 #include "silo/calibration/tomas_fit.hpp"
@@ -98,7 +99,7 @@ void Run(const CalibrateTomasOptions& o) {
     if (o.b_min_reduction) others["outlet_reduction"] = *o.b_min_reduction;
     j["b_min_other_sources"] = others;
     if (!o.csv.empty()) j["csv"] = o.csv;
-    std::cout << j.dump(2) << "\n";
+    PrintJson(j);
     return;
   }
   std::cout << fmt::format("TOMAS fit of {} ({} points, loss {}, noise {:.3g} m/s {})\n", o.curve,
@@ -169,8 +170,8 @@ void RegisterCalibrateCommand(CLI::App& app) {
       "b_min from an outlet-reduction study [m], reported side by side");
   cmd->add_option("--csv", o->csv, "write the data and fitted curve: columns t [s], v, v_fit, "
                                    "residual [m/s]");
-  cmd->add_flag("--json", o->json, "print the results as a JSON object");
-  cmd->callback([o] { Run(*o); });
+  AddJsonFlag(*cmd, o->json, "print the results as a JSON object");
+  SetRun(*cmd, o, Run);
 }
 
 }  // namespace silo::cli

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "common_options.hpp"
 #include "silo/core/csv.hpp"
 #include "silo/core/error.hpp"
 #include "silo/dem/benchmark_scene.hpp"
@@ -59,7 +60,7 @@ void RunContactCurve(CurveFlags f) {
         {"diameter", f.options.diameter},
         {"max_overlap", f.options.max_overlap_fraction * 0.5 * f.options.diameter},
         {"levels", levels}};
-    std::cout << j.dump(2) << "\n";
+    PrintJson(j);
     return;
   }
   std::cout << fmt::format("contact curve ({}), d = {:.4g} m, E = {:.4g} Pa, nu = {:.3g}\n",
@@ -118,7 +119,7 @@ void RunBench(BenchFlags f) {
             {"time_step_fraction", r.time_step.fraction},
             {"impact_stiffness", r.time_step.impact_stiffness}});
   if (f.json) {
-    std::cout << j.dump(2) << "\n";
+    PrintJson(j);
     return;
   }
   std::cout << fmt::format("silo dem bench: {} scene, {} particles, {} thread(s), {} steps\n",
@@ -170,8 +171,8 @@ void RegisterDemCommand(CLI::App& app) {
   c->add_option("--speed", curve->options.speed,
                 "approach/separation speed for the damping term [m/s] (default 0.01)");
   c->add_option("--points", curve->options.points, "points per branch (default 200)");
-  c->add_flag("--json", curve->json, "print a JSON summary");
-  c->callback([curve] { RunContactCurve(*curve); });
+  AddJsonFlag(*c, curve->json, "print a JSON summary");
+  SetRun(*c, curve, RunContactCurve);
 
   auto bench = std::make_shared<BenchFlags>();
   CLI::App* b = dem->add_subcommand(
@@ -181,7 +182,7 @@ void RegisterDemCommand(CLI::App& app) {
       "hopper (conical hopper discharging). Reports particle-steps per second and memory.\n"
       "JSON keys: particle_steps_per_second, bytes_per_particle, particles, threads, ...");
   b->add_option("--particles", bench->options.particles, "number of spheres N (default 20000)");
-  b->add_option("--threads", bench->options.threads, "OpenMP threads (default 1)");
+  AddThreadsOption(*b, bench->options.threads, "OpenMP threads (default 1)");
   b->add_option("--steps", bench->options.steps, "timed steps (default 200)");
   b->add_option("--warmup", bench->options.warmup_steps, "untimed steps first (default 20)");
   b->add_option("--scene", bench->scene, "packing or hopper")
@@ -192,8 +193,8 @@ void RegisterDemCommand(CLI::App& app) {
   b->add_option("--liggghts-data", bench->liggghts_data,
                 "also write the scene's initial state as a LIGGGHTS read_data file (and its box and "
                 "hopper geometry [m] in the JSON)");
-  b->add_flag("--json", bench->json, "print the results as a JSON object");
-  b->callback([bench] { RunBench(*bench); });
+  AddJsonFlag(*b, bench->json, "print the results as a JSON object");
+  SetRun(*b, bench, RunBench);
 }
 
 }  // namespace silo::cli

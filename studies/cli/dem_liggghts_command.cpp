@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "common_options.hpp"
 #include "silo/hopper/liggghts_export.hpp"
 #include "silo/hopper/liggghts_import.hpp"
 #include "silo/hopper/scene_io.hpp"
@@ -58,7 +59,7 @@ void RegisterDemLiggghtsCommands(CLI::App& dem) {
       "STL walls, scene.toml, silo_deck.json). Run it with DIR/run.sh N (mpirun -np N liggghts -in in.silo),\n"
       "read it back with silo dem import liggghts DIR --out RUN. See docs/liggghts.md.");
   el->add_option("scene", ex->scene, "scene file (TOML)")->required()->check(CLI::ExistingFile);
-  el->add_option("--out", ex->out, "deck folder")->required();
+  AddOutOption(*el, ex->out, "deck folder")->required();
   el->add_option("--allow-missing", ex->options.allow_missing,
                  "scene features LIGGGHTS cannot represent that may be dropped (recorded in the deck's header): drag")
       ->delimiter(',');
@@ -73,8 +74,8 @@ void RegisterDemLiggghtsCommands(CLI::App& dem) {
                  "fix mesh/surface curvature [deg]: facets meeting at a smaller angle form one surface (0: LIGGGHTS' default)");
   el->add_option("--processes", ex->options.processes, "default MPI process count written into run.sh")
       ->check(CLI::PositiveNumber);
-  el->add_option("--threads", ex->options.threads, "threads for silo's fill")->check(CLI::PositiveNumber);
-  el->callback([ex] { RunExport(*ex); });
+  AddThreadsOption(*el, ex->options.threads, "threads for silo's fill");
+  SetRun(*el, ex, RunExport);
 
   auto im = std::make_shared<ImportFlags>();
   CLI::App* i = dem.add_subcommand("import", "Read another DEM engine's run into silo's outputs.");
@@ -84,8 +85,8 @@ void RegisterDemLiggghtsCommands(CLI::App& dem) {
       "Read the dumps of a LIGGGHTS run of an exported deck and write timeseries.csv, radial_profile.csv (or\n"
       "slot_profile.csv), fields_t*.csv, VTK files and summary.json (engine = \"liggghts\") into --out.");
   il->add_option("dir", im->dir, "deck folder after run.sh")->required()->check(CLI::ExistingDirectory);
-  il->add_option("--out", im->out, "run folder")->required();
-  il->callback([im] { RunImport(*im); });
+  AddOutOption(*il, im->out, "run folder")->required();
+  SetRun(*il, im, RunImport);
 }
 
 }  // namespace silo::cli

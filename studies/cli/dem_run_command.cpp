@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "common_options.hpp"
 #include "silo/core/error.hpp"
 #include "silo/hopper/hopper_builder.hpp"
 #include "silo/hopper/hopper_run.hpp"
@@ -84,10 +85,10 @@ void RegisterDemRunCommand(CLI::App& dem) {
   cmd->add_option("scene", o->scene, "scene file (TOML), e.g. studies/scenes/small_free_flowing.toml")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--out", o->run.out_dir, "output folder (default out/run)");
-  cmd->add_option("--threads", o->run.threads, "OpenMP threads (default 1)")->check(CLI::Range(1, 1024));
+  AddOutOption(*cmd, o->run.out_dir, "output folder (default out/run)");
+  AddThreadsOption(*cmd, o->run.threads, "OpenMP threads (default 1)");
   cmd->add_flag("--resume", o->run.resume, "continue from the last checkpoint in --out");
-  cmd->add_flag("--quiet", o->quiet, "no progress output");
+  AddQuietFlag(*cmd, o->quiet);
   cmd->add_flag("--check", o->check, "read the scene and build the filled hopper, print the estimated cost, run nothing");
   cmd->add_flag("--force", o->run.force,
                 "run even if the estimated cost exceeds 1e13 particle-steps (about a month on one core)");
@@ -102,7 +103,7 @@ void RegisterDemRunCommand(CLI::App& dem) {
                   "--engine liggghts: scene features that may be dropped (drag)")
       ->delimiter(',');
   cmd->add_option("--mpirun-flags", o->liggghts.mpirun_flags, "--engine liggghts: extra mpirun flags (e.g. --oversubscribe)");
-  cmd->callback([o] { Run(*o); });
+  SetRun(*cmd, o, Run);
 }
 
 }  // namespace silo::cli

@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "commands.hpp"
+#include "common_options.hpp"
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/error.hpp"
 #include "silo/hopper/shear_cell.hpp"
@@ -91,14 +92,14 @@ void RegisterDemShearTestCommand(CLI::App& dem) {
                                      "studies/scenes/shear_small_cohesive.toml")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--out", o->out, "output folder (default out/shear_test)");
-  cmd->add_option("--threads", o->threads, "OpenMP threads (default 1)")->check(CLI::Range(1, 1024));
+  AddOutOption(*cmd, o->out, "output folder (default out/shear_test)");
+  AddThreadsOption(*cmd, o->threads, "OpenMP threads (default 1)");
   cmd->add_option("--cohesion", o->cohesion,
                   "override the particle cohesion energy density k [J/m^3] (the wall's too where it equals it)")
       ->check(CLI::Range(0.0, 1e12));
   cmd->add_option("--seed", o->seed, "override the cell's seed (>= 1)")->check(CLI::Range(1, 1 << 30));
-  cmd->add_flag("--quiet", o->quiet, "no progress output");
-  cmd->callback([o] { Run(*o); });
+  AddQuietFlag(*cmd, o->quiet);
+  SetRun(*cmd, o, Run);
 }
 
 }  // namespace silo::cli

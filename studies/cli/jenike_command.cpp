@@ -12,6 +12,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "common_options.hpp"
 #include "silo/core/constants.hpp"
 #include "silo/core/csv.hpp"
 #include "silo/core/error.hpp"
@@ -148,7 +149,7 @@ void RunAnglesOnly(const JenikeOptions& o, tomas::HopperShape shape, double thet
                     {"sigma_1_crit", nullptr},
                     {"sigma_c_crit", nullptr},
                     {"b_min", nullptr}};
-    std::cout << j.dump(2) << "\n";
+    cli::PrintJson(j);
     return;
   }
   std::cout << fmt::format("Jenike flow factor: {} hopper, half-angle {:g} deg, phi_e {:g} deg, phi_x {:g} deg\n",
@@ -268,7 +269,7 @@ std::vector<std::string> WriteCsvOutputs(const JenikeOptions& o, const JenikeInp
   return written;
 }
 
-void PrintJson(const JenikeOptions& o, const JenikeInputs& in, const jk::CriticalOutletResult& r,
+void PrintJenikeJson(const JenikeOptions& o, const JenikeInputs& in, const jk::CriticalOutletResult& r,
                const jk::CriticalOutletOptions& co, tomas::HopperShape shape, const std::vector<std::string>& written) {
   const jk::FlowFunctionFits* fits = &in.fits;
   const std::optional<jk::ShearTestEvaluation>& ev = in.ev;
@@ -338,7 +339,7 @@ void PrintJson(const JenikeOptions& o, const JenikeInputs& in, const jk::Critica
       {"flow_function", ffj},
       {"levels", levels},
       {"files", written}};
-  std::cout << j.dump(2) << "\n";
+  cli::PrintJson(j);
 }
 
 void PrintTable(const JenikeOptions& o, const JenikeInputs& in, const jk::CriticalOutletResult& r,
@@ -429,7 +430,7 @@ void Run(const JenikeOptions& o) {
   const jk::CriticalOutletResult r = jk::ComputeCriticalOutlet(shape, theta, in.material, co);
   const std::vector<std::string> written = WriteCsvOutputs(o, in, r);
   if (o.json)
-    PrintJson(o, in, r, co, shape, written);
+    PrintJenikeJson(o, in, r, co, shape, written);
   else
     PrintTable(o, in, r, co, shape, written);
 }
@@ -500,7 +501,7 @@ void RegisterJenikeCommand(CLI::App& app) {
       "--json", o->json,
       "print a JSON object (flow_factor, mass_flow_limit_deg, sigma_c_crit [Pa], b_min [m], "
       "verdict, ...) instead of the table");
-  cmd->callback([o] { Run(*o); });
+  SetRun(*cmd, o, Run);
 }
 
 }  // namespace silo::cli

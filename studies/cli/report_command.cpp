@@ -5,6 +5,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "common_options.hpp"
 #include "silo/reports/run_report.hpp"
 #include "silo/reports/study_report.hpp"
 
@@ -48,7 +49,7 @@ void RegisterReportCommand(CLI::App& app) {
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--out", o->out,
                   "HTML file to write (default DIR/report.html); written atomically");
-  cmd->callback([o] { Run(*o); });
+  SetRun(*cmd, o, Run);
 }
 
 }  // namespace silo::cli

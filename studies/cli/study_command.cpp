@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "common_options.hpp"
 #include "silo/core/error.hpp"
 #include "silo/studies/study.hpp"
 
@@ -87,15 +88,15 @@ void RegisterStudyCommand(CLI::App& app) {
                "(bisection at constant half-angle). DEM runs are cached in OUT/runs/ by the hash of their\n"
                "inputs: a rerun only runs what changed; an interrupted study resumes.");
   cmd->add_option("study", o->study, "study file (TOML), e.g. studies/paper.toml")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--out", o->out, "output folder (default out/<study name>)");
+  AddOutOption(*cmd, o->out, "output folder (default out/<study name>)");
   cmd->add_flag("--resume", o->resume,
                 "resume the study in OUT, and refuse if OUT holds none (finished runs are always reused and "
                 "interrupted ones resume from their checkpoints; --resume guards against a mistyped --out)");
-  cmd->add_flag("--quiet", o->quiet, "no progress output");
+  AddQuietFlag(*cmd, o->quiet);
   cmd->add_option("--check-fill", o->check_fill,
                   "after the outlet reduction, rerun every outlet evaluated for this [bmin] case with the case's\n"
                   "full fill and report whether the short-fill rule gave the same bracket (repeatable)");
-  cmd->callback([o] { Run(*o); });
+  SetRun(*cmd, o, Run);
 }
 
 }  // namespace silo::cli

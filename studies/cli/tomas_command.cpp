@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "commands.hpp"
+#include "common_options.hpp"
 #include "outflow_flags.hpp"
 #include "silo/core/constants.hpp"
 #include "silo/core/csv.hpp"
@@ -76,7 +77,7 @@ void Run(const TomasOptions& o) {
       j["curve_method"] = curve.method;
       j["cvodes_steps"] = curve.statistics.steps;
     }
-    std::cout << j.dump(2) << "\n";
+    PrintJson(j);
     return;
   }
   std::cout << fmt::format("TOMAS outflow, {} hopper, b = {:.4g} m, half-angle {:.3g} deg, drag {}\n",
@@ -118,8 +119,8 @@ void RegisterTomasCommand(CLI::App& app) {
   cmd->add_option("--solver", opts->solver,
                   "curve solver: auto (closed form where it exists), cvodes (always the ODE)")
       ->check(CLI::IsMember({"auto", "cvodes"}));
-  cmd->add_flag("--json", opts->json, "print the results as a JSON object");
-  cmd->callback([opts] { Run(*opts); });
+  AddJsonFlag(*cmd, opts->json, "print the results as a JSON object");
+  SetRun(*cmd, opts, Run);
 }
 
 }  // namespace silo::cli

@@ -68,4 +68,14 @@ calibration::CohesionTarget BuildCohesionTarget(const CohesionCalibrationStudy& 
 /// cohesion_fit.json's entry of one fit (k, intervals, mismatch, every run).
 std::string CohesionFitJson(const calibration::CohesionFitResult& result, int replicates);
 
+/// The study's strategies ("surrogate", "direct" or "both", in that order) against `target`, each
+/// over DEM runs of `scene` at trial k (replicate seeds, cached in cache_dir by their inputs, so the
+/// two strategies share runs). The runs are fitted with TOMAS when the study matches a TOMAS
+/// quantity or `fit_tomas` is set (a b_min target).
+std::vector<calibration::CohesionFitResult> CalibrateCohesion(const CohesionCalibrationStudy& study,
+                                                              const HopperScene& scene,
+                                                              const calibration::CohesionTarget& target,
+                                                              const std::string& cache_dir, int threads,
+                                                              bool fit_tomas);
+
 }  // namespace silo::hopper
