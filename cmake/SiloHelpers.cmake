@@ -4,6 +4,11 @@ add_library(silo_warnings INTERFACE)
 add_library(silo::warnings ALIAS silo_warnings)
 target_compile_options(silo_warnings INTERFACE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>)
+# CI builds warning-free: every warning of the set above is an error there (SILO_STRICT=1 scripts/test).
+option(SILO_WERROR "Treat the project's warnings as errors" OFF)
+if(SILO_WERROR)
+  target_compile_options(silo_warnings INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-Werror>)
+endif()
 
 # silo_add_test(NAME SOURCES a.cpp b.cpp LIBS silo::tomas [LABELS fast])
 # Builds build/bin/test_NAME from tests and registers each GoogleTest case with ctest.
