@@ -40,7 +40,8 @@ struct AxisymmetricAxis {
   TransverseFrame Frame(const ParticleView& p, std::size_t i) const {
     const double ri = std::hypot(p.x[i], p.y[i]);
     if (!(ri > 0)) return {ri, 0.0, 0.0};
-    return {ri, (p.x[i] * p.vx[i] + p.y[i] * p.vy[i]) / ri, (p.x[i] * p.vy[i] - p.y[i] * p.vx[i]) / ri};
+    return {ri, (p.x[i] * p.vx[i] + p.y[i] * p.vy[i]) / ri,
+            (p.x[i] * p.vy[i] - p.y[i] * p.vx[i]) / ri};
   }
   double Reach() const { return 7.5 * g.width; }  // exp(-7.5^2/2) ~ 6e-13
   double Node(int k) const { return g.R(k); }
@@ -60,9 +61,12 @@ struct PlaneAxis {
   int bins() const { return g.x_bins; }
   double Norm() const {
     const double e = std::erf(g.cutoff / std::sqrt(2.0));
-    return 1.0 / (2.0 * std::numbers::pi * g.width * g.width * e * g.depth);  // z's erf is the kernel's
+    return 1.0 /
+           (2.0 * std::numbers::pi * g.width * g.width * e * g.depth);  // z's erf is the kernel's
   }
-  TransverseFrame Frame(const ParticleView& p, std::size_t i) const { return {p.x[i], p.vx[i], p.vy[i]}; }
+  TransverseFrame Frame(const ParticleView& p, std::size_t i) const {
+    return {p.x[i], p.vx[i], p.vy[i]};
+  }
   double Reach() const { return g.cutoff * g.width; }
   double Node(int k) const { return g.X(k); }
   double Spacing() const { return (g.x_max - g.x_min) / g.x_bins; }
@@ -77,11 +81,12 @@ struct PlaneAxis {
 
 // The one kernel: the z part and the accumulation are common, the transverse part is the axis'.
 template <class Axis>
-Moments Accumulate(const ParticleView& p, const Axis& axis, double z_min, double z_max, int z_bins, double width,
-                   double cutoff) {
+Moments Accumulate(const ParticleView& p, const Axis& axis, double z_min, double z_max, int z_bins,
+                   double width, double cutoff) {
   const std::size_t nodes = static_cast<std::size_t>(axis.bins()) * z_bins;
-  Moments m{std::vector<double>(nodes, 0.0), std::vector<double>(nodes, 0.0), std::vector<double>(nodes, 0.0),
-            std::vector<double>(nodes, 0.0), std::vector<double>(nodes, 0.0)};
+  Moments m{std::vector<double>(nodes, 0.0), std::vector<double>(nodes, 0.0),
+            std::vector<double>(nodes, 0.0), std::vector<double>(nodes, 0.0),
+            std::vector<double>(nodes, 0.0)};
   const double w2 = width * width;
   const double norm = axis.Norm() / std::erf(cutoff / std::sqrt(2.0));
   const double cut = cutoff * width;
@@ -92,8 +97,10 @@ Moments Accumulate(const ParticleView& p, const Axis& axis, double z_min, double
     const double volume = 4.0 / 3.0 * std::numbers::pi * p.radius[i] * p.radius[i] * p.radius[i];
     const int j0 = std::max(0, static_cast<int>(std::floor((p.z[i] - cut - z_min) / dz)));
     const int j1 = std::min(z_bins - 1, static_cast<int>(std::ceil((p.z[i] + cut - z_min) / dz)));
-    const int k0 = std::max(0, static_cast<int>(std::floor((f.s - axis.Reach() - axis.Origin()) / ds)));
-    const int k1 = std::min(axis.bins() - 1, static_cast<int>(std::ceil((f.s + axis.Reach() - axis.Origin()) / ds)));
+    const int k0 =
+        std::max(0, static_cast<int>(std::floor((f.s - axis.Reach() - axis.Origin()) / ds)));
+    const int k1 = std::min(axis.bins() - 1,
+                            static_cast<int>(std::ceil((f.s + axis.Reach() - axis.Origin()) / ds)));
     for (int k = k0; k <= k1; ++k) {
       const TransverseWeight w = axis.Weight(axis.Node(k), f.s);
       if (!w.inside) continue;
@@ -115,7 +122,8 @@ Moments Accumulate(const ParticleView& p, const Axis& axis, double z_min, double
 }
 
 // Mass-weighted velocity: momentum / density, 0 where there is no mass.
-std::vector<double> Velocity(const std::vector<double>& momentum, const std::vector<double>& density) {
+std::vector<double> Velocity(const std::vector<double>& momentum,
+                             const std::vector<double>& density) {
   std::vector<double> v(momentum.size(), 0.0);
   for (std::size_t n = 0; n < v.size(); ++n)
     if (density[n] > 0) v[n] = momentum[n] / density[n];
@@ -172,12 +180,14 @@ PlaneFields CoarseGrainPlane(const ParticleView& p, const PlaneGrid& g) {
 }
 
 void AxisymmetricFields::WriteCsv(const std::string& path) const {
-  CsvWriter csv({"r", "z", "solid_fraction", "porosity", "density", "v_r", "v_z", "v_theta", "speed"});
+  CsvWriter csv(
+      {"r", "z", "solid_fraction", "porosity", "density", "v_r", "v_z", "v_theta", "speed"});
   for (int k = 0; k < grid.r_bins; ++k)
     for (int j = 0; j < grid.z_bins; ++j) {
       const std::size_t n = Index(k, j);
-      csv.AddRow({grid.R(k), grid.Z(j), solid_fraction[n], 1.0 - solid_fraction[n], density[n], v_r[n],
-                  v_z[n], v_theta[n], std::sqrt(v_r[n] * v_r[n] + v_z[n] * v_z[n] + v_theta[n] * v_theta[n])});
+      csv.AddRow({grid.R(k), grid.Z(j), solid_fraction[n], 1.0 - solid_fraction[n], density[n],
+                  v_r[n], v_z[n], v_theta[n],
+                  std::sqrt(v_r[n] * v_r[n] + v_z[n] * v_z[n] + v_theta[n] * v_theta[n])});
     }
   csv.Write(path);
 }
@@ -187,8 +197,9 @@ void PlaneFields::WriteCsv(const std::string& path) const {
   for (int k = 0; k < grid.x_bins; ++k)
     for (int j = 0; j < grid.z_bins; ++j) {
       const std::size_t n = Index(k, j);
-      csv.AddRow({grid.X(k), grid.Z(j), solid_fraction[n], 1.0 - solid_fraction[n], density[n], v_x[n], v_z[n],
-                  v_y[n], std::sqrt(v_x[n] * v_x[n] + v_y[n] * v_y[n] + v_z[n] * v_z[n])});
+      csv.AddRow({grid.X(k), grid.Z(j), solid_fraction[n], 1.0 - solid_fraction[n], density[n],
+                  v_x[n], v_z[n], v_y[n],
+                  std::sqrt(v_x[n] * v_x[n] + v_y[n] * v_y[n] + v_z[n] * v_z[n])});
     }
   csv.Write(path);
 }

@@ -82,7 +82,8 @@ StationaryWindow DetectStationaryWindow(const std::vector<double>& t, const std:
   }
   if (best_duration >= o.min_duration && best_duration >= 0) {
     double var = 0;
-    for (std::size_t k = best_first; k <= best_last; ++k) var += (v[k] - best_mean) * (v[k] - best_mean);
+    for (std::size_t k = best_first; k <= best_last; ++k)
+      var += (v[k] - best_mean) * (v[k] - best_mean);
     w.found = true;
     w.first = best_first;
     w.last = best_last;

@@ -71,7 +71,8 @@ double OutletCrossingCounter::Update(const ParticleView& p) {
 }
 
 void OutletCrossingCounter::Restore(const std::vector<std::uint32_t>& crossed_ids,
-                                    const std::vector<std::uint32_t>& above_ids, double total_mass) {
+                                    const std::vector<std::uint32_t>& above_ids,
+                                    double total_mass) {
   crossed_ = std::unordered_set<std::uint32_t>(crossed_ids.begin(), crossed_ids.end());
   above_ = std::unordered_set<std::uint32_t>(above_ids.begin(), above_ids.end());
   total_mass_ = total_mass;

@@ -14,9 +14,11 @@ namespace silo::analysis {
 namespace {
 
 void AppendArray(std::string& out, const char* name, int components, std::size_t n,
-                 const std::function<double(std::size_t, int)>& value, const char* type = "Float64") {
-  out += fmt::format("        <DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"ascii\">\n",
-                     type, name, components);
+                 const std::function<double(std::size_t, int)>& value,
+                 const char* type = "Float64") {
+  out += fmt::format(
+      "        <DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"ascii\">\n",
+      type, name, components);
   for (std::size_t i = 0; i < n; ++i) {
     out += "         ";
     for (int c = 0; c < components; ++c) out += fmt::format(" {:.10g}", value(i, c));
@@ -32,8 +34,11 @@ void WriteParticlesVtu(const std::string& path, const ParticleView& p) {
   const std::size_t n = p.size();
   std::string out;
   out.reserve(n * 160 + 1024);
-  out += "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n";
-  out += fmt::format("  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", n, n);
+  out +=
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" "
+      "byte_order=\"LittleEndian\">\n";
+  out += fmt::format(
+      "  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", n, n);
   out += "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
   AppendArray(out, "radius", 1, n, [&](std::size_t i, int) { return p.radius[i]; });
   AppendArray(out, "velocity", 3, n, [&](std::size_t i, int c) {
@@ -44,8 +49,10 @@ void WriteParticlesVtu(const std::string& path, const ParticleView& p) {
       return c == 0 ? p.wx[i] : c == 1 ? p.wy[i] : p.wz[i];
     });
   if (!p.contacts.empty())
-    AppendArray(out, "contacts", 1, n, [&](std::size_t i, int) { return double(p.contacts[i]); }, "Int32");
-  AppendArray(out, "id", 1, n, [&](std::size_t i, int) { return double(p.id[i]); }, "Int64");
+    AppendArray(
+        out, "contacts", 1, n, [&](std::size_t i, int) { return double(p.contacts[i]); }, "Int32");
+  AppendArray(
+      out, "id", 1, n, [&](std::size_t i, int) { return double(p.id[i]); }, "Int64");
   AppendArray(out, "mass", 1, n, [&](std::size_t i, int) { return p.mass[i]; });
   out += "      </PointData>\n      <Points>\n";
   AppendArray(out, "points", 3, n, [&](std::size_t i, int c) {
@@ -54,17 +61,23 @@ void WriteParticlesVtu(const std::string& path, const ParticleView& p) {
   out += "      </Points>\n      <Cells>\n";
   out += "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
   for (std::size_t i = 0; i < n; ++i) out += fmt::format(" {}", i);
-  out += "\n        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  out +=
+      "\n        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" "
+      "format=\"ascii\">\n";
   for (std::size_t i = 0; i < n; ++i) out += fmt::format(" {}", i + 1);
-  out += "\n        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+  out +=
+      "\n        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" "
+      "format=\"ascii\">\n";
   for (std::size_t i = 0; i < n; ++i) out += " 1";  // VTK_VERTEX
-  out += "\n        </DataArray>\n      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
+  out +=
+      "\n        </DataArray>\n      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
   WriteFileAtomically(path, out);
 }
 
 void WriteRevolvedSurfaceVtp(const std::string& path,
                              const std::vector<std::pair<double, double>>& profile, int segments) {
-  if (profile.size() < 2) throw Error("WriteRevolvedSurfaceVtp: the profile needs at least 2 points");
+  if (profile.size() < 2)
+    throw Error("WriteRevolvedSurfaceVtp: the profile needs at least 2 points");
   if (segments < 3) throw Error("WriteRevolvedSurfaceVtp: segments must be >= 3");
   for (const auto& [r, z] : profile)
     if (!(r >= 0) || !std::isfinite(z)) throw Error("WriteRevolvedSurfaceVtp: bad profile point");
@@ -72,13 +85,19 @@ void WriteRevolvedSurfaceVtp(const std::string& path,
   const std::size_t points = rings * segments;
   const std::size_t quads = (rings - 1) * segments;
   std::string out;
-  out += "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n";
-  out += fmt::format("  <PolyData>\n    <Piece NumberOfPoints=\"{}\" NumberOfPolys=\"{}\">\n", points, quads);
-  out += "      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  out +=
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" "
+      "byte_order=\"LittleEndian\">\n";
+  out += fmt::format("  <PolyData>\n    <Piece NumberOfPoints=\"{}\" NumberOfPolys=\"{}\">\n",
+                     points, quads);
+  out +=
+      "      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" "
+      "format=\"ascii\">\n";
   for (const auto& [r, z] : profile)
     for (int s = 0; s < segments; ++s) {
       const double a = 2.0 * std::numbers::pi * s / segments;
-      out += fmt::format("          {:.10g} {:.10g} {:.10g}\n", r * std::cos(a), r * std::sin(a), z);
+      out +=
+          fmt::format("          {:.10g} {:.10g} {:.10g}\n", r * std::cos(a), r * std::sin(a), z);
     }
   out += "        </DataArray>\n      </Points>\n      <Polys>\n";
   out += "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
@@ -87,7 +106,9 @@ void WriteRevolvedSurfaceVtp(const std::string& path,
       const std::size_t a = k * segments + s, b = k * segments + (s + 1) % segments;
       out += fmt::format("          {} {} {} {}\n", a, b, b + segments, a + segments);
     }
-  out += "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  out +=
+      "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" "
+      "format=\"ascii\">\n";
   for (std::size_t q = 0; q < quads; ++q) out += fmt::format(" {}", 4 * (q + 1));
   out += "\n        </DataArray>\n      </Polys>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
   WriteFileAtomically(path, out);
@@ -100,30 +121,41 @@ void WriteExtrudedProfilesVtp(const std::string& path,
     throw Error("WriteExtrudedProfilesVtp: need finite y_lo < y_hi");
   std::size_t points = 0, quads = 0;
   for (const auto& profile : profiles) {
-    if (profile.size() < 2) throw Error("WriteExtrudedProfilesVtp: each profile needs at least 2 points");
+    if (profile.size() < 2)
+      throw Error("WriteExtrudedProfilesVtp: each profile needs at least 2 points");
     for (const auto& [x, z] : profile)
-      if (!std::isfinite(x) || !std::isfinite(z)) throw Error("WriteExtrudedProfilesVtp: bad profile point");
+      if (!std::isfinite(x) || !std::isfinite(z))
+        throw Error("WriteExtrudedProfilesVtp: bad profile point");
     points += 2 * profile.size();
     quads += profile.size() - 1;
   }
   std::string out;
-  out += "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n";
-  out += fmt::format("  <PolyData>\n    <Piece NumberOfPoints=\"{}\" NumberOfPolys=\"{}\">\n", points, quads);
-  out += "      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  out +=
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" "
+      "byte_order=\"LittleEndian\">\n";
+  out += fmt::format("  <PolyData>\n    <Piece NumberOfPoints=\"{}\" NumberOfPolys=\"{}\">\n",
+                     points, quads);
+  out +=
+      "      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" "
+      "format=\"ascii\">\n";
   // Per profile: its points at y_lo, then the same at y_hi.
   for (const auto& profile : profiles)
     for (double y : {y_lo, y_hi})
-      for (const auto& [x, z] : profile) out += fmt::format("          {:.10g} {:.10g} {:.10g}\n", x, y, z);
+      for (const auto& [x, z] : profile)
+        out += fmt::format("          {:.10g} {:.10g} {:.10g}\n", x, y, z);
   out += "        </DataArray>\n      </Points>\n      <Polys>\n";
   out += "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
   std::size_t base = 0;
   for (const auto& profile : profiles) {
     const std::size_t m = profile.size();
     for (std::size_t k = 0; k + 1 < m; ++k)
-      out += fmt::format("          {} {} {} {}\n", base + k, base + k + 1, base + m + k + 1, base + m + k);
+      out += fmt::format("          {} {} {} {}\n", base + k, base + k + 1, base + m + k + 1,
+                         base + m + k);
     base += 2 * m;
   }
-  out += "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  out +=
+      "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" "
+      "format=\"ascii\">\n";
   for (std::size_t q = 0; q < quads; ++q) out += fmt::format(" {}", 4 * (q + 1));
   out += "\n        </DataArray>\n      </Polys>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
   WriteFileAtomically(path, out);
@@ -131,7 +163,8 @@ void WriteExtrudedProfilesVtp(const std::string& path,
 
 void PvdSeries::Add(double time, const std::string& relative_file) {
   entries_.emplace_back(time, relative_file);
-  std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\">\n  <Collection>\n";
+  std::string out =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\">\n  <Collection>\n";
   for (const auto& [t, file] : entries_)
     out += fmt::format("    <DataSet timestep=\"{:.10g}\" part=\"0\" file=\"{}\"/>\n", t, file);
   out += "  </Collection>\n</VTKFile>\n";

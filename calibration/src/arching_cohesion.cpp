@@ -16,7 +16,8 @@ bool ArchingTarget::IsValid(std::string* error) const {
   if (!(b_min_over_b > 0 && b_min_over_b < 1))
     return fail(fmt::format("b_min_over_b = {}: must be in (0, 1)", b_min_over_b));
   if (!(halfwidth >= 0 && b_min_over_b - halfwidth > 0 && b_min_over_b + halfwidth < 1))
-    return fail(fmt::format("halfwidth = {}: must be >= 0 with b_min_over_b +- halfwidth inside (0, 1)", halfwidth));
+    return fail(fmt::format(
+        "halfwidth = {}: must be >= 0 with b_min_over_b +- halfwidth inside (0, 1)", halfwidth));
   return true;
 }
 
@@ -25,12 +26,15 @@ bool ArchingCohesionOptions::IsValid(std::string* error) const {
     if (error != nullptr) *error = m;
     return false;
   };
-  if (!(k_min > 0 && std::isfinite(k_min))) return fail(fmt::format("k_min = {}: must be > 0 [J/m^3]", k_min));
-  if (!(k_max > k_min && std::isfinite(k_max))) return fail(fmt::format("k_max = {}: must be > k_min [J/m^3]", k_max));
+  if (!(k_min > 0 && std::isfinite(k_min)))
+    return fail(fmt::format("k_min = {}: must be > 0 [J/m^3]", k_min));
+  if (!(k_max > k_min && std::isfinite(k_max)))
+    return fail(fmt::format("k_max = {}: must be > k_min [J/m^3]", k_max));
   return search.IsValid(error);
 }
 
-ArchingCohesionResult CalibrateCohesionToArching(const ArchingTarget& target, const ArchingCohesionOptions& options,
+ArchingCohesionResult CalibrateCohesionToArching(const ArchingTarget& target,
+                                                 const ArchingCohesionOptions& options,
                                                  const ArchingOutcome& arches) {
   std::string message;
   if (!target.IsValid(&message)) throw CalibrationError("arching target: " + message);
@@ -38,7 +42,8 @@ ArchingCohesionResult CalibrateCohesionToArching(const ArchingTarget& target, co
   ArchingCohesionResult r;
   std::vector<double> fractions{target.b_min_over_b};
   if (target.halfwidth > 0)
-    fractions = {target.b_min_over_b - target.halfwidth, target.b_min_over_b, target.b_min_over_b + target.halfwidth};
+    fractions = {target.b_min_over_b - target.halfwidth, target.b_min_over_b,
+                 target.b_min_over_b + target.halfwidth};
   const std::size_t target_index = fractions.size() == 1 ? 0 : 1;
 
   // Both ends of the k range at every outlet, in one batch.
@@ -48,7 +53,8 @@ ArchingCohesionResult CalibrateCohesionToArching(const ArchingTarget& target, co
     ends.emplace_back(options.k_max, f);
   }
   const std::vector<bool> at_ends = arches(ends);
-  if (at_ends.size() != ends.size()) throw CalibrationError("arching calibration: wrong number of outcomes");
+  if (at_ends.size() != ends.size())
+    throw CalibrationError("arching calibration: wrong number of outcomes");
   r.dem_runs += int(ends.size());
   for (std::size_t i = 0; i < fractions.size(); ++i) {
     ArchingThreshold th;
@@ -68,8 +74,9 @@ ArchingCohesionResult CalibrateCohesionToArching(const ArchingTarget& target, co
   }
   const ArchingThreshold& t = r.thresholds[target_index];
   if (!t.bracketed)
-    throw CalibrationError(fmt::format("arching calibration: the outlet {:.3g} b {}: widen [k_min, k_max]",
-                                       t.outlet_fraction, t.note));
+    throw CalibrationError(
+        fmt::format("arching calibration: the outlet {:.3g} b {}: widen [k_min, k_max]",
+                    t.outlet_fraction, t.note));
 
   // Refine all bracketed thresholds together (one batch per round).
   std::vector<ThresholdBracket> brackets;
@@ -102,9 +109,10 @@ ArchingCohesionResult CalibrateCohesionToArching(const ArchingTarget& target, co
   r.k_low = std::min(r.k_low, target_th.bracket.low);
   r.k_high = std::max(r.k_high, target_th.bracket.high);
   r.interval_reaches_range_end = !lo.bracketed || !hi.bracketed;
-  r.note = fmt::format("b_min/b = {:.3g} +- {:.3g}: k = {:.4g} J/m^3 in [{:.4g}, {:.4g}] from {} outcomes{}",
-                       target.b_min_over_b, target.halfwidth, r.k, r.k_low, r.k_high, r.dem_runs,
-                       r.non_monotone > 0 ? fmt::format(" ({} non-monotone)", r.non_monotone) : "");
+  r.note = fmt::format(
+      "b_min/b = {:.3g} +- {:.3g}: k = {:.4g} J/m^3 in [{:.4g}, {:.4g}] from {} outcomes{}",
+      target.b_min_over_b, target.halfwidth, r.k, r.k_low, r.k_high, r.dem_runs,
+      r.non_monotone > 0 ? fmt::format(" ({} non-monotone)", r.non_monotone) : "");
   return r;
 }
 

@@ -34,12 +34,14 @@ bool CohesionTarget::IsValid(std::string* error) const {
     if (!(this->*q.target)) continue;
     any = true;
     const std::string sigma_name = std::string(q.name) + "_sigma";
-    if (!Check(error, std::isfinite(*(this->*q.target)), q.name, *(this->*q.target), "must be finite") ||
+    if (!Check(error, std::isfinite(*(this->*q.target)), q.name, *(this->*q.target),
+               "must be finite") ||
         !Check(error, this->*q.sigma > 0, sigma_name.c_str(), this->*q.sigma,
                "must be > 0 (same unit as the quantity)"))
       return false;
   }
-  return Check(error, any, "target", 0, "give at least one of t76, b_min, v_st, mass_flow, mass_flow_bulk");
+  return Check(error, any, "target", 0,
+               "give at least one of t76, b_min, v_st, mass_flow, mass_flow_bulk");
 }
 
 CohesionTarget CohesionTarget::WidenedBy(const std::vector<CohesionRunResult>& runs) const {
@@ -49,7 +51,8 @@ CohesionTarget CohesionTarget::WidenedBy(const std::vector<CohesionRunResult>& r
     if (!(t.*q.target)) continue;
     std::vector<double> sd;  // per-run scatter sqrt(n) x stderr of each replicated evaluation
     for (const auto& r : runs)
-      if (r.replicates >= 2) sd.push_back(r.*q.stderr_of_mean * std::sqrt(static_cast<double>(r.replicates)));
+      if (r.replicates >= 2)
+        sd.push_back(r.*q.stderr_of_mean * std::sqrt(static_cast<double>(r.replicates)));
     if (sd.empty()) continue;
     std::nth_element(sd.begin(), sd.begin() + sd.size() / 2, sd.end());
     t.*q.sigma = std::max(t.*q.sigma, sd[sd.size() / 2] / std::sqrt(static_cast<double>(curves)));
@@ -87,7 +90,9 @@ CohesionRunResult AverageReplicates(const std::vector<CohesionRunResult>& runs) 
     for (double x : v) var += (x - m) * (x - m);
     mean.*q.value = m;
     mean.*q.stderr_of_mean =
-        v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1) / static_cast<double>(v.size())) : 0.0;
+        v.size() > 1
+            ? std::sqrt(var / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()))
+            : 0.0;
   }
   return mean;
 }
@@ -95,7 +100,8 @@ CohesionRunResult AverageReplicates(const std::vector<CohesionRunResult>& runs) 
 bool CohesionFitOptions::IsValid(std::string* error) const {
   return Check(error, k_min > 0, "k_min", k_min, "must be > 0 [J/m^3]") &&
          Check(error, k_max > k_min, "k_max", k_max, "must be > k_min [J/m^3]") &&
-         Check(error, surrogate_points >= 2, "surrogate_points", surrogate_points, "must be >= 2") &&
+         Check(error, surrogate_points >= 2, "surrogate_points", surrogate_points,
+               "must be >= 2") &&
          Check(error, max_runs >= surrogate_points + 1, "max_runs", max_runs,
                "must leave at least one check run after the surrogate points") &&
          Check(error, k_tolerance > 0 && k_tolerance < 1, "k_tolerance", k_tolerance,
@@ -112,8 +118,8 @@ const CohesionRunResult& CachedCohesionRunner::Run(double k) {
   r.k = k;
   for (const CohesionQuantity& q : CohesionQuantities())
     if (!std::isfinite(r.*q.value) || !std::isfinite(r.*q.stderr_of_mean))
-      throw CalibrationError("the DEM run at k = " + std::to_string(k) + " J/m^3 returned a non-finite " +
-                             q.name);
+      throw CalibrationError("the DEM run at k = " + std::to_string(k) +
+                             " J/m^3 returned a non-finite " + q.name);
   order_.push_back(k);
   raw_.emplace(k, r);
   cache_.emplace(k, r);
@@ -137,7 +143,8 @@ void CachedCohesionRunner::PoolScatter() {
     if (dof == 0) continue;
     const double pooled_sd = std::sqrt(sum / dof);
     for (auto& [k, r] : cache_)
-      if (r.replicates >= 2) r.*q.stderr_of_mean = pooled_sd / std::sqrt(static_cast<double>(r.replicates));
+      if (r.replicates >= 2)
+        r.*q.stderr_of_mean = pooled_sd / std::sqrt(static_cast<double>(r.replicates));
   }
 }
 
@@ -159,8 +166,8 @@ namespace {
 struct Surrogate {
   struct Model {
     const CohesionQuantity* quantity;
-    double x0 = 0;                                  // centre: u = x - x0 keeps X well conditioned
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();   // c0 + c1 u + c2 u^2
+    double x0 = 0;                                // centre: u = x - x0 keeps X well conditioned
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();  // c0 + c1 u + c2 u^2
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   };
   std::vector<Model> models;
@@ -199,7 +206,8 @@ struct Surrogate {
         w(i) = kernel(i) / variance(i);
       }
       const Eigen::MatrixXd A = X.transpose() * w.asDiagonal() * X;
-      const Eigen::MatrixXd B = X.transpose() * (w.array().square() * variance.array()).matrix().asDiagonal() * X;
+      const Eigen::MatrixXd B =
+          X.transpose() * (w.array().square() * variance.array()).matrix().asDiagonal() * X;
       const auto decomposition = A.completeOrthogonalDecomposition();
       const Eigen::VectorXd c = decomposition.solve(X.transpose() * w.asDiagonal() * y);
       Model m{&q, x0};
@@ -252,7 +260,8 @@ struct SurrogateEstimate {
 double PredictionDistance(const Surrogate& s, const CohesionTarget& target, double x) {
   double d = 0;
   for (const auto& m : s.models) {
-    const double sigma2 = std::pow(target.*(m.quantity->sigma), 2) + Surrogate::PredictionVariance(m, x);
+    const double sigma2 =
+        std::pow(target.*(m.quantity->sigma), 2) + Surrogate::PredictionVariance(m, x);
     d += std::pow(Surrogate::Value(m, x) - *(target.*(m.quantity->target)), 2) / sigma2;
   }
   return d;
@@ -260,7 +269,8 @@ double PredictionDistance(const Surrogate& s, const CohesionTarget& target, doub
 
 // The connected set around x_hat where D(x) <= D(x_hat) + z^2, on a fine grid (D is cheap).
 std::array<double, 2> InversePredictionInterval(const Surrogate& s, const CohesionTarget& target,
-                                                double x_hat, double lo, double hi, double z, bool* open) {
+                                                double x_hat, double lo, double hi, double z,
+                                                bool* open) {
   const double limit = PredictionDistance(s, target, x_hat) + z * z;
   const double h = (hi - lo) / 4000.0;
   std::array<double, 2> interval{x_hat, x_hat};
@@ -286,7 +296,8 @@ SurrogateEstimate FitThroughSurrogate(const Surrogate& s, const CohesionTarget& 
   SurrogateEstimate e;
   e.log_k = start_log_k;
   ceres::Problem problem;
-  auto* cost = new ceres::DynamicAutoDiffCostFunction<SurrogateResidual>(new SurrogateResidual{&s, &target});
+  auto* cost =
+      new ceres::DynamicAutoDiffCostFunction<SurrogateResidual>(new SurrogateResidual{&s, &target});
   cost->AddParameterBlock(1);
   cost->SetNumResiduals(static_cast<int>(s.models.size()));
   problem.AddResidualBlock(cost, nullptr, &e.log_k);
@@ -322,8 +333,10 @@ CohesionFitResult Finish(std::string strategy, CachedCohesionRunner& cached, dou
 // carries its own run's noise, so a curvature estimate at the best point (the textbook chi^2
 // interval) is noise-driven and far too narrow; this range is the honest summary of what the
 // search saw. Sets *open if it reaches the first or last evaluated point.
-std::array<double, 2> EvaluatedRange(const std::map<double, double>& seen, double best_value, double z, bool* open) {
-  std::array<double, 2> range{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+std::array<double, 2> EvaluatedRange(const std::map<double, double>& seen, double best_value,
+                                     double z, bool* open) {
+  std::array<double, 2> range{std::numeric_limits<double>::infinity(),
+                              -std::numeric_limits<double>::infinity()};
   for (const auto& [x, m] : seen)
     if (m <= best_value + z * z) {
       range[0] = std::min(range[0], x);
@@ -337,7 +350,8 @@ std::array<double, 2> EvaluatedRange(const std::map<double, double>& seen, doubl
 std::vector<double> ScanPoints(const CohesionFitOptions& o) {
   const double a = std::log(o.k_min), b = std::log(o.k_max);
   std::vector<double> xs;
-  for (int i = 0; i < o.surrogate_points; ++i) xs.push_back(a + (b - a) * i / (o.surrogate_points - 1));
+  for (int i = 0; i < o.surrogate_points; ++i)
+    xs.push_back(a + (b - a) * i / (o.surrogate_points - 1));
   return xs;
 }
 
@@ -382,7 +396,8 @@ CohesionFitResult FitCohesionSurrogate(const CohesionRunner& runner, const Cohes
     const CohesionRunResult& check = cached.Run(std::exp(log_k));
     const double mismatch = target.WidenedBy(cached.History()).Mismatch(check);
     if (mismatch <= o.check_mismatch) {
-      CohesionFitResult r = Finish("surrogate", cached, std::exp(log_k), target, "check run within the target");
+      CohesionFitResult r =
+          Finish("surrogate", cached, std::exp(log_k), target, "check run within the target");
       SetInterval(r, estimate);
       return r;
     }
@@ -435,7 +450,8 @@ CohesionFitResult FitCohesionDirect(const CohesionRunner& runner, const Cohesion
       gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent), gsl_min_fminimizer_free);
   if (gsl_min_fminimizer_set_with_values(minimizer.get(), &F, xs[best], fs[best], xs[best - 1],
                                          fs[best - 1], xs[best + 1], fs[best + 1]) != GSL_SUCCESS)
-    throw CalibrationError("gsl_min_fminimizer_set_with_values: the scan did not bracket a minimum");
+    throw CalibrationError(
+        "gsl_min_fminimizer_set_with_values: the scan did not bracket a minimum");
   std::string note = "converged to the k tolerance";
   bool within_budget = true;
   for (int it = 0; it < 100; ++it) {
@@ -446,14 +462,15 @@ CohesionFitResult FitCohesionDirect(const CohesionRunner& runner, const Cohesion
       break;
     }
     if (status != GSL_SUCCESS)
-      throw CalibrationError(std::string("gsl_min_fminimizer_iterate failed: ") + gsl_strerror(status));
+      throw CalibrationError(std::string("gsl_min_fminimizer_iterate failed: ") +
+                             gsl_strerror(status));
     const double lo = gsl_min_fminimizer_x_lower(minimizer.get());
     const double hi = gsl_min_fminimizer_x_upper(minimizer.get());
     if (std::exp(hi - lo) - 1.0 < o.k_tolerance) break;  // bracket narrower than the tolerance
   }
   // The best k evaluated so far (Brent's x_minimum is always an evaluated point).
-  const auto best_seen = std::min_element(seen.begin(), seen.end(),
-                                          [](const auto& l, const auto& r) { return l.second < r.second; });
+  const auto best_seen = std::min_element(
+      seen.begin(), seen.end(), [](const auto& l, const auto& r) { return l.second < r.second; });
   const double k = std::exp(best_seen->first);
   CohesionFitResult r = Finish("direct", cached, k, target, note);
   r.within_budget = within_budget;

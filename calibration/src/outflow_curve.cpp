@@ -8,7 +8,6 @@
 
 namespace silo::calibration {
 
-
 OutflowCurveData ReadOutflowCurve(const std::string& path, const CurveColumns& c) {
   const CsvTable table = CsvTable::Read(path);
   const std::size_t jt = table.Column(c.time_column, path);
@@ -35,7 +34,8 @@ OutflowCurveData ReadOutflowCurve(const std::string& path, const CurveColumns& c
     data.v.push_back(row[jv] * fv);
     if (js) {
       const double s = row[*js] * fs;
-      if (!(s > 0)) throw InputError(where, *c.sigma_column, std::to_string(row[*js]), "must be > 0");
+      if (!(s > 0))
+        throw InputError(where, *c.sigma_column, std::to_string(row[*js]), "must be > 0");
       data.sigma.push_back(s);
     }
   }
@@ -46,7 +46,8 @@ double EstimateNoise(const std::vector<double>& v) {
   if (v.size() < 5) return 0.0;
   std::vector<double> d2;
   d2.reserve(v.size() - 2);
-  for (std::size_t i = 1; i + 1 < v.size(); ++i) d2.push_back(std::abs(v[i + 1] - 2 * v[i] + v[i - 1]));
+  for (std::size_t i = 1; i + 1 < v.size(); ++i)
+    d2.push_back(std::abs(v[i + 1] - 2 * v[i] + v[i - 1]));
   std::nth_element(d2.begin(), d2.begin() + d2.size() / 2, d2.end());
   return 1.4826 * d2[d2.size() / 2] / std::sqrt(6.0);
 }

@@ -18,7 +18,8 @@ bool ThresholdSearchOptions::IsValid(std::string* error) const {
     if (error != nullptr) *error = m;
     return false;
   };
-  if (rounds < 0 || rounds > 60) return fail(fmt::format("rounds = {}: must be in [0, 60]", rounds));
+  if (rounds < 0 || rounds > 60)
+    return fail(fmt::format("rounds = {}: must be in [0, 60]", rounds));
   if (points_per_round < 1 || points_per_round > 64)
     return fail(fmt::format("points_per_round = {}: must be in [1, 64]", points_per_round));
   return true;
@@ -65,15 +66,17 @@ void Update(ThresholdBracket& b, const std::vector<double>& x, const std::vector
 
 }  // namespace
 
-void RefineThresholds(std::vector<ThresholdBracket>& brackets, const ThresholdSearchOptions& options,
-                      const BatchOutcome& evaluate) {
+void RefineThresholds(std::vector<ThresholdBracket>& brackets,
+                      const ThresholdSearchOptions& options, const BatchOutcome& evaluate) {
   std::string message;
   if (!options.IsValid(&message)) throw CalibrationError("RefineThresholds: " + message);
   for (const auto& b : brackets) {
     if (!(b.low < b.high) || !std::isfinite(b.low) || !std::isfinite(b.high))
-      throw CalibrationError(fmt::format("RefineThresholds: bracket [{}, {}] must satisfy low < high", b.low, b.high));
+      throw CalibrationError(
+          fmt::format("RefineThresholds: bracket [{}, {}] must satisfy low < high", b.low, b.high));
     if (options.log_scale && !(b.low > 0))
-      throw CalibrationError(fmt::format("RefineThresholds: log scale needs low > 0, got {}", b.low));
+      throw CalibrationError(
+          fmt::format("RefineThresholds: log scale needs low > 0, got {}", b.low));
   }
   for (int round = 0; round < options.rounds; ++round) {
     std::vector<std::pair<std::size_t, double>> batch;
@@ -84,11 +87,13 @@ void RefineThresholds(std::vector<ThresholdBracket>& brackets, const ThresholdSe
     }
     const std::vector<bool> outcome = evaluate(batch);
     if (outcome.size() != batch.size())
-      throw CalibrationError(fmt::format("RefineThresholds: {} outcomes for a batch of {}", outcome.size(), batch.size()));
+      throw CalibrationError(fmt::format("RefineThresholds: {} outcomes for a batch of {}",
+                                         outcome.size(), batch.size()));
     std::size_t at = 0;
     for (std::size_t i = 0; i < brackets.size(); ++i) {
       std::vector<bool> mine(outcome.begin() + long(at), outcome.begin() + long(at + xs[i].size()));
-      for (std::size_t j = 0; j < xs[i].size(); ++j) brackets[i].points.emplace_back(xs[i][j], mine[j]);
+      for (std::size_t j = 0; j < xs[i].size(); ++j)
+        brackets[i].points.emplace_back(xs[i][j], mine[j]);
       Update(brackets[i], xs[i], mine);
       at += xs[i].size();
     }

@@ -16,16 +16,21 @@ namespace silo::calibration {
 
 std::string ToString(RobustLoss loss) {
   switch (loss) {
-    case RobustLoss::kNone: return "none";
-    case RobustLoss::kHuber: return "huber";
-    case RobustLoss::kCauchy: return "cauchy";
-    case RobustLoss::kSoftL1: return "soft_l1";
+    case RobustLoss::kNone:
+      return "none";
+    case RobustLoss::kHuber:
+      return "huber";
+    case RobustLoss::kCauchy:
+      return "cauchy";
+    case RobustLoss::kSoftL1:
+      return "soft_l1";
   }
   return "?";
 }
 
 std::optional<RobustLoss> ParseRobustLoss(const std::string& name) {
-  for (RobustLoss l : {RobustLoss::kNone, RobustLoss::kHuber, RobustLoss::kCauchy, RobustLoss::kSoftL1})
+  for (RobustLoss l :
+       {RobustLoss::kNone, RobustLoss::kHuber, RobustLoss::kCauchy, RobustLoss::kSoftL1})
     if (ToString(l) == name) return l;
   return std::nullopt;
 }
@@ -33,8 +38,10 @@ std::optional<RobustLoss> ParseRobustLoss(const std::string& name) {
 bool TomasFitOptions::IsValid(std::string* error) const {
   return Check(error, fit_t76 || fit_b_min || fit_drag_scale, "fit", 0,
                "at least one of t76, b_min, drag_scale must be fitted") &&
-         Check(error, loss_scale > 0, "loss_scale", loss_scale, "must be > 0 (in units of sigma)") &&
-         Check(error, initial_t76 >= 0, "initial_t76", initial_t76, "must be >= 0 [s] (0: predicted)") &&
+         Check(error, loss_scale > 0, "loss_scale", loss_scale,
+               "must be > 0 (in units of sigma)") &&
+         Check(error, initial_t76 >= 0, "initial_t76", initial_t76,
+               "must be >= 0 [s] (0: predicted)") &&
          Check(error, initial_b_min >= 0, "initial_b_min", initial_b_min, "must be >= 0 [m]") &&
          Check(error, max_iterations > 0, "max_iterations", max_iterations, "must be > 0") &&
          Check(error, min_window_over_t76 > 0, "min_window_over_t76", min_window_over_t76,
@@ -45,10 +52,14 @@ namespace {
 
 std::unique_ptr<ceres::LossFunction> MakeLoss(RobustLoss loss, double scale) {
   switch (loss) {
-    case RobustLoss::kNone: return nullptr;
-    case RobustLoss::kHuber: return std::make_unique<ceres::HuberLoss>(scale);
-    case RobustLoss::kCauchy: return std::make_unique<ceres::CauchyLoss>(scale);
-    case RobustLoss::kSoftL1: return std::make_unique<ceres::SoftLOneLoss>(scale);
+    case RobustLoss::kNone:
+      return nullptr;
+    case RobustLoss::kHuber:
+      return std::make_unique<ceres::HuberLoss>(scale);
+    case RobustLoss::kCauchy:
+      return std::make_unique<ceres::CauchyLoss>(scale);
+    case RobustLoss::kSoftL1:
+      return std::make_unique<ceres::SoftLOneLoss>(scale);
   }
   return nullptr;
 }
@@ -56,19 +67,19 @@ std::unique_ptr<ceres::LossFunction> MakeLoss(RobustLoss loss, double scale) {
 void CheckData(const OutflowCurveData& data, int fitted, const tomas::OutflowParameters& base) {
   const int n = static_cast<int>(data.t.size());
   if (n < fitted + 3)
-    throw CalibrationError(data.source + ": " + std::to_string(n) + " points in the window; a fit of " +
-                           std::to_string(fitted) + " parameters needs at least " +
-                           std::to_string(fitted + 3));
+    throw CalibrationError(data.source + ": " + std::to_string(n) +
+                           " points in the window; a fit of " + std::to_string(fitted) +
+                           " parameters needs at least " + std::to_string(fitted + 3));
   const double v_max = *std::max_element(data.v.begin(), data.v.end());
   const double noise = EstimateNoise(data.v);
   // Johanson's drag-free velocity of the open outlet sets the scale of a real outflow.
-  const double v_johanson = std::sqrt(base.gravity * base.outlet_width /
-                                      (2.0 * (tomas::ShapeExponent(base.shape) + 1) *
-                                       std::tan(base.hopper_half_angle)));
+  const double v_johanson =
+      std::sqrt(base.gravity * base.outlet_width /
+                (2.0 * (tomas::ShapeExponent(base.shape) + 1) * std::tan(base.hopper_half_angle)));
   if (!(v_max > 0) || v_max <= 3.0 * noise || v_max < 0.01 * v_johanson) {
-    throw CalibrationError(data.source +
-                           ": the curve shows no outflow (max v = " + std::to_string(v_max) +
-                           " m/s, within the noise): the hopper arched (b_min >= b); nothing to fit");
+    throw CalibrationError(
+        data.source + ": the curve shows no outflow (max v = " + std::to_string(v_max) +
+        " m/s, within the noise): the hopper arched (b_min >= b); nothing to fit");
   }
 }
 
@@ -111,7 +122,8 @@ FitStart MakeStart(const tomas::OutflowParameters& base, const TomasFitOptions& 
   tomas::OutflowParameters start = base;
   start.t76.reset();
   start.b_min = std::min(options.initial_b_min, 0.9 * base.outlet_width);
-  f.c.t76_scale = options.initial_t76 > 0 ? options.initial_t76 : tomas::Predict(start).t76.value_or(0.05);
+  f.c.t76_scale =
+      options.initial_t76 > 0 ? options.initial_t76 : tomas::Predict(start).t76.value_or(0.05);
   f.x_bmin = start.b_min / base.outlet_width;
   f.x_drag = base.drag_scale;
   f.closed_form = tomas::BuildRateEquation(unit).HasClosedForm();
@@ -119,8 +131,8 @@ FitStart MakeStart(const tomas::OutflowParameters& base, const TomasFitOptions& 
 }
 
 // The fitted curve, v_st, rms and R^2 (unweighted, in m/s), and t76 predicted at the fitted b_min.
-void AddFittedCurve(TomasFitResult& result, const OutflowCurveData& data, const tomas::OutflowParameters& base,
-                    const FitStart& f) {
+void AddFittedCurve(TomasFitResult& result, const OutflowCurveData& data,
+                    const tomas::OutflowParameters& base, const FitStart& f) {
   tomas::OutflowParameters fit = base;
   fit.t76 = result.t76;
   fit.b_min = result.b_min;
@@ -129,7 +141,8 @@ void AddFittedCurve(TomasFitResult& result, const OutflowCurveData& data, const 
   result.v = data.v;
   if (f.closed_form) {
     const double A = f.c.gravity * (1.0 - f.x_bmin) - f.c.pressure_term;
-    for (double t : data.t) result.v_fit.push_back(tomas::TomasVelocity(t, A, result.drag_rate_K, 1.0 / result.t76));
+    for (double t : data.t)
+      result.v_fit.push_back(tomas::TomasVelocity(t, A, result.drag_rate_K, 1.0 / result.t76));
     result.v_st = A / (result.drag_rate_K + 1.0 / result.t76);
   } else {
     result.v_fit = tomas::OutflowOde(fit).Solve(data.t).v;
@@ -153,8 +166,8 @@ void AddFittedCurve(TomasFitResult& result, const OutflowCurveData& data, const 
 
 // Standard errors and correlations of the fitted blocks from Ceres' covariance (scaled by the
 // reduced chi^2 when the noise was estimated from the curve).
-void AddCovariance(TomasFitResult& result, ceres::Problem& problem, const TomasFitOptions& options, FitStart& f,
-                   const OutflowCurveData& data, double final_cost) {
+void AddCovariance(TomasFitResult& result, ceres::Problem& problem, const TomasFitOptions& options,
+                   FitStart& f, const OutflowCurveData& data, double final_cost) {
   std::vector<double*> blocks;
   std::vector<double> block_scale;
   if (options.fit_t76) {
@@ -180,8 +193,9 @@ void AddCovariance(TomasFitResult& result, ceres::Problem& problem, const TomasF
   for (double* a : blocks)
     for (double* b : blocks) pairs.emplace_back(a, b);
   if (!covariance.Compute(pairs, &problem))
-    throw CalibrationError(data.source + ": the covariance of the fit could not be computed "
-                                         "(parameters not identifiable from this curve)");
+    throw CalibrationError(data.source +
+                           ": the covariance of the fit could not be computed "
+                           "(parameters not identifiable from this curve)");
   const int dof = std::max(1, static_cast<int>(data.t.size()) - static_cast<int>(blocks.size()));
   const double chi2_scale = result.noise_estimated ? 2.0 * final_cost / dof : 1.0;
   const std::size_t p = blocks.size();
@@ -199,7 +213,8 @@ void AddCovariance(TomasFitResult& result, ceres::Problem& problem, const TomasF
   }
   result.correlation.assign(p, std::vector<double>(p, 0.0));
   for (std::size_t a = 0; a < p; ++a)
-    for (std::size_t b = 0; b < p; ++b) result.correlation[a][b] = cov[a][b] / std::sqrt(cov[a][a] * cov[b][b]);
+    for (std::size_t b = 0; b < p; ++b)
+      result.correlation[a][b] = cov[a][b] / std::sqrt(cov[a][a] * cov[b][b]);
   for (std::size_t a = 0; a < p; ++a) {
     const double se = std::sqrt(cov[a][a]);
     if (result.names[a] == "t76") result.t76_stderr = se;
@@ -228,8 +243,9 @@ TomasFitResult FitTomas(const OutflowCurveData& data, const tomas::OutflowParame
   std::shared_ptr<detail::OdeCurveCache> cache;
   if (!f.closed_form) cache = std::make_shared<detail::OdeCurveCache>(base, data.t, f.c);
   for (std::size_t i = 0; i < data.t.size(); ++i) {
-    ceres::CostFunction* cost = f.closed_form ? detail::ClosedFormResidual::Create(f.c, data.t[i], data.v[i], sigma[i])
-                                              : new detail::OdeResidual(cache, i, data.v[i], sigma[i]);
+    ceres::CostFunction* cost =
+        f.closed_form ? detail::ClosedFormResidual::Create(f.c, data.t[i], data.v[i], sigma[i])
+                      : new detail::OdeResidual(cache, i, data.v[i], sigma[i]);
     problem.AddResidualBlock(cost, loss.get(), &f.x_t76, &f.x_bmin, &f.x_drag);
   }
   problem.SetParameterLowerBound(&f.x_t76, 0, 1e-6);

@@ -76,8 +76,10 @@ void CheckpointFile::PutString(const std::string& name, const std::string& value
 
 const CheckpointFile::Section& CheckpointFile::Get(const std::string& name, Type type) const {
   const auto it = sections_.find(name);
-  if (it == sections_.end()) throw Error("checkpoint '" + source_ + "' has no section '" + name + "'");
-  if (it->second.type != type) throw Error("checkpoint '" + source_ + "': section '" + name + "' has another type");
+  if (it == sections_.end())
+    throw Error("checkpoint '" + source_ + "' has no section '" + name + "'");
+  if (it->second.type != type)
+    throw Error("checkpoint '" + source_ + "': section '" + name + "' has another type");
   return it->second;
 }
 
@@ -100,7 +102,9 @@ std::vector<std::uint64_t> CheckpointFile::U64(const std::string& name) const {
   const Section& s = Get(name, Type::kU64);
   return Unpack<std::uint64_t>(s.data, s.count);
 }
-std::string CheckpointFile::String(const std::string& name) const { return Get(name, Type::kBytes).data; }
+std::string CheckpointFile::String(const std::string& name) const {
+  return Get(name, Type::kBytes).data;
+}
 double CheckpointFile::Double(const std::string& name) const {
   const auto v = Doubles(name);
   if (v.size() != 1) throw Error("checkpoint section '" + name + "' is not a single number");
@@ -143,15 +147,25 @@ CheckpointFile CheckpointFile::Deserialize(const std::string& bytes, const std::
     const auto n = c.Take<std::uint64_t>("element count");
     std::size_t element = 0;
     switch (type) {
-      case Type::kDouble: element = sizeof(double); break;
-      case Type::kU32: element = sizeof(std::uint32_t); break;
-      case Type::kU64: element = sizeof(std::uint64_t); break;
-      case Type::kBytes: element = 1; break;
-      default: throw Error("checkpoint '" + source + "': section '" + name + "' has an unknown type");
+      case Type::kDouble:
+        element = sizeof(double);
+        break;
+      case Type::kU32:
+        element = sizeof(std::uint32_t);
+        break;
+      case Type::kU64:
+        element = sizeof(std::uint64_t);
+        break;
+      case Type::kBytes:
+        element = 1;
+        break;
+      default:
+        throw Error("checkpoint '" + source + "': section '" + name + "' has an unknown type");
     }
     if (n > bytes.size() / element)
       throw Error("checkpoint '" + source + "' is truncated (section '" + name + "')");
-    f.sections_[name] = {type, static_cast<std::size_t>(n), c.TakeBytes(n * element, "section data")};
+    f.sections_[name] = {type, static_cast<std::size_t>(n),
+                         c.TakeBytes(n * element, "section data")};
   }
   const std::size_t payload = c.position();
   const auto stored = c.Take<std::uint64_t>("checksum");
@@ -162,8 +176,12 @@ CheckpointFile CheckpointFile::Deserialize(const std::string& bytes, const std::
   return f;
 }
 
-void CheckpointFile::Write(const std::string& path) const { WriteFileAtomically(path, Serialize()); }
+void CheckpointFile::Write(const std::string& path) const {
+  WriteFileAtomically(path, Serialize());
+}
 
-CheckpointFile CheckpointFile::Read(const std::string& path) { return Deserialize(ReadFile(path), path); }
+CheckpointFile CheckpointFile::Read(const std::string& path) {
+  return Deserialize(ReadFile(path), path);
+}
 
 }  // namespace silo

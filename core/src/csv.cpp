@@ -1,8 +1,9 @@
 #include "silo/core/csv.hpp"
 
-#include <cmath>
-#include <charconv>
 #include <fmt/format.h>
+
+#include <charconv>
+#include <cmath>
 #include <sstream>
 
 #include "silo/core/atomic_file.hpp"
@@ -83,9 +84,9 @@ CsvTable CsvTable::Parse(const std::string& text, const std::string& source_name
       continue;
     }
     if (cells.size() != table.columns.size()) {
-      throw InputError(InputLocation{source_name, line_no}, "", line,
-                       fmt::format("row has {} cells, the header has {}", cells.size(),
-                                   table.columns.size()));
+      throw InputError(
+          InputLocation{source_name, line_no}, "", line,
+          fmt::format("row has {} cells, the header has {}", cells.size(), table.columns.size()));
     }
     double probe = 0;
     if (unit_row_possible && !ParseNumber(cells[0], &probe) && table.rows.empty()) {
@@ -112,8 +113,8 @@ CsvWriter::CsvWriter(std::vector<std::string> columns) : columns_(std::move(colu
 
 void CsvWriter::AddRow(const std::vector<double>& values) {
   if (values.size() != columns_.size())
-    throw Error(fmt::format("CsvWriter: row of {} values for {} columns", values.size(),
-                            columns_.size()));
+    throw Error(
+        fmt::format("CsvWriter: row of {} values for {} columns", values.size(), columns_.size()));
   for (std::size_t j = 0; j < values.size(); ++j) {
     body_ += fmt::format("{}{:.10g}", j == 0 ? "" : ",", values[j]);
   }

@@ -15,11 +15,14 @@ std::string Abbreviate(const std::string& value, std::size_t max_chars) {
   return value.substr(0, max_chars) + "... (" + std::to_string(value.size()) + " characters)";
 }
 
-CheckpointError::CheckpointError(const std::string& source, std::string section, const std::string& rule)
-    : Error("checkpoint '" + source + "': section '" + section + "'" + rule), section_(std::move(section)) {}
+CheckpointError::CheckpointError(const std::string& source, std::string section,
+                                 const std::string& rule)
+    : Error("checkpoint '" + source + "': section '" + section + "'" + rule),
+      section_(std::move(section)) {}
 
 InputError::InputError(InputLocation where, std::string key, std::string value, std::string rule)
-    : Error(where.Describe() + ": " + (key.empty() ? std::string() : "key '" + Abbreviate(key) + "'") +
+    : Error(where.Describe() + ": " +
+            (key.empty() ? std::string() : "key '" + Abbreviate(key) + "'") +
             (value.empty() ? std::string() : (key.empty() ? "value " : " = ") + Abbreviate(value)) +
             (key.empty() && value.empty() ? std::string() : ": ") + rule),
       where_(std::move(where)),

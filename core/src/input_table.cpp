@@ -1,9 +1,10 @@
 #include "silo/core/input_table.hpp"
 
+#include <toml++/toml.h>
+
 #include <cmath>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "silo/core/atomic_file.hpp"
 
@@ -20,16 +21,15 @@ namespace {
 
 const toml::table& AsTable(const void* p) { return *static_cast<const toml::table*>(p); }
 
-int LineOf(const toml::node& node) {
-  return static_cast<int>(node.source().begin.line);
-}
+int LineOf(const toml::node& node) { return static_cast<int>(node.source().begin.line); }
 
 std::vector<std::string> SplitLines(std::string_view text) {
   std::vector<std::string> lines;
   std::size_t start = 0;
   while (start <= text.size()) {
     const std::size_t end = text.find('\n', start);
-    lines.emplace_back(text.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start));
+    lines.emplace_back(
+        text.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start));
     if (end == std::string_view::npos) break;
     start = end + 1;
   }
@@ -71,7 +71,8 @@ InputTable InputTable::ParseFile(const std::string& path) {
     doc->root = toml::parse(text, std::string_view(doc->file));
   } catch (const toml::parse_error& e) {
     InputLocation where{path, static_cast<int>(e.source().begin.line)};
-    throw InputError(where, "", "", std::string("TOML syntax error: ") + std::string(e.description()));
+    throw InputError(where, "", "",
+                     std::string("TOML syntax error: ") + std::string(e.description()));
   }
   const void* root = &doc->root;
   return InputTable(std::move(doc), root, "");
@@ -85,7 +86,8 @@ InputTable InputTable::ParseString(std::string_view text, std::string source_nam
     doc->root = toml::parse(text, std::string_view(doc->file));
   } catch (const toml::parse_error& e) {
     InputLocation where{doc->file, static_cast<int>(e.source().begin.line)};
-    throw InputError(where, "", "", std::string("TOML syntax error: ") + std::string(e.description()));
+    throw InputError(where, "", "",
+                     std::string("TOML syntax error: ") + std::string(e.description()));
   }
   const void* root = &doc->root;
   return InputTable(std::move(doc), root, "");
@@ -119,7 +121,8 @@ InputLocation InputTable::Where(std::string_view key) const {
 
 void InputTable::Fail(std::string_view key, const std::string& rule) const {
   const toml::node* node = AsTable(table_).get(key);
-  throw InputError(Where(key), FullKey(key), node != nullptr ? Quote(*node, doc_->lines) : "", rule);
+  throw InputError(Where(key), FullKey(key), node != nullptr ? Quote(*node, doc_->lines) : "",
+                   rule);
 }
 
 std::optional<double> InputTable::OptionalDouble(std::string_view key) const {
@@ -153,9 +156,11 @@ std::int64_t InputTable::GetInt(std::string_view key, std::int64_t default_value
   return OptionalInt(key).value_or(default_value);
 }
 
-std::optional<std::int64_t> InputTable::OptionalInt(std::string_view key, std::int64_t min, std::int64_t max) const {
+std::optional<std::int64_t> InputTable::OptionalInt(std::string_view key, std::int64_t min,
+                                                    std::int64_t max) const {
   const auto v = OptionalInt(key);
-  if (v && (*v < min || *v > max)) Fail(key, "must be an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+  if (v && (*v < min || *v > max))
+    Fail(key, "must be an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
   return v;
 }
 
@@ -207,7 +212,8 @@ std::vector<double> InputTable::GetDoubleArray(std::string_view key) const {
   if (arr == nullptr) Fail(key, "must be an array of numbers");
   for (const auto& el : *arr) {
     if (!(el.is_floating_point() || el.is_integer())) Fail(key, "must be an array of numbers");
-    if (!std::isfinite(*el.value<double>())) Fail(key, "not finite: every element must be a finite number");
+    if (!std::isfinite(*el.value<double>()))
+      Fail(key, "not finite: every element must be a finite number");
     out.push_back(*el.value<double>());
   }
   return out;
@@ -243,11 +249,13 @@ std::vector<InputTable> InputTable::TableArray(std::string_view key) const {
   const auto* node = static_cast<const toml::node*>(Lookup(key));
   std::vector<InputTable> out;
   if (node == nullptr) return out;
-  if (!node->is_array_of_tables()) Fail(key, "must be an array of tables ([[" + FullKey(key) + "]])");
+  if (!node->is_array_of_tables())
+    Fail(key, "must be an array of tables ([[" + FullKey(key) + "]])");
   const toml::array& arr = *node->as_array();
   for (std::size_t i = 0; i < arr.size(); ++i) {
     doc_->read.insert(&arr[i]);
-    out.push_back(InputTable(doc_, arr[i].as_table(), FullKey(key) + "[" + std::to_string(i) + "]"));
+    out.push_back(
+        InputTable(doc_, arr[i].as_table(), FullKey(key) + "[" + std::to_string(i) + "]"));
   }
   return out;
 }
@@ -256,7 +264,8 @@ void InputTable::RejectUnknownKeys() const {
   for (const auto& [k, node] : AsTable(table_)) {
     std::string key(k.str());
     if (!doc_->read.count(&node)) {
-      throw InputError(InputLocation{doc_->file, LineOf(node)}, FullKey(key), Quote(node, doc_->lines),
+      throw InputError(InputLocation{doc_->file, LineOf(node)}, FullKey(key),
+                       Quote(node, doc_->lines),
                        "unknown key (misspelt, or not valid in this section)");
     }
     if (node.is_table()) {

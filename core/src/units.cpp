@@ -17,22 +17,34 @@ const UnitList& Units(Dimension d) {
   static const UnitList time = {{"s", 1}, {"ms", 1e-3}, {"us", 1e-6}, {"ns", 1e-9}};
   static const UnitList velocity = {{"m/s", 1}, {"mm/s", 1e-3}, {"cm/s", 1e-2}};
   static const UnitList pressure = {{"Pa", 1}, {"kPa", 1e3}, {"MPa", 1e6}, {"GPa", 1e9}};
-  static const UnitList energy_density = {{"J/m^3", 1}, {"kJ/m^3", 1e3}, {"MJ/m^3", 1e6}, {"Pa", 1}};
+  static const UnitList energy_density = {
+      {"J/m^3", 1}, {"kJ/m^3", 1e3}, {"MJ/m^3", 1e6}, {"Pa", 1}};
   static const UnitList density = {{"kg/m^3", 1}, {"g/cm^3", 1e3}};
   static const UnitList viscosity = {{"Pa s", 1}, {"mPa s", 1e-3}, {"uPa s", 1e-6}};
-  static const UnitList energy = {{"J", 1}, {"mJ", 1e-3}, {"uJ", 1e-6}, {"nJ", 1e-9}, {"pJ", 1e-12}};
+  static const UnitList energy = {
+      {"J", 1}, {"mJ", 1e-3}, {"uJ", 1e-6}, {"nJ", 1e-9}, {"pJ", 1e-12}};
   static const UnitList none = {{"", 1}};
   switch (d) {
-    case Dimension::kLength: return length;
-    case Dimension::kAngle: return angle;
-    case Dimension::kTime: return time;
-    case Dimension::kVelocity: return velocity;
-    case Dimension::kPressure: return pressure;
-    case Dimension::kEnergyDensity: return energy_density;
-    case Dimension::kDensity: return density;
-    case Dimension::kViscosity: return viscosity;
-    case Dimension::kEnergy: return energy;
-    case Dimension::kDimensionless: return none;
+    case Dimension::kLength:
+      return length;
+    case Dimension::kAngle:
+      return angle;
+    case Dimension::kTime:
+      return time;
+    case Dimension::kVelocity:
+      return velocity;
+    case Dimension::kPressure:
+      return pressure;
+    case Dimension::kEnergyDensity:
+      return energy_density;
+    case Dimension::kDensity:
+      return density;
+    case Dimension::kViscosity:
+      return viscosity;
+    case Dimension::kEnergy:
+      return energy;
+    case Dimension::kDimensionless:
+      return none;
   }
   return none;
 }
@@ -45,7 +57,8 @@ std::string Accepted(Dimension d) {
 
 }  // namespace
 
-std::optional<double> ParseQuantity(std::string_view text, Dimension dimension, std::string* error) {
+std::optional<double> ParseQuantity(std::string_view text, Dimension dimension,
+                                    std::string* error) {
   while (!text.empty() && text.front() == ' ') text.remove_prefix(1);
   double value = 0;
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
@@ -63,7 +76,8 @@ std::optional<double> ParseQuantity(std::string_view text, Dimension dimension, 
   for (const auto& [name, factor] : Units(dimension))
     if (unit == name) {
       if (!std::isfinite(value * factor)) {  // "1e300 GPa": finite as written, inf in SI
-        *error = "not finite: overflows in SI units (" + std::string(name) + " x " + std::to_string(factor) + ")";
+        *error = "not finite: overflows in SI units (" + std::string(name) + " x " +
+                 std::to_string(factor) + ")";
         return std::nullopt;
       }
       return value * factor;

@@ -1,16 +1,15 @@
 #include "silo/hopper/arching_calibration.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "silo/core/error.hpp"
 #include "silo/core/input_table.hpp"
 #include "silo/core/units.hpp"
 #include "silo/core/validation.hpp"
-#include "silo/hopper/scene_variants.hpp"
 #include "silo/hopper/run_pool.hpp"
 #include "silo/hopper/scene_io.hpp"
+#include "silo/hopper/scene_variants.hpp"
 
 namespace silo::hopper {
 
@@ -57,9 +56,8 @@ ArchingCalibrationStudy ReadArchingCalibrationStudy(const std::string& path) {
   return s;
 }
 
-calibration::ArchingCohesionResult CalibrateCohesionByOutletReduction(const ArchingCalibrationStudy& study,
-                                                                      const std::string& runs_dir, int threads,
-                                                                      bool progress) {
+calibration::ArchingCohesionResult CalibrateCohesionByOutletReduction(
+    const ArchingCalibrationStudy& study, const std::string& runs_dir, int threads, bool progress) {
   RunPoolOptions pool;
   pool.runs_dir = runs_dir;
   pool.jobs = study.jobs;
@@ -70,30 +68,45 @@ calibration::ArchingCohesionResult CalibrateCohesionByOutletReduction(const Arch
       study.target, study.fit, [&](const std::vector<std::pair<double, double>>& batch) {
         std::vector<HopperScene> scenes;
         for (const auto& [k, fraction] : batch)
-          scenes.push_back(OutletReductionScene(WithCohesion(study.scene, k, study.wall_cohesion_follows),
-                                                fraction * b, study.reduction));
+          scenes.push_back(
+              OutletReductionScene(WithCohesion(study.scene, k, study.wall_cohesion_follows),
+                                   fraction * b, study.reduction));
         std::vector<bool> arched;
         for (const CachedRun& r : RunOrReuseAll(scenes, pool)) arched.push_back(ArchedInRun(r.dir));
         return arched;
       });
 }
 
-std::string ArchingCalibrationJson(const ArchingCalibrationStudy& study, const calibration::ArchingCohesionResult& r,
+std::string ArchingCalibrationJson(const ArchingCalibrationStudy& study,
+                                   const calibration::ArchingCohesionResult& r,
                                    const std::string& study_path) {
   nlohmann::json thresholds = nlohmann::json::array();
   for (const auto& t : r.thresholds) {
     nlohmann::json points = nlohmann::json::array();
-    for (const auto& [k, arched] : t.bracket.points) points.push_back({{"k", k}, {"arched", arched}});
-    thresholds.push_back({{"outlet_fraction", t.outlet_fraction}, {"bracketed", t.bracketed}, {"note", t.note},
-                          {"k_flows", t.bracket.low}, {"k_arches", t.bracket.high}, {"runs", points}});
+    for (const auto& [k, arched] : t.bracket.points)
+      points.push_back({{"k", k}, {"arched", arched}});
+    thresholds.push_back({{"outlet_fraction", t.outlet_fraction},
+                          {"bracketed", t.bracketed},
+                          {"note", t.note},
+                          {"k_flows", t.bracket.low},
+                          {"k_arches", t.bracket.high},
+                          {"runs", points}});
   }
   const nlohmann::json out = {
-      {"study", study_path}, {"scene", study.scene_path}, {"target_kind", "b_min_by_outlet_reduction"},
-      {"target", {{"b_min_over_b", study.target.b_min_over_b}, {"halfwidth", study.target.halfwidth}}},
+      {"study", study_path},
+      {"scene", study.scene_path},
+      {"target_kind", "b_min_by_outlet_reduction"},
+      {"target",
+       {{"b_min_over_b", study.target.b_min_over_b}, {"halfwidth", study.target.halfwidth}}},
       {"outlet_diameter", study.scene.geometry.outlet_diameter},
       {"fill_height_factor", study.reduction.fill_height_factor},
-      {"k", r.k}, {"k_interval", {r.k_low, r.k_high}}, {"interval_reaches_range_end", r.interval_reaches_range_end},
-      {"dem_runs", r.dem_runs}, {"non_monotone", r.non_monotone}, {"thresholds", thresholds}, {"note", r.note}};
+      {"k", r.k},
+      {"k_interval", {r.k_low, r.k_high}},
+      {"interval_reaches_range_end", r.interval_reaches_range_end},
+      {"dem_runs", r.dem_runs},
+      {"non_monotone", r.non_monotone},
+      {"thresholds", thresholds},
+      {"note", r.note}};
   return out.dump();
 }
 

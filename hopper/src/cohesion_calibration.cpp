@@ -31,12 +31,15 @@ bool IsQuantity(const std::string& name) {
 
 std::string QuantityNames() {
   std::string names;
-  for (const auto& q : calibration::CohesionQuantities()) names += (names.empty() ? "" : ", ") + std::string(q.name);
+  for (const auto& q : calibration::CohesionQuantities())
+    names += (names.empty() ? "" : ", ") + std::string(q.name);
   return names;
 }
 
 nlohmann::json RunJson(const calibration::CohesionRunResult& run) {
-  nlohmann::json j = {{"k", run.k}, {"arched", run.arched}, {"replicates", run.replicates},
+  nlohmann::json j = {{"k", run.k},
+                      {"arched", run.arched},
+                      {"replicates", run.replicates},
                       {"arched_replicates", run.arched_replicates}};
   for (const auto& q : calibration::CohesionQuantities()) {
     j[q.name] = run.*q.value;
@@ -50,7 +53,9 @@ nlohmann::json RunJson(const calibration::CohesionRunResult& run) {
 bool CohesionCalibrationStudy::Matches(const std::string& quantity) const {
   return std::find(match.begin(), match.end(), quantity) != match.end();
 }
-bool CohesionCalibrationStudy::MatchesTomas() const { return Matches("t76") || Matches("b_min") || Matches("v_st"); }
+bool CohesionCalibrationStudy::MatchesTomas() const {
+  return Matches("t76") || Matches("b_min") || Matches("v_st");
+}
 
 CohesionCalibrationStudy ReadCohesionCalibrationStudy(const std::string& path) {
   const InputTable t = InputTable::ParseFile(path);
@@ -62,7 +67,8 @@ CohesionCalibrationStudy ReadCohesionCalibrationStudy(const std::string& path) {
   s.strategy = t.GetChoice("strategy", {"surrogate", "direct", "both"}, s.strategy);
   s.fit.k_min = ReadQuantity(t, "k_min", Dimension::kEnergyDensity, s.fit.k_min);
   s.fit.k_max = ReadQuantity(t, "k_max", Dimension::kEnergyDensity, s.fit.k_max);
-  s.fit.surrogate_points = static_cast<int>(t.GetInt("surrogate_points", s.fit.surrogate_points, 2, 1000));
+  s.fit.surrogate_points =
+      static_cast<int>(t.GetInt("surrogate_points", s.fit.surrogate_points, 2, 1000));
   s.max_dem_runs = static_cast<int>(t.GetInt("max_runs", s.max_dem_runs, 1, 100000));
   s.replicates = static_cast<int>(t.GetInt("replicates", s.replicates, 1, 1000));
   s.fit.max_runs = s.max_dem_runs / s.replicates;
@@ -78,7 +84,8 @@ CohesionCalibrationStudy ReadCohesionCalibrationStudy(const std::string& path) {
     std::stringstream list(t.GetString("match", ""));
     std::string name;
     while (std::getline(list, name, ',')) {
-      if (!IsQuantity(name)) t.Fail("match", "unknown quantity '" + name + "'; use " + QuantityNames());
+      if (!IsQuantity(name))
+        t.Fail("match", "unknown quantity '" + name + "'; use " + QuantityNames());
       s.match.push_back(name);
     }
   }
@@ -93,8 +100,10 @@ CohesionCalibrationStudy ReadCohesionCalibrationStudy(const std::string& path) {
     throw InputError(InputLocation{path, 0}, field, "", message);
   }
   if (!(s.relative_sigma_floor > 0)) t.Fail("relative_sigma_floor", "must be > 0");
-  if (!(s.target_porosity > 0 && s.target_porosity < 1)) t.Fail("target_porosity", "must be in (0, 1)");
-  if (!(s.bulk_lower >= 0 && s.bulk_lower < s.bulk_upper)) t.Fail("bulk_lower", "must be in [0, bulk_upper)");
+  if (!(s.target_porosity > 0 && s.target_porosity < 1))
+    t.Fail("target_porosity", "must be in (0, 1)");
+  if (!(s.bulk_lower >= 0 && s.bulk_lower < s.bulk_upper))
+    t.Fail("bulk_lower", "must be in [0, bulk_upper)");
   if (!(s.bulk_upper <= 1)) t.Fail("bulk_upper", "must be in (bulk_lower, 1]");
   return s;
 }
@@ -114,11 +123,14 @@ TargetValue CombineReplicates(const std::vector<double>& values, const std::vect
   return t;
 }
 
-calibration::CohesionTarget BuildCohesionTarget(const CohesionCalibrationStudy& study, const HopperScene& scene,
+calibration::CohesionTarget BuildCohesionTarget(const CohesionCalibrationStudy& study,
+                                                const HopperScene& scene,
                                                 const std::vector<std::string>& curves,
-                                                std::optional<double> mass_flow, std::optional<double> b_min,
+                                                std::optional<double> mass_flow,
+                                                std::optional<double> b_min,
                                                 std::string* json_text) {
-  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> per_curve;  // values, errors
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>>
+      per_curve;  // values, errors
   for (const std::string& path : curves) {
     if (study.MatchesTomas()) {
       const calibration::TomasFitResult fit = calibration::FitTomas(
@@ -127,28 +139,31 @@ calibration::CohesionTarget BuildCohesionTarget(const CohesionCalibrationStudy& 
       per_curve["t76"].second.push_back(fit.t76_stderr);
       per_curve["b_min"].first.push_back(fit.b_min);
       // A fitted b_min at its bound has no meaningful error: at least 1 % of the outlet.
-      per_curve["b_min"].second.push_back(std::max(fit.b_min_stderr, 0.01 * scene.geometry.outlet_diameter));
+      per_curve["b_min"].second.push_back(
+          std::max(fit.b_min_stderr, 0.01 * scene.geometry.outlet_diameter));
       per_curve["v_st"].first.push_back(fit.v_st);
       per_curve["v_st"].second.push_back(0.0);
     }
     if (study.Matches("mass_flow_bulk")) {
-      const calibration::BulkRate bulk =
-          calibration::BulkMassFlow(calibration::ReadDischargeCurve(path), study.bulk_lower, study.bulk_upper);
+      const calibration::BulkRate bulk = calibration::BulkMassFlow(
+          calibration::ReadDischargeCurve(path), study.bulk_lower, study.bulk_upper);
       per_curve["mass_flow_bulk"].first.push_back(bulk.rate);
       per_curve["mass_flow_bulk"].second.push_back(bulk.standard_error);
     }
   }
   if (study.Matches("mass_flow") && !mass_flow)
-    throw InputError(InputLocation{study.source, 0}, "match", "mass_flow",
-                     "a target curve has no steady mass flow of its own: give --target-mass-flow, or match "
-                     "mass_flow_bulk (computed from the curve's discharged_mass)");
+    throw InputError(
+        InputLocation{study.source, 0}, "match", "mass_flow",
+        "a target curve has no steady mass flow of its own: give --target-mass-flow, or match "
+        "mass_flow_bulk (computed from the curve's discharged_mass)");
   calibration::CohesionTarget target;
   nlohmann::json j = nlohmann::json::object();
   for (const auto& q : calibration::CohesionQuantities()) {
     if (!study.Matches(q.name)) continue;
     const auto it = per_curve.find(q.name);
     if (it == per_curve.end()) continue;
-    const TargetValue v = CombineReplicates(it->second.first, it->second.second, study.relative_sigma_floor);
+    const TargetValue v =
+        CombineReplicates(it->second.first, it->second.second, study.relative_sigma_floor);
     target.*q.target = v.value;
     target.*q.sigma = v.sigma;
     j[q.name] = {{"value", v.value}, {"sigma", v.sigma}, {"per_curve", v.per_curve}};
@@ -172,21 +187,26 @@ calibration::CohesionTarget BuildCohesionTarget(const CohesionCalibrationStudy& 
 std::string CohesionFitJson(const calibration::CohesionFitResult& r, int replicates) {
   nlohmann::json runs = nlohmann::json::array();
   for (const auto& run : r.runs) runs.push_back(RunJson(run));
-  const nlohmann::json j = {
-      {"strategy", r.strategy}, {"k", r.k}, {"log_k_stderr", r.log_k_stderr},
-      {"k_interval_1sigma", r.k_interval_1sigma}, {"k_interval_2sigma", r.k_interval_2sigma},
-      {"interval_reaches_range_end", r.interval_reaches_range_end},
-      {"mismatch", r.mismatch}, {"k_evaluations", r.dem_runs}, {"dem_runs", r.dem_runs * replicates},
-      {"within_budget", r.within_budget}, {"note", r.note}, {"final_run", RunJson(r.final_run)},
-      {"runs", runs}};
+  const nlohmann::json j = {{"strategy", r.strategy},
+                            {"k", r.k},
+                            {"log_k_stderr", r.log_k_stderr},
+                            {"k_interval_1sigma", r.k_interval_1sigma},
+                            {"k_interval_2sigma", r.k_interval_2sigma},
+                            {"interval_reaches_range_end", r.interval_reaches_range_end},
+                            {"mismatch", r.mismatch},
+                            {"k_evaluations", r.dem_runs},
+                            {"dem_runs", r.dem_runs * replicates},
+                            {"within_budget", r.within_budget},
+                            {"note", r.note},
+                            {"final_run", RunJson(r.final_run)},
+                            {"runs", runs}};
   return j.dump();
 }
 
-std::vector<calibration::CohesionFitResult> CalibrateCohesion(const CohesionCalibrationStudy& study,
-                                                              const HopperScene& scene,
-                                                              const calibration::CohesionTarget& target,
-                                                              const std::string& cache_dir, int threads,
-                                                              bool fit_tomas) {
+std::vector<calibration::CohesionFitResult> CalibrateCohesion(
+    const CohesionCalibrationStudy& study, const HopperScene& scene,
+    const calibration::CohesionTarget& target, const std::string& cache_dir, int threads,
+    bool fit_tomas) {
   CohesionRunnerOptions options;
   options.cache_dir = cache_dir;
   options.threads = threads;
@@ -197,8 +217,10 @@ std::vector<calibration::CohesionFitResult> CalibrateCohesion(const CohesionCali
   options.bulk_upper = study.bulk_upper;
   const calibration::CohesionRunner runner = MakeDemCohesionRunner(scene, options);
   std::vector<calibration::CohesionFitResult> results;
-  if (study.strategy != "direct") results.push_back(calibration::FitCohesionSurrogate(runner, target, study.fit));
-  if (study.strategy != "surrogate") results.push_back(calibration::FitCohesionDirect(runner, target, study.fit));
+  if (study.strategy != "direct")
+    results.push_back(calibration::FitCohesionSurrogate(runner, target, study.fit));
+  if (study.strategy != "surrogate")
+    results.push_back(calibration::FitCohesionDirect(runner, target, study.fit));
   return results;
 }
 

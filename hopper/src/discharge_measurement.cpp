@@ -6,8 +6,8 @@
 #include <cmath>
 #include <limits>
 
-#include "silo/core/csv.hpp"
 #include "silo/analysis/coarse_graining.hpp"
+#include "silo/core/csv.hpp"
 
 namespace silo::hopper {
 
@@ -23,7 +23,8 @@ int GridBins(double extent, double bin) {
 }
 
 analysis::OutletZone ZoneOf(const HopperScene& scene) {
-  return {0.0, scene.geometry.OutletRadius(), scene.output.zone_height * scene.particles.MeanDiameter(),
+  return {0.0, scene.geometry.OutletRadius(),
+          scene.output.zone_height * scene.particles.MeanDiameter(),
           scene.geometry.IsSlot() ? analysis::OutletShape::kSlot : analysis::OutletShape::kDisc,
           scene.geometry.depth};
 }
@@ -31,10 +32,11 @@ analysis::OutletZone ZoneOf(const HopperScene& scene) {
 }  // namespace
 
 void DischargeSeries::WriteTimeseries(const std::string& path) const {
-  CsvWriter csv({"t", "v_outlet", "mass_flow", "discharged_mass", "particles_left", "outlet_solid_fraction",
-                 "v_mean_axial", "particles_in_zone"});
+  CsvWriter csv({"t", "v_outlet", "mass_flow", "discharged_mass", "particles_left",
+                 "outlet_solid_fraction", "v_mean_axial", "particles_in_zone"});
   for (std::size_t i = 0; i < t.size(); ++i)
-    csv.AddRow({t[i], v_outlet[i], mass_flow[i], discharged[i], left[i], solid[i], v_mean[i], in_zone[i]});
+    csv.AddRow(
+        {t[i], v_outlet[i], mass_flow[i], discharged[i], left[i], solid[i], v_mean[i], in_zone[i]});
   csv.Write(path);
 }
 
@@ -50,8 +52,8 @@ double MeanDownwardVelocity(std::span<const double> vz) {
   return s / double(vz.size());
 }
 
-DischargeMeasurement::DischargeMeasurement(const HopperScene& scene, std::size_t particles, double interval,
-                                           std::string dir)
+DischargeMeasurement::DischargeMeasurement(const HopperScene& scene, std::size_t particles,
+                                           double interval, std::string dir)
     : scene_(scene),
       dir_(std::move(dir)),
       particles_(particles),
@@ -72,15 +74,17 @@ void DischargeMeasurement::Sample(double t, const ParticleView& particles) {
   DischargeSeries& s = series_;
   const auto sample = analysis::MeasureOutletZone(particles, zone_);
   const double crossed = counter_.Update(particles);
-  const auto [sum, count] = scene_.geometry.IsSlot() ? analysis::SampleSlotProfile(particles, zone_, bins_)
-                                                     : analysis::SampleRadialProfile(particles, zone_, bins_);
+  const auto [sum, count] = scene_.geometry.IsSlot()
+                                ? analysis::SampleSlotProfile(particles, zone_, bins_)
+                                : analysis::SampleRadialProfile(particles, zone_, bins_);
   s.profile_sum.insert(s.profile_sum.end(), sum.begin(), sum.end());
   s.profile_n.insert(s.profile_n.end(), count.begin(), count.end());
   const double vm = MeanDownwardVelocity(particles.vz);
   // The paper's no-flow criterion is about a hopper that still holds its bulk: a few cohesive
   // particles left stuck on the wall of an emptied hopper are not an arch.
   const std::size_t present = particles.x.size();
-  if (double(present) >= scene_.discharge.empty_fraction * double(particles_)) no_flow_.Update(t, vm);
+  if (double(present) >= scene_.discharge.empty_fraction * double(particles_))
+    no_flow_.Update(t, vm);
   s.t.push_back(t);
   s.v_outlet.push_back(sample.v_outlet);
   s.mass_flow.push_back(crossed / interval_);
@@ -95,10 +99,12 @@ std::string DischargeMeasurement::EndCondition(double t, std::size_t particles_l
   const auto& d = scene_.discharge;
   if (t >= d.max_time - 0.5 * interval_) return "max_time reached";
   if (particles_left == 0) return "hopper empty";
-  if (d.end == DischargeEnd::kEmpty && double(particles_left) < d.empty_fraction * double(particles_))
+  if (d.end == DischargeEnd::kEmpty &&
+      double(particles_left) < d.empty_fraction * double(particles_))
     return "hopper empty (below empty_fraction)";
   if (no_flow_.arched() && d.end != DischargeEnd::kTime)
-    return fmt::format("arched at t = {:.4g} s (no flow for {} s)", no_flow_.arched_at(), d.no_flow_hold);
+    return fmt::format("arched at t = {:.4g} s (no flow for {} s)", no_flow_.arched_at(),
+                       d.no_flow_hold);
   if (d.end == DischargeEnd::kStationary && series_.size() > 20) {
     analysis::StationaryWindowOptions w;
     w.min_duration = d.stationary_duration;
@@ -108,9 +114,9 @@ std::string DischargeMeasurement::EndCondition(double t, std::size_t particles_l
   return "";
 }
 
-void DischargeMeasurement::WriteOutputsAt(double t, const ParticleView& particles, double wall_top,
-                                          OutputSchedule& schedule,
-                                          const std::function<std::vector<std::uint32_t>()>& contacts) {
+void DischargeMeasurement::WriteOutputsAt(
+    double t, const ParticleView& particles, double wall_top, OutputSchedule& schedule,
+    const std::function<std::vector<std::uint32_t>()>& contacts) {
   const double snapshot_interval = scene_.output.snapshot_interval;
   if (snapshot_interval > 0 && t >= schedule.next_snapshot - 1e-12) {
     const std::string name = fmt::format("particles_{:05d}.vtu", schedule.snapshot_index++);
@@ -125,15 +131,18 @@ void DischargeMeasurement::WriteOutputsAt(double t, const ParticleView& particle
     schedule.pvd_times.push_back(t);
     schedule.pvd_files += name + "\n";
     schedule.next_snapshot += snapshot_interval;
-    if (!(schedule.next_snapshot > t - 1e-12))  // an interval below t's resolution: the next multiple
+    if (!(schedule.next_snapshot >
+          t - 1e-12))  // an interval below t's resolution: the next multiple
       schedule.next_snapshot = NextMultipleAfter(t, snapshot_interval);
   }
-  while (schedule.next_field < field_times_.size() && t >= field_times_[schedule.next_field] - 0.5 * interval_)
+  while (schedule.next_field < field_times_.size() &&
+         t >= field_times_[schedule.next_field] - 0.5 * interval_)
     WriteFields(field_times_[schedule.next_field++], particles, wall_top);
 }
 
 // r-z fields of a cone; x-z fields of a slot over its whole width, uniform over the periodic depth.
-void DischargeMeasurement::WriteFields(double field_time, const ParticleView& particles, double wall_top) const {
+void DischargeMeasurement::WriteFields(double field_time, const ParticleView& particles,
+                                       double wall_top) const {
   const double d = scene_.particles.MeanDiameter();
   const std::string path = dir_ + fmt::format("/fields_t{:.4f}.csv", field_time);
   const double width = scene_.output.field_width * d;
@@ -214,9 +223,11 @@ std::string DischargeMeasurement::Finish(RunSummary& out) const {
   return out.arched ? "arched" : window.reason;
 }
 
-void DischargeMeasurement::Restore(DischargeSeries series, const std::vector<std::uint32_t>& crossed,
+void DischargeMeasurement::Restore(DischargeSeries series,
+                                   const std::vector<std::uint32_t>& crossed,
                                    const std::vector<std::uint32_t>& above, double crossed_mass,
-                                   std::optional<double> below_since, bool arched, const OutputSchedule& schedule) {
+                                   std::optional<double> below_since, bool arched,
+                                   const OutputSchedule& schedule) {
   series_ = std::move(series);
   counter_.Restore(crossed, above, crossed_mass);
   no_flow_.Restore(below_since, arched);

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "silo/core/error.hpp"
 #include "silo/analysis/vtk_writer.hpp"
+#include "silo/core/error.hpp"
 #include "silo/dem/insertion.hpp"
 #include "silo/dem/time_step.hpp"
 #include "slot_hopper.hpp"
@@ -15,7 +15,7 @@ namespace silo::hopper {
 
 namespace {
 
-constexpr double kSettledSolidFraction = 0.58;   // random loose-to-close packing of spheres
+constexpr double kSettledSolidFraction = 0.58;    // random loose-to-close packing of spheres
 constexpr double kInsertionSolidFraction = 0.25;  // random sequential insertion fills easily
 
 // Volume of the hopper (cone, then cylinder; or the slot) between z = 0 and z = h [m^3].
@@ -25,7 +25,8 @@ double HopperVolume(const HopperGeometry& g, double h) {
   const double hc = std::min(h, g.cone_height);
   const double r1 = r0 + hc * t;
   double v = std::numbers::pi * hc / 3.0 * (r0 * r0 + r0 * r1 + r1 * r1);
-  if (h > g.cone_height) v += std::numbers::pi * g.TopRadius() * g.TopRadius() * (h - g.cone_height);
+  if (h > g.cone_height)
+    v += std::numbers::pi * g.TopRadius() * g.TopRadius() * (h - g.cone_height);
   return v;
 }
 
@@ -38,7 +39,8 @@ double MeanParticleVolume(const ParticleSpec& p) {
 
 // Insertion of the fill, cone or slot: the scene's sizes, density and seed; a clearance of 2 % of
 // the smallest radius so inserted spheres start apart.
-dem::InsertionOptions FillOptions(const HopperScene& scene, std::uint16_t particle_id, double r_min, double r_max) {
+dem::InsertionOptions FillOptions(const HopperScene& scene, std::uint16_t particle_id, double r_min,
+                                  double r_max) {
   dem::InsertionOptions ins;
   ins.radius_min = r_min;
   ins.radius_max = r_max;
@@ -53,8 +55,8 @@ dem::InsertionOptions FillOptions(const HopperScene& scene, std::uint16_t partic
 // The last step of either builder: every requested particle must have found a place.
 HopperModel Initialized(HopperModel model, const HopperScene& scene, std::size_t inserted) {
   if (inserted < model.requested_particles)
-    throw Error(fmt::format("{}: only {} of {} particles could be inserted without overlap", scene.source,
-                            inserted, model.requested_particles));
+    throw Error(fmt::format("{}: only {} of {} particles could be inserted without overlap",
+                            scene.source, inserted, model.requested_particles));
   model.simulation->Initialize();
   model.time_step = model.simulation->time_step_report();
   return model;
@@ -68,14 +70,16 @@ double SettleLimit(const HopperScene& scene, double insertion_top) {
 
 // Stops the fill (silo::Interrupted) if a stop was requested while it ran.
 void ThrowIfStopped(const dem::InsertionResult& r, const HopperScene& scene) {
-  if (r.stopped) throw Interrupted(scene.source + ": stopped by signal during the fill (nothing to resume)");
+  if (r.stopped)
+    throw Interrupted(scene.source + ": stopped by signal during the fill (nothing to resume)");
 }
 
 }  // namespace
 
 double EstimateParticleSteps(const HopperScene& scene, std::size_t particles, double time_step,
                              double insertion_top) {
-  return double(particles) * (SettleLimit(scene, insertion_top) + scene.discharge.max_time) / time_step;
+  return double(particles) * (SettleLimit(scene, insertion_top) + scene.discharge.max_time) /
+         time_step;
 }
 
 std::size_t EstimateParticleCount(const HopperScene& s, double height) {
@@ -85,7 +89,8 @@ std::size_t EstimateParticleCount(const HopperScene& s, double height) {
 
 std::vector<std::pair<double, double>> HopperProfile(const HopperScene& s, double wall_top) {
   const HopperGeometry& g = s.geometry;
-  std::vector<std::pair<double, double>> profile = {{g.OutletRadius(), 0.0}, {g.TopRadius(), g.cone_height}};
+  std::vector<std::pair<double, double>> profile = {{g.OutletRadius(), 0.0},
+                                                    {g.TopRadius(), g.cone_height}};
   if (wall_top > g.cone_height) profile.emplace_back(g.TopRadius(), wall_top);
   return profile;
 }
@@ -93,7 +98,8 @@ std::vector<std::pair<double, double>> HopperProfile(const HopperScene& s, doubl
 void WriteHopperVtp(const std::string& path, const HopperScene& scene, double wall_top) {
   const HopperGeometry& g = scene.geometry;
   if (g.IsSlot())
-    analysis::WriteExtrudedProfilesVtp(path, slot::WallProfiles(g, wall_top), -0.5 * g.depth, 0.5 * g.depth);
+    analysis::WriteExtrudedProfilesVtp(path, slot::WallProfiles(g, wall_top), -0.5 * g.depth,
+                                       0.5 * g.depth);
   else
     analysis::WriteRevolvedSurfaceVtp(path, HopperProfile(scene, wall_top));
 }
@@ -105,7 +111,8 @@ HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string
   HopperModel model;
 
   dem::MaterialTable materials;
-  const auto particle_id = static_cast<std::uint16_t>(scene.MaterialIndex(scene.particles.material));
+  const auto particle_id =
+      static_cast<std::uint16_t>(scene.MaterialIndex(scene.particles.material));
   const auto named_wall_id = static_cast<std::uint16_t>(scene.MaterialIndex(scene.wall_material));
   for (const auto& m : scene.materials) materials.Add(m, scene.particle_particle);
   materials.SetPair(particle_id, particle_id, scene.particle_particle);
@@ -121,7 +128,8 @@ HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string
   materials.Finalize();
 
   // Time step from the bounds of the smallest particle pair.
-  const double r_min = 0.5 * scene.particles.diameter_min, r_max = 0.5 * scene.particles.diameter_max;
+  const double r_min = 0.5 * scene.particles.diameter_min,
+               r_max = 0.5 * scene.particles.diameter_max;
   {
     dem::Particles probe;
     const double rho = scene.materials[particle_id].density;
@@ -145,33 +153,41 @@ HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string
   options.watchdog.failure_dump_path = failure_dump_path;
 
   // Particles to insert and the height of insertion region needed at a loose solid fraction.
-  model.requested_particles = scene.fill.count > 0 ? scene.fill.count : EstimateParticleCount(scene, scene.fill.height);
+  model.requested_particles =
+      scene.fill.count > 0 ? scene.fill.count : EstimateParticleCount(scene, scene.fill.height);
   const double hopper_height = g.cone_height + g.cylinder_height;
-  const double particles_volume = double(model.requested_particles) * MeanParticleVolume(scene.particles);
+  const double particles_volume =
+      double(model.requested_particles) * MeanParticleVolume(scene.particles);
   if (particles_volume > kSettledSolidFraction * HopperVolume(g, hopper_height))
-    throw Error(fmt::format("{}: {} particles do not fit the hopper (capacity about {} at solid fraction {})",
-                            scene.source, model.requested_particles,
-                            EstimateParticleCount(scene, hopper_height), kSettledSolidFraction));
+    throw Error(fmt::format(
+        "{}: {} particles do not fit the hopper (capacity about {} at solid fraction {})",
+        scene.source, model.requested_particles, EstimateParticleCount(scene, hopper_height),
+        kSettledSolidFraction));
   double top = g.cone_height;
   while (kInsertionSolidFraction * HopperVolume(g, top) < particles_volume) top *= 1.05;
   model.insertion_top = top;
   model.wall_top = std::max(hopper_height, top + 2 * r_max);
   // Refused before the fill: a scene that cannot finish (dt far below the bound, a fill or a
   // discharge far beyond any run) is reported now, not after days.
-  const double cost = EstimateParticleSteps(scene, model.requested_particles, options.time_step, top);
+  const double cost =
+      EstimateParticleSteps(scene, model.requested_particles, options.time_step, top);
   if (!(cost <= limits.max_particle_steps))
     throw InvalidParameters(fmt::format(
-        "{}: the run needs about {:.3g} particle-steps ({} particles x {:.3g} steps of dt = {:.3g} s for settling "
-        "up to {:.3g} s and discharging up to {:.3g} s): more than the limit {:.3g} (about a month on one core); "
+        "{}: the run needs about {:.3g} particle-steps ({} particles x {:.3g} steps of dt = {:.3g} "
+        "s for settling "
+        "up to {:.3g} s and discharging up to {:.3g} s): more than the limit {:.3g} (about a month "
+        "on one core); "
         "coarsen the scene or run with --force",
-        scene.source, cost, model.requested_particles, cost / std::max<double>(1, double(model.requested_particles)),
-        options.time_step, SettleLimit(scene, top), scene.discharge.max_time, limits.max_particle_steps));
+        scene.source, cost, model.requested_particles,
+        cost / std::max<double>(1, double(model.requested_particles)), options.time_step,
+        SettleLimit(scene, top), scene.discharge.max_time, limits.max_particle_steps));
 
   // Removal below the outlet: particles that fell 10 diameters are discharged.
   const double reach = g.TopRadius() + 0.1;
   options.removal.enabled = true;
   options.removal.lo = {-reach, -reach, -20.0 * r_max};
-  options.removal.hi = {reach, reach, 1e3};  // only the bottom face matters: the sink below the outlet
+  options.removal.hi = {reach, reach,
+                        1e3};  // only the bottom face matters: the sink below the outlet
   options.removal.check_interval = 50;
   if (g.IsSlot()) options.periodic = slot::PeriodicBox(g);  // the removal box then ignores y
 
@@ -182,11 +198,14 @@ HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string
     dem::InsertionOptions ins = FillOptions(scene, particle_id, r_min, r_max);
     ins.stop_requested = limits.stop_requested;
     bool stopped = false;
-    const std::size_t inserted = slot::Fill(sim.particles(), g, ins, model.requested_particles, r_max, &top, &stopped);
-    if (stopped) throw Interrupted(scene.source + ": stopped by signal during the fill (nothing to resume)");
+    const std::size_t inserted =
+        slot::Fill(sim.particles(), g, ins, model.requested_particles, r_max, &top, &stopped);
+    if (stopped)
+      throw Interrupted(scene.source + ": stopped by signal during the fill (nothing to resume)");
     model.insertion_top = top;
     model.wall_top = std::max(hopper_height, top + 2 * r_max);
-    if (model.wall_top > g.cone_height) slot::AddVerticalWalls(sim.walls(), g, model.wall_top, wall_id);
+    if (model.wall_top > g.cone_height)
+      slot::AddVerticalWalls(sim.walls(), g, model.wall_top, wall_id);
     return Initialized(std::move(model), scene, inserted);
   }
   dem::ConeFrustumWall cone;
@@ -230,7 +249,8 @@ HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string
     ins.seed += 7919;  // next region draws other numbers, reproducibly
   };
   const double z_cone_top = std::min(top, g.cone_height);
-  insert(r_max, z_cone_top, g.OutletRadius() + r_max * t - margin, g.OutletRadius() + z_cone_top * t - margin);
+  insert(r_max, z_cone_top, g.OutletRadius() + r_max * t - margin,
+         g.OutletRadius() + z_cone_top * t - margin);
   insert(g.cone_height + r_max, top, g.TopRadius() - margin, g.TopRadius() - margin);
   // Random sequential insertion jams below its nominal density in narrow regions: add slabs of
   // cylinder above until all particles are in (bounded: at most 20 more hopper heights).
@@ -243,8 +263,9 @@ HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string
   model.insertion_top = top;
   model.wall_top = std::max(hopper_height, top + 2 * r_max);
   if (model.wall_top > g.cone_height)
-    sim.walls().Add(dem::MakeCylinderWall(0, 0, g.TopRadius(), g.cone_height, model.wall_top, wall_id),
-                    "cylinder");
+    sim.walls().Add(
+        dem::MakeCylinderWall(0, 0, g.TopRadius(), g.cone_height, model.wall_top, wall_id),
+        "cylinder");
   return Initialized(std::move(model), scene, inserted);
 }
 

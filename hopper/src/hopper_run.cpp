@@ -1,5 +1,4 @@
 #include "silo/hopper/hopper_run.hpp"
-#include "silo/hopper/run_record.hpp"
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -12,14 +11,15 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "run_checkpoint.hpp"
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/checkpoint_file.hpp"
 #include "silo/core/constants.hpp"
 #include "silo/core/csv.hpp"
 #include "silo/core/error.hpp"
-#include "run_checkpoint.hpp"
 #include "silo/hopper/discharge_measurement.hpp"
 #include "silo/hopper/hopper_builder.hpp"
+#include "silo/hopper/run_record.hpp"
 #include "silo/hopper/scene_io.hpp"
 
 namespace silo::hopper {
@@ -60,11 +60,14 @@ class Progress {
     const double elapsed = std::chrono::duration<double>(now - start_).count();
     const double eta = fraction > 0.01 ? elapsed * (1 - fraction) / fraction : 0.0;
     const int width = 30, filled = static_cast<int>(fraction * width);
-    const std::string line =
-        fmt::format("{:<9} [{}{}] t = {:.4f} s, discharged {:.4g} kg, {:.3g} particle-steps/s, ETA {:.0f} s",
-                    phase, std::string(filled, '#'), std::string(width - filled, '.'), t, discharged, rate, eta);
-    if (tty_) std::fprintf(stderr, "\r%s   ", line.c_str());
-    else std::fprintf(stderr, "%s\n", line.c_str());
+    const std::string line = fmt::format(
+        "{:<9} [{}{}] t = {:.4f} s, discharged {:.4g} kg, {:.3g} particle-steps/s, ETA {:.0f} s",
+        phase, std::string(filled, '#'), std::string(width - filled, '.'), t, discharged, rate,
+        eta);
+    if (tty_)
+      std::fprintf(stderr, "\r%s   ", line.c_str());
+    else
+      std::fprintf(stderr, "%s\n", line.c_str());
   }
   void Done() {
     if (enabled_ && tty_) std::fprintf(stderr, "\n");
@@ -84,9 +87,10 @@ class HopperRunner {
       : scene_(scene),
         opts_(opts),
         dir_(opts.out_dir),
-        model_(BuildHopper(scene, opts.threads, opts.out_dir + "/last_good_state.csv",
-                           BuildLimits{opts.force ? std::numeric_limits<double>::infinity() : kMaxParticleSteps,
-                                       opts.stop_requested})),
+        model_(BuildHopper(
+            scene, opts.threads, opts.out_dir + "/last_good_state.csv",
+            BuildLimits{opts.force ? std::numeric_limits<double>::infinity() : kMaxParticleSteps,
+                        opts.stop_requested})),
         sim_(*model_.simulation),
         dt_(sim_.options().time_step),
         particles_(sim_.particles().size()),
@@ -95,15 +99,16 @@ class HopperRunner {
         interval_(double(steps_per_sample_) * dt_),
         measurement_(scene, particles_, interval_, dir_),
         progress_(opts.progress) {
-    packing_dir_ = opts.packing_cache.empty()
-                       ? (fs::path(dir_).parent_path() / "packings").string()
-                       : opts.packing_cache;
-    if (fs::path(dir_).parent_path().empty() && opts.packing_cache.empty()) packing_dir_ = "packings";
+    packing_dir_ = opts.packing_cache.empty() ? (fs::path(dir_).parent_path() / "packings").string()
+                                              : opts.packing_cache;
+    if (fs::path(dir_).parent_path().empty() && opts.packing_cache.empty())
+      packing_dir_ = "packings";
   }
 
   RunSummary Run() {
     const auto start = Clock::now();
-    if (opts_.resume) Resume();
+    if (opts_.resume)
+      Resume();
     else if (!RestorePacking()) {
       state_.next_checkpoint = scene_.output.checkpoint_interval;
     }
@@ -115,7 +120,8 @@ class HopperRunner {
     if (!stopped) stopped = !Discharge(start);
     progress_.Done();
     measurement_.series().WriteTimeseries(dir_ + "/timeseries.csv");
-    const double wall = state_.wall_time_before + std::chrono::duration<double>(Clock::now() - start).count();
+    const double wall =
+        state_.wall_time_before + std::chrono::duration<double>(Clock::now() - start).count();
     if (stopped) {
       state_.wall_time_before = wall;
       WriteCheckpoint();
@@ -137,8 +143,9 @@ class HopperRunner {
   std::int64_t StepsIn(double duration) const {
     const double steps = std::round(duration / dt_);
     if (!(steps <= 1e15))
-      throw InvalidParameters(fmt::format("{}: {:.4g} s is {:.4g} steps of dt = {:.4g} s: more than 1e15",
-                                          scene_.source, duration, steps, dt_));
+      throw InvalidParameters(
+          fmt::format("{}: {:.4g} s is {:.4g} steps of dt = {:.4g} s: more than 1e15",
+                      scene_.source, duration, steps, dt_));
     return std::max<std::int64_t>(1, static_cast<std::int64_t>(steps));
   }
   void Advance(std::int64_t steps) {
@@ -179,8 +186,8 @@ class HopperRunner {
     limits.next_particle_id = sim_.particles().next_id;
     limits.time = sim_.time();
     RestoredRun r = ReadRunState(f, path, limits);  // checked in full before anything is replaced
-    measurement_.Restore(std::move(r.series), r.crossed, r.above, r.crossed_mass, r.below_since, r.arched,
-                         r.state.outputs);
+    measurement_.Restore(std::move(r.series), r.crossed, r.above, r.crossed_mass, r.below_since,
+                         r.arched, r.state.outputs);
     state_ = std::move(r.state);
     particle_steps_at_start_ = state_.particle_steps;
   }
@@ -214,7 +221,8 @@ class HopperRunner {
   void MaybeCheckpoint() {
     if (scene_.output.checkpoint_interval <= 0) return;
     if (sim_.time() + 1e-12 < state_.next_checkpoint) return;
-    state_.next_checkpoint = NextMultipleAfter(sim_.time() + 1e-12, scene_.output.checkpoint_interval);
+    state_.next_checkpoint =
+        NextMultipleAfter(sim_.time() + 1e-12, scene_.output.checkpoint_interval);
     WriteCheckpoint();
   }
 
@@ -227,8 +235,8 @@ class HopperRunner {
     }
     // Particles are inserted at rest: the kinetic-energy criterion only means "settled" once
     // they have had time to fall through the insertion region (twice the free-fall time).
-    const double min_settle_time =
-        scene_.fill.min_settle_fall_times * std::sqrt(2.0 * model_.insertion_top / kStandardGravity);
+    const double min_settle_time = scene_.fill.min_settle_fall_times *
+                                   std::sqrt(2.0 * model_.insertion_top / kStandardGravity);
     const double limit = std::max(scene_.fill.max_settle_time, min_settle_time);
     while (true) {
       if (state_.pending_steps == 0) {  // a resumed chunk goes on where it stopped
@@ -237,7 +245,8 @@ class HopperRunner {
         state_.pending_steps = settle_chunk_;
       }
       if (!RunPending()) return false;
-      const double ke = sim_.particles().KineticEnergy() / double(std::max<std::size_t>(1, sim_.particles().size()));
+      const double ke = sim_.particles().KineticEnergy() /
+                        double(std::max<std::size_t>(1, sim_.particles().size()));
       progress_.Report("settle", sim_.time(), limit, 0.0, Rate(start));
       if (ke < scene_.fill.settle_kinetic_energy && sim_.time() >= min_settle_time) {
         state_.settled = true;
@@ -253,7 +262,8 @@ class HopperRunner {
 
   // The scene's particle-particle and particle-wall pairs, with or without their cohesion.
   void SetCohesion(bool on) {
-    const auto particle = static_cast<std::uint16_t>(scene_.MaterialIndex(scene_.particles.material));
+    const auto particle =
+        static_cast<std::uint16_t>(scene_.MaterialIndex(scene_.particles.material));
     const auto wall = static_cast<std::uint16_t>(scene_.MaterialIndex(scene_.wall_material));
     dem::PairProperties pp = scene_.particle_particle, pw = scene_.particle_wall;
     if (!on) pp.cohesion_energy_density = pw.cohesion_energy_density = 0.0;
@@ -300,7 +310,8 @@ class HopperRunner {
       }
       if (!RunPending()) return false;
       measurement_.Sample(sim_.time() - state_.t_open, View(sim_.particles()));
-      if (measurement_.series().size() % 50 == 0) measurement_.series().WriteTimeseries(dir_ + "/timeseries.csv");
+      if (measurement_.series().size() % 50 == 0)
+        measurement_.series().WriteTimeseries(dir_ + "/timeseries.csv");
       progress_.Report("discharge", sim_.time() - state_.t_open, scene_.discharge.max_time,
                        measurement_.discharged_mass(), Rate(start));
       MaybeCheckpoint();
@@ -319,7 +330,8 @@ class HopperRunner {
     out.particle_steps = state_.particle_steps;
     out.particle_steps_per_second = wall > 0 ? state_.particle_steps / wall : 0.0;
 
-    RunRecord r = RecordOfRun(scene_, out, sim_.time_step_report(), model_.wall_top, measurement_.zone().height);
+    RunRecord r = RecordOfRun(scene_, out, sim_.time_step_report(), model_.wall_top,
+                              measurement_.zone().height);
     r.stationary_reason = stationary_reason;
     r.settle_steps = state_.settle_steps;
     r.settled = state_.settled;

@@ -43,7 +43,9 @@ LiggghtsDeckInfo ReadDeckInfo(const std::string& path) {
     throw InputError({path, 0}, "", "", std::string("not valid JSON: ") + e.what());
   }
   auto get = [&](const nlohmann::json& o, const char* key, auto& out) {
-    if (!o.contains(key)) throw InputError({path, 0}, key, "", "missing: re-export the deck with silo dem export liggghts");
+    if (!o.contains(key))
+      throw InputError({path, 0}, key, "",
+                       "missing: re-export the deck with silo dem export liggghts");
     try {
       o.at(key).get_to(out);
     } catch (const nlohmann::json::exception&) {
@@ -66,8 +68,10 @@ LiggghtsDeckInfo ReadDeckInfo(const std::string& path) {
   get(j, "curvature_deg", i.curvature_deg);
   get(j, "missing", i.missing);
   get(j, "scene_file", i.scene_file);
-  if (!(i.time_step > 0)) throw InputError({path, 0}, "time_step", std::to_string(i.time_step), "must be > 0 [s]");
-  if (i.sample_steps < 1) throw InputError({path, 0}, "sample_steps", std::to_string(i.sample_steps), "must be >= 1");
+  if (!(i.time_step > 0))
+    throw InputError({path, 0}, "time_step", std::to_string(i.time_step), "must be > 0 [s]");
+  if (i.sample_steps < 1)
+    throw InputError({path, 0}, "sample_steps", std::to_string(i.sample_steps), "must be >= 1");
   nlohmann::json r;
   get(j, "time_step_report", r);
   auto& t = i.time_step_report;

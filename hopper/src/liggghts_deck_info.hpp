@@ -17,18 +17,18 @@ inline constexpr std::int64_t kLiggghtsSamplesPerCheck = 10;
 
 struct LiggghtsDeckInfo {
   int format = 1;
-  double time_step = 0;              ///< [s]
-  std::int64_t sample_steps = 1;     ///< steps per timeseries sample (= per dump frame)
+  double time_step = 0;           ///< [s]
+  std::int64_t sample_steps = 1;  ///< steps per timeseries sample (= per dump frame)
   std::int64_t settle_chunk_steps = 20;
   std::size_t particles = 0;
   double insertion_top = 0, wall_top = 0;  ///< [m]
   int facets = 0;
-  int rings = 1;                     ///< 0: auto (liggghts_export.hpp)
+  int rings = 1;  ///< 0: auto (liggghts_export.hpp)
   int processes = 1;
   std::string contact_area;
   double curvature_deg = 0;
   std::vector<std::string> missing;
-  std::string scene_file;            ///< the scene as exported (its copy is scene.toml)
+  std::string scene_file;  ///< the scene as exported (its copy is scene.toml)
   dem::TimeStepReport time_step_report;
 };
 

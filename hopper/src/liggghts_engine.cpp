@@ -36,7 +36,8 @@ std::string Tail(const std::string& path, int lines) {
 }  // namespace
 
 std::string FindOnPath(const std::string& program) {
-  if (program.find('/') != std::string::npos) return ::access(program.c_str(), X_OK) == 0 ? program : "";
+  if (program.find('/') != std::string::npos)
+    return ::access(program.c_str(), X_OK) == 0 ? program : "";
   const char* path = std::getenv("PATH");
   std::stringstream dirs(path ? path : "/usr/bin:/bin");
   for (std::string dir; std::getline(dirs, dir, ':');) {
@@ -50,36 +51,41 @@ void RequireLiggghts(int processes) {
   const char* env = std::getenv("LIGGGHTS");
   const std::string liggghts = env && *env ? env : "liggghts";
   if (FindOnPath(liggghts).empty())
-    throw Error(fmt::format("engine liggghts: '{}' not found on PATH: install the Debian package liggghts "
-                            "(apt-get install liggghts; scripts/setup does), or set $LIGGGHTS to the binary",
-                            liggghts));
+    throw Error(fmt::format(
+        "engine liggghts: '{}' not found on PATH: install the Debian package liggghts "
+        "(apt-get install liggghts; scripts/setup does), or set $LIGGGHTS to the binary",
+        liggghts));
   if (processes > 1 && FindOnPath("mpirun").empty())
-    throw Error(fmt::format("engine liggghts: mpirun not found on PATH (needed for --processes {}): install the "
-                            "Debian package openmpi-bin (apt-get install openmpi-bin; scripts/setup does)",
-                            processes));
+    throw Error(fmt::format(
+        "engine liggghts: mpirun not found on PATH (needed for --processes {}): install the "
+        "Debian package openmpi-bin (apt-get install openmpi-bin; scripts/setup does)",
+        processes));
 }
 
 RunSummary RunLiggghtsEngine(const HopperScene& scene, const LiggghtsRunOptions& options) {
   if (options.processes < 1)
     throw InvalidParameters(fmt::format("processes = {}: must be >= 1", options.processes));
   RequireLiggghts(options.processes);
-  const std::string deck_dir = options.deck_dir.empty() ? options.out_dir + "/liggghts" : options.deck_dir;
+  const std::string deck_dir =
+      options.deck_dir.empty() ? options.out_dir + "/liggghts" : options.deck_dir;
   LiggghtsExportOptions deck_options = options.deck;
   deck_options.processes = options.processes;
   const LiggghtsDeck deck = ExportLiggghtsDeck(scene, deck_options);
   WriteLiggghtsDeck(deck, deck_dir);
   if (!options.quiet)
-    std::fprintf(stderr, "liggghts: %zu particles, dt = %.4g s, deck in %s, %d process(es)\n", deck.particles,
-                 deck.time_step, deck_dir.c_str(), options.processes);
+    std::fprintf(stderr, "liggghts: %zu particles, dt = %.4g s, deck in %s, %d process(es)\n",
+                 deck.particles, deck.time_step, deck_dir.c_str(), options.processes);
   std::string command = "";
   if (!options.mpirun_flags.empty()) command += "MPIRUN_FLAGS=" + Quote(options.mpirun_flags) + " ";
   command += "bash " + Quote(deck_dir + "/run.sh") + " " + std::to_string(options.processes);
   const int status = std::system(command.c_str());
-  if (status == -1) throw Error("engine liggghts: could not start bash for " + deck_dir + "/run.sh");
+  if (status == -1)
+    throw Error("engine liggghts: could not start bash for " + deck_dir + "/run.sh");
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw Error(fmt::format("engine liggghts: {}/run.sh {} failed (status {}); last lines of {}/screen.txt:\n{}", deck_dir,
-                            options.processes, WIFEXITED(status) ? WEXITSTATUS(status) : -1, deck_dir,
-                            Tail(deck_dir + "/screen.txt", 15)));
+    throw Error(fmt::format(
+        "engine liggghts: {}/run.sh {} failed (status {}); last lines of {}/screen.txt:\n{}",
+        deck_dir, options.processes, WIFEXITED(status) ? WEXITSTATUS(status) : -1, deck_dir,
+        Tail(deck_dir + "/screen.txt", 15)));
   return ImportLiggghtsRun(deck_dir, options.out_dir);
 }
 

@@ -1,5 +1,4 @@
 #include "silo/hopper/liggghts_import.hpp"
-#include "silo/hopper/run_record.hpp"
 
 #include <fmt/format.h>
 
@@ -18,6 +17,7 @@
 #include "silo/core/error.hpp"
 #include "silo/hopper/discharge_measurement.hpp"
 #include "silo/hopper/hopper_builder.hpp"
+#include "silo/hopper/run_record.hpp"
 #include "silo/hopper/scene_io.hpp"
 
 namespace silo::hopper {
@@ -42,7 +42,8 @@ std::vector<std::string_view> Words(std::string_view line) {
 
 class LineReader {
  public:
-  LineReader(const std::string& text, std::string source) : text_(text), source_(std::move(source)) {}
+  LineReader(const std::string& text, std::string source)
+      : text_(text), source_(std::move(source)) {}
   // The next line; InputError if the file ends where `expected` was due.
   std::string_view Next(const char* expected) {
     if (pos_ >= text_.size()) Fail("", fmt::format("file ends where {} was expected", expected));
@@ -54,9 +55,11 @@ class LineReader {
   }
   void Expect(std::string_view prefix) {
     const std::string_view line = Next(std::string(prefix).c_str());
-    if (!line.starts_with(prefix)) Fail(std::string(line), fmt::format("must start with '{}'", prefix));
+    if (!line.starts_with(prefix))
+      Fail(std::string(line), fmt::format("must start with '{}'", prefix));
   }
-  [[noreturn]] void Fail(const std::string& value, const std::string& rule, const std::string& key = "") const {
+  [[noreturn]] void Fail(const std::string& value, const std::string& rule,
+                         const std::string& key = "") const {
     throw InputError({source_, line_}, key, Abbreviate(value), rule);
   }
   double Number(std::string_view word, const std::string& column) const {
@@ -108,7 +111,8 @@ std::int64_t ReadStepFile(const std::string& path) {
   const std::string text = ReadFile(path);
   const auto w = Words(text.substr(0, text.find('\n')));
   double v = 0;
-  if (w.size() != 1 || std::from_chars(w[0].data(), w[0].data() + w[0].size(), v).ec != std::errc() || !(v >= 0))
+  if (w.size() != 1 ||
+      std::from_chars(w[0].data(), w[0].data() + w[0].size(), v).ec != std::errc() || !(v >= 0))
     throw InputError({path, 1}, "", Abbreviate(text), "must hold one step number >= 0");
   return static_cast<std::int64_t>(std::llround(v));
 }
@@ -134,35 +138,44 @@ LiggghtsDumpFrame ParseLiggghtsDump(const std::string& text, const std::string& 
   in.Expect("ITEM: BOX BOUNDS");
   for (int k = 0; k < 3; ++k) in.Next("a box bound");
   const std::string_view header = in.Next("ITEM: ATOMS");
-  if (!header.starts_with("ITEM: ATOMS")) in.Fail(std::string(header), "must start with 'ITEM: ATOMS'");
+  if (!header.starts_with("ITEM: ATOMS"))
+    in.Fail(std::string(header), "must start with 'ITEM: ATOMS'");
   const auto names = Words(header.substr(11));
-  const char* required[] = {"id", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "radius", "mass"};
+  const char* required[] = {"id", "x",      "y",      "z",      "vx",     "vy",
+                            "vz", "omegax", "omegay", "omegaz", "radius", "mass"};
   std::map<std::string, std::size_t, std::less<>> column;
   for (std::size_t i = 0; i < names.size(); ++i) column[std::string(names[i])] = i;
   for (const char* r : required)
     if (!column.count(r))
-      in.Fail(std::string(header), fmt::format("column '{}' missing: the deck dumps id type x y z vx vy vz omegax "
-                                               "omegay omegaz radius mass", r));
-  std::vector<std::vector<double>*> out = {nullptr, &f.x, &f.y, &f.z, &f.vx, &f.vy, &f.vz, &f.wx, &f.wy, &f.wz,
-                                           &f.radius, &f.mass};
+      in.Fail(std::string(header),
+              fmt::format("column '{}' missing: the deck dumps id type x y z vx vy vz omegax "
+                          "omegay omegaz radius mass",
+                          r));
+  std::vector<std::vector<double>*> out = {nullptr, &f.x,  &f.y,  &f.z,  &f.vx,     &f.vy,
+                                           &f.vz,   &f.wx, &f.wy, &f.wz, &f.radius, &f.mass};
   for (auto* v : out)
     if (v) v->reserve(n);
   f.id.reserve(n);
   for (std::size_t a = 0; a < n; ++a) {
     const auto w = Words(in.Next(fmt::format("atom {} of {}", a + 1, n).c_str()));
     if (w.size() != names.size())
-      in.Fail("", fmt::format("{} values: must be {} (one per column of ITEM: ATOMS)", w.size(), names.size()));
+      in.Fail("", fmt::format("{} values: must be {} (one per column of ITEM: ATOMS)", w.size(),
+                              names.size()));
     const std::int64_t id = in.Integer(w[column.find("id")->second], "id");
-    if (id < 1 || id > std::int64_t(UINT32_MAX)) in.Fail(std::to_string(id), "must be in [1, 2^32 - 1]", "id");
+    if (id < 1 || id > std::int64_t(UINT32_MAX))
+      in.Fail(std::to_string(id), "must be in [1, 2^32 - 1]", "id");
     f.id.push_back(std::uint32_t(id - 1));
     for (std::size_t c = 1; c < std::size(required); ++c)
       out[c]->push_back(in.Number(w[column.find(required[c])->second], required[c]));
-    if (!(f.radius.back() > 0) || !(f.mass.back() > 0)) in.Fail("", "radius and mass must be > 0", "radius");
+    if (!(f.radius.back() > 0) || !(f.mass.back() > 0))
+      in.Fail("", "radius and mass must be > 0", "radius");
   }
   return f;
 }
 
-LiggghtsDumpFrame ReadLiggghtsDump(const std::string& path) { return ParseLiggghtsDump(ReadFile(path), path); }
+LiggghtsDumpFrame ReadLiggghtsDump(const std::string& path) {
+  return ParseLiggghtsDump(ReadFile(path), path);
+}
 
 std::vector<std::string> ListLiggghtsFrames(const std::string& deck_dir) {
   std::vector<std::pair<std::int64_t, std::string>> frames;
@@ -175,7 +188,8 @@ std::vector<std::string> ListLiggghtsFrames(const std::string& deck_dir) {
     std::int64_t step = 0;
     const auto r = std::from_chars(digits.data(), digits.data() + digits.size(), step);
     if (r.ec != std::errc() || r.ptr != digits.data() + digits.size())
-      throw InputError({e.path().string(), 0}, "", name, "frame files must be named frame_<step>.dump");
+      throw InputError({e.path().string(), 0}, "", name,
+                       "frame files must be named frame_<step>.dump");
     frames.emplace_back(step, e.path().string());
   }
   std::sort(frames.begin(), frames.end());
@@ -191,21 +205,26 @@ RunSummary ImportLiggghtsRun(const std::string& deck_dir, const std::string& out
   if (!info.scene_file.empty()) scene.source = info.scene_file;
   for (const char* f : {"open_step.txt", "done.txt"})
     if (!fs::exists(fs::path(deck_dir) / f))
-      throw Error(fmt::format("{}/{} missing: the LIGGGHTS run did not finish (see {}/screen.txt and log.liggghts)",
-                              deck_dir, f, deck_dir));
+      throw Error(fmt::format(
+          "{}/{} missing: the LIGGGHTS run did not finish (see {}/screen.txt and log.liggghts)",
+          deck_dir, f, deck_dir));
   const std::int64_t open_step = ReadStepFile(deck_dir + "/open_step.txt");
-  const bool settled = fs::exists(fs::path(deck_dir) / "settled.txt") && ReadStepFile(deck_dir + "/settled.txt") == 1;
+  const bool settled = fs::exists(fs::path(deck_dir) / "settled.txt") &&
+                       ReadStepFile(deck_dir + "/settled.txt") == 1;
   const std::vector<std::string> paths = ListLiggghtsFrames(deck_dir);
-  if (paths.empty()) throw Error(deck_dir + "/frames: no frame_<step>.dump files: the LIGGGHTS run wrote no dumps");
+  if (paths.empty())
+    throw Error(deck_dir + "/frames: no frame_<step>.dump files: the LIGGGHTS run wrote no dumps");
   fs::create_directories(out_dir);
   WriteHopperVtp(out_dir + "/hopper.vtp", scene, info.wall_top);
 
   // The same measurement as a silo run (DischargeMeasurement), in the same order: outputs and the
   // end condition at the start of each interval, a sample at its end.
-  DischargeMeasurement m(scene, info.particles, double(info.sample_steps) * info.time_step, out_dir);
+  DischargeMeasurement m(scene, info.particles, double(info.sample_steps) * info.time_step,
+                         out_dir);
   OutputSchedule outputs;
   RunSummary out;
-  double particle_steps = double(info.particles) * double(open_step);  // the settle kept every particle
+  double particle_steps =
+      double(info.particles) * double(open_step);  // the settle kept every particle
   LiggghtsDumpFrame frame;
   std::size_t k = 0;
   for (; k < paths.size(); ++k) {  // the first frame at the opening
@@ -213,7 +232,8 @@ RunSummary ImportLiggghtsRun(const std::string& deck_dir, const std::string& out
     if (frame.step >= open_step) break;
   }
   if (k == paths.size() || frame.step != open_step)
-    throw Error(fmt::format("{}: no frame at the opening step {} (open_step.txt)", deck_dir + "/frames", open_step));
+    throw Error(fmt::format("{}: no frame at the opening step {} (open_step.txt)",
+                            deck_dir + "/frames", open_step));
   m.Open(View(frame));
   out.initial_mass = TotalMass(frame);
   std::int64_t last_step = frame.step;
@@ -229,8 +249,10 @@ RunSummary ImportLiggghtsRun(const std::string& deck_dir, const std::string& out
     }
     LiggghtsDumpFrame next = ReadLiggghtsDump(paths[k]);
     if (next.step != frame.step + info.sample_steps)
-      throw Error(fmt::format("{}: step {} follows step {}: frames must be {} steps apart (silo_deck.json sample_steps)",
-                              paths[k], next.step, frame.step, info.sample_steps));
+      throw Error(
+          fmt::format("{}: step {} follows step {}: frames must be {} steps apart (silo_deck.json "
+                      "sample_steps)",
+                      paths[k], next.step, frame.step, info.sample_steps));
     particle_steps += double(frame.size()) * double(info.sample_steps);
     frame = std::move(next);
     last_step = frame.step;
@@ -250,10 +272,12 @@ RunSummary ImportLiggghtsRun(const std::string& deck_dir, const std::string& out
       wall_json = nlohmann::json::parse(ReadFile(deck_dir + "/wall_time.json"));
       lig_wall = wall_json.value("wall_time_s", 0.0);
     } catch (const nlohmann::json::exception& e) {
-      throw InputError({deck_dir + "/wall_time.json", 0}, "wall_time_s", "", std::string("not valid JSON: ") + e.what());
+      throw InputError({deck_dir + "/wall_time.json", 0}, "wall_time_s", "",
+                       std::string("not valid JSON: ") + e.what());
     }
   }
-  const double import_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double import_wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   out.steps = last_step;
   out.wall_time_s = lig_wall;
   out.particle_steps = particle_steps;
@@ -268,17 +292,18 @@ RunSummary ImportLiggghtsRun(const std::string& deck_dir, const std::string& out
   r.packing_reused = false;
   r.threads = 1;
   r.removed_mass = out.initial_mass - out.remaining_mass;
-  r.engine_json =
-      nlohmann::json{{"deck", fs::absolute(deck_dir).lexically_normal().string()},
-                     {"processes", wall_json.is_object() ? wall_json.value("processes", info.processes) : info.processes},
-                     {"facets", info.facets},
-                     {"rings", info.rings},
-                     {"contact_area", info.contact_area},
-                     {"curvature_deg", info.curvature_deg},
-                     {"not_represented", info.missing},
-                     {"frames", m.series().size() + 1},
-                     {"import_wall_time_s", import_wall}}
-          .dump();
+  r.engine_json = nlohmann::json{
+      {"deck", fs::absolute(deck_dir).lexically_normal().string()},
+      {"processes",
+       wall_json.is_object() ? wall_json.value("processes", info.processes) : info.processes},
+      {"facets", info.facets},
+      {"rings", info.rings},
+      {"contact_area", info.contact_area},
+      {"curvature_deg", info.curvature_deg},
+      {"not_represented", info.missing},
+      {"frames", m.series().size() + 1},
+      {"import_wall_time_s",
+       import_wall}}.dump();
   WriteRunRecord(r, out_dir + "/summary.json");
   return out;
 }

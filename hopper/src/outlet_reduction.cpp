@@ -1,5 +1,4 @@
 #include "silo/hopper/outlet_reduction.hpp"
-#include "silo/hopper/run_record.hpp"
 
 #include <fmt/format.h>
 
@@ -10,6 +9,7 @@
 #include "silo/calibration/threshold_search.hpp"
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/units.hpp"
+#include "silo/hopper/run_record.hpp"
 #include "silo/hopper/scene_io.hpp"
 #include "silo/hopper/scene_variants.hpp"
 
@@ -19,19 +19,22 @@ BminSpec ReadBminSpec(const InputTable& b, bool with_cases) {
   BminSpec spec;
   if (with_cases) spec.cases = b.GetStringArray("cases");
   spec.lower_fraction = b.GetDouble("lower_fraction", spec.lower_fraction);
-  if (!(spec.lower_fraction > 0 && spec.lower_fraction < 1)) b.Fail("lower_fraction", "must be in (0, 1)");
+  if (!(spec.lower_fraction > 0 && spec.lower_fraction < 1))
+    b.Fail("lower_fraction", "must be in (0, 1)");
   spec.iterations = static_cast<int>(b.GetInt("iterations", spec.iterations, 0, 20));
   spec.no_flow_hold = ReadQuantity(b, "no_flow_hold", Dimension::kTime, spec.no_flow_hold);
   spec.max_time = ReadQuantity(b, "max_time", Dimension::kTime, spec.max_time);
   if (!(spec.no_flow_hold > 0) || !(spec.max_time > spec.no_flow_hold))
     b.Fail("max_time", "must exceed no_flow_hold > 0 [s]");
   spec.fill_height_factor = b.GetDouble("fill_height_factor", spec.fill_height_factor);
-  if (!(spec.fill_height_factor == 0 || (spec.fill_height_factor >= 0.5 && spec.fill_height_factor <= 50)))
+  if (!(spec.fill_height_factor == 0 ||
+        (spec.fill_height_factor >= 0.5 && spec.fill_height_factor <= 50)))
     b.Fail("fill_height_factor", "must be 0 (the case's fill) or in [0.5, 50] outlet widths");
   spec.log_scale = b.GetChoice("scale", {"linear", "log"}, "linear") == "log";
   spec.seed_from_previous = b.GetBool("seed_from_previous", spec.seed_from_previous);
   // 0: the study's jobs when seeded, else one per case
-  spec.points_per_round = static_cast<int>(b.GetInt("points_per_round", spec.points_per_round, 0, 16));
+  spec.points_per_round =
+      static_cast<int>(b.GetInt("points_per_round", spec.points_per_round, 0, 16));
   return spec;
 }
 
@@ -41,7 +44,8 @@ HopperScene OutletReductionScene(const HopperScene& scene, double outlet, const 
   s.discharge.no_flow_hold = spec.no_flow_hold;
   if (spec.fill_height_factor > 0) {
     s.fill.count = 0;
-    s.fill.height = std::min(spec.fill_height_factor * outlet, s.geometry.cone_height + s.geometry.cylinder_height);
+    s.fill.height = std::min(spec.fill_height_factor * outlet,
+                             s.geometry.cone_height + s.geometry.cylinder_height);
     // It flows once half the fill has left; it arches on the no-flow criterion.
     s.discharge.end = DischargeEnd::kEmpty;
     s.discharge.empty_fraction = 0.5;
@@ -66,7 +70,7 @@ struct CaseState {
   ReductionCase input;
   BminResult result;
   calibration::ThresholdBracket bracket;
-  bool open = false;  // bracketed, to be refined
+  bool open = false;    // bracketed, to be refined
   double seed_low = 0;  // > 0: the arching end was taken from the previous case
 };
 
@@ -86,17 +90,19 @@ std::string Describe(const BminResult& br) {
 }
 
 // Runs the batch; records each outcome in its case's runs.
-std::vector<bool> RunBatch(const std::vector<std::pair<CaseState*, double>>& todo, const BminSpec& spec,
-                           const ArchingBatch& run) {
+std::vector<bool> RunBatch(const std::vector<std::pair<CaseState*, double>>& todo,
+                           const BminSpec& spec, const ArchingBatch& run) {
   std::vector<HopperScene> scenes;
   for (const auto& [c, b] : todo) scenes.push_back(OutletReductionScene(c->input.scene, b, spec));
   const std::vector<bool> arched = scenes.empty() ? std::vector<bool>{} : run(scenes);
-  for (std::size_t i = 0; i < todo.size(); ++i) todo[i].first->result.runs.emplace_back(todo[i].second, arched[i]);
+  for (std::size_t i = 0; i < todo.size(); ++i)
+    todo[i].first->result.runs.emplace_back(todo[i].second, arched[i]);
   return arched;
 }
 
 double Smallest(const CaseState& c, const BminSpec& spec) {
-  return std::max(spec.lower_fraction * c.result.outlet_diameter, 2.05 * c.input.scene.particles.diameter_max);
+  return std::max(spec.lower_fraction * c.result.outlet_diameter,
+                  2.05 * c.input.scene.particles.diameter_max);
 }
 
 void SetArchesAtFull(CaseState& c) {
@@ -144,8 +150,10 @@ void Bracket(std::vector<CaseState*> cases, const BminSpec& spec, const ArchingB
       br.flows_at = smallest;
       br.bracket_high = smallest / b0;
       br.b_min_over_b = 0.5 * br.bracket_high;
-      br.note = fmt::format("still flows at the smallest outlet tried ({:.3g} m, > 2 particle diameters): "
-                            "b_min/b < {:.3g}", smallest, br.bracket_high);
+      br.note = fmt::format(
+          "still flows at the smallest outlet tried ({:.3g} m, > 2 particle diameters): "
+          "b_min/b < {:.3g}",
+          smallest, br.bracket_high);
     } else {
       c->open = true;
       c->bracket.low = smallest;
@@ -155,7 +163,8 @@ void Bracket(std::vector<CaseState*> cases, const BminSpec& spec, const ArchingB
   }
 }
 
-void Refine(std::vector<CaseState*> open, const BminSpec& spec, int points, int rounds, const ArchingBatch& run) {
+void Refine(std::vector<CaseState*> open, const BminSpec& spec, int points, int rounds,
+            const ArchingBatch& run) {
   if (open.empty()) return;
   std::vector<calibration::ThresholdBracket> brackets;
   for (CaseState* c : open) brackets.push_back(c->bracket);
@@ -163,18 +172,21 @@ void Refine(std::vector<CaseState*> open, const BminSpec& spec, int points, int 
   search.rounds = rounds;
   search.points_per_round = points;
   search.log_scale = spec.log_scale;
-  calibration::RefineThresholds(brackets, search, [&](const std::vector<std::pair<std::size_t, double>>& xs) {
-    std::vector<std::pair<CaseState*, double>> todo;
-    for (const auto& [i, b] : xs) todo.emplace_back(open[i], b);
-    return RunBatch(todo, spec, run);
-  });
+  calibration::RefineThresholds(brackets, search,
+                                [&](const std::vector<std::pair<std::size_t, double>>& xs) {
+                                  std::vector<std::pair<CaseState*, double>> todo;
+                                  for (const auto& [i, b] : xs) todo.emplace_back(open[i], b);
+                                  return RunBatch(todo, spec, run);
+                                });
   for (std::size_t i = 0; i < open.size(); ++i) {
     open[i]->bracket = brackets[i];
     CloseFromBracket(*open[i], spec);
     open[i]->result.note = fmt::format(
-        "{} {} rounds of {} point(s){}{}: {}", spec.log_scale ? "log-bisection," : "bisection,", rounds, points,
-        open[i]->seed_low > 0 ? ", arching end from the previous case" : "",
-        open[i]->result.non_monotone > 0 ? fmt::format(", {} non-monotone outcomes", open[i]->result.non_monotone) : "",
+        "{} {} rounds of {} point(s){}{}: {}", spec.log_scale ? "log-bisection," : "bisection,",
+        rounds, points, open[i]->seed_low > 0 ? ", arching end from the previous case" : "",
+        open[i]->result.non_monotone > 0
+            ? fmt::format(", {} non-monotone outcomes", open[i]->result.non_monotone)
+            : "",
         Describe(open[i]->result));
     CheckFullOutlet(*open[i], spec, run);
   }
@@ -189,8 +201,8 @@ int RoundsFor(double low, double high, double width, int points, bool log_scale)
 }
 
 // A case after the previous one (lower cohesion) with the bracket [a, f].
-void RunSeeded(CaseState& c, const BminResult& previous, double width, const BminSpec& spec, int points,
-               const ArchingBatch& run) {
+void RunSeeded(CaseState& c, const BminResult& previous, double width, const BminSpec& spec,
+               int points, const ArchingBatch& run) {
   BminResult& br = c.result;
   const double b0 = br.outlet_diameter;
   const double a = previous.arches_at, f = previous.flows_at;
@@ -205,8 +217,10 @@ void RunSeeded(CaseState& c, const BminResult& previous, double width, const Bmi
     c.bracket.low = a;
     c.bracket.high = f;
     CloseFromBracket(c, spec);
-    br.note = fmt::format("the previous case's bracket holds (flows at its flowing outlet; arches at its arching "
-                          "outlet by monotonicity in k): {}", Describe(br));
+    br.note = fmt::format(
+        "the previous case's bracket holds (flows at its flowing outlet; arches at its arching "
+        "outlet by monotonicity in k): {}",
+        Describe(br));
     return;
   }
   c.bracket.low = f;  // arches at f: b_min lies in [f, b0]
@@ -218,8 +232,9 @@ void RunSeeded(CaseState& c, const BminResult& previous, double width, const Bmi
 
 }  // namespace
 
-std::vector<BminResult> ReduceOutlets(const std::vector<ReductionCase>& inputs, const BminSpec& spec,
-                                      int points_per_round, const ArchingBatch& run) {
+std::vector<BminResult> ReduceOutlets(const std::vector<ReductionCase>& inputs,
+                                      const BminSpec& spec, int points_per_round,
+                                      const ArchingBatch& run) {
   std::vector<CaseState> cases(inputs.size());
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     cases[i].input = inputs[i];
@@ -230,14 +245,16 @@ std::vector<BminResult> ReduceOutlets(const std::vector<ReductionCase>& inputs, 
     const BminResult* previous = nullptr;
     double width = 0;  // the first bracketed case's width: what later cases refine to
     for (CaseState& c : cases) {
-      const bool seeded = previous != nullptr && previous->arches_at > 0 && previous->flows_at > previous->arches_at;
+      const bool seeded = previous != nullptr && previous->arches_at > 0 &&
+                          previous->flows_at > previous->arches_at;
       if (seeded) {
         RunSeeded(c, *previous, width, spec, points_per_round, run);
       } else {
         Bracket({&c}, spec, run);
-        Refine(c.open ? std::vector<CaseState*>{&c} : std::vector<CaseState*>{}, spec, points_per_round,
-               spec.iterations, run);
-        if (c.open) width = spec.log_scale ? c.bracket.high / c.bracket.low : c.bracket.high - c.bracket.low;
+        Refine(c.open ? std::vector<CaseState*>{&c} : std::vector<CaseState*>{}, spec,
+               points_per_round, spec.iterations, run);
+        if (c.open)
+          width = spec.log_scale ? c.bracket.high / c.bracket.low : c.bracket.high - c.bracket.low;
       }
       previous = &c.result;
     }

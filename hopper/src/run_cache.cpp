@@ -21,17 +21,19 @@ std::string KeyedDescription(const HopperScene& scene) {
 }
 }  // namespace
 
-std::string RunDirOf(const HopperScene& scene, const std::string& runs_dir, const RunEngine& engine) {
+std::string RunDirOf(const HopperScene& scene, const std::string& runs_dir,
+                     const RunEngine& engine) {
   // The tag changes whenever the solver or the measurements change, so that no run from an older
   // build is reused (v2: stationary window = longest in-band stretch). A LIGGGHTS run is keyed
   // apart (the process count is not in the key: it does not change the flow statistically).
-  std::string tag = engine.name == "silo" ? "silo run v2\n" : "silo run v2 engine " + engine.name + "\n";
+  std::string tag =
+      engine.name == "silo" ? "silo run v2\n" : "silo run v2 engine " + engine.name + "\n";
   for (const auto& m : engine.allow_missing) tag += "without " + m + "\n";
   return runs_dir + "/" + fmt::format("{:016x}", Fnv1a64(tag + KeyedDescription(scene)));
 }
 
-CachedRun RunOrReuse(const HopperScene& scene, const std::string& runs_dir, int threads, bool progress,
-                     const RunEngine& engine) {
+CachedRun RunOrReuse(const HopperScene& scene, const std::string& runs_dir, int threads,
+                     bool progress, const RunEngine& engine) {
   const std::string description = KeyedDescription(scene);
   CachedRun out;
   out.dir = RunDirOf(scene, runs_dir, engine);
@@ -59,7 +61,8 @@ CachedRun RunOrReuse(const HopperScene& scene, const std::string& runs_dir, int 
     summary = RunHopper(scene, run);
   }
   if (!summary.completed)
-    throw Error(fmt::format("run {} ({}) did not complete: {}", out.dir, scene.name, summary.end_reason));
+    throw Error(
+        fmt::format("run {} ({}) did not complete: {}", out.dir, scene.name, summary.end_reason));
   return out;
 }
 

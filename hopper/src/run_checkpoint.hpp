@@ -20,14 +20,14 @@ namespace silo::hopper {
 struct RunState {
   int phase = 0;  // 0: settling, 1: discharging
   bool settled = false;
-  double settle_time = 0;          // [s]
+  double settle_time = 0;  // [s]
   std::int64_t settle_steps = 0;
-  double t_open = 0;               // [s]
-  double initial_mass = 0;         // [kg]
-  double removed_before = 0;       // mass the sink removed before the opening [kg]
-  double next_checkpoint = 0;      // [s]
+  double t_open = 0;           // [s]
+  double initial_mass = 0;     // [kg]
+  double removed_before = 0;   // mass the sink removed before the opening [kg]
+  double next_checkpoint = 0;  // [s]
   OutputSchedule outputs;
-  double wall_time_before = 0;     // of earlier processes of this run [s]
+  double wall_time_before = 0;  // of earlier processes of this run [s]
   // Steps of the current settle chunk or sample interval not yet run (a stop between two
   // kStopPollSteps slices leaves some for the resumed run).
   std::int64_t pending_steps = 0;
@@ -47,11 +47,11 @@ void SaveRunState(CheckpointFile& f, const HopperScene& scene, const RunState& s
 
 /// What a checkpoint's values must agree with (known only at restore).
 struct RunCheckpointLimits {
-  std::size_t field_count = 0;       ///< field times of the scene
+  std::size_t field_count = 0;         ///< field times of the scene
   std::int64_t max_pending_steps = 0;  ///< the longer of a settle chunk and a sample interval
   int profile_bins = 0;
   std::uint32_t next_particle_id = 0;
-  double time = 0;                   ///< the restored solver's time [s]
+  double time = 0;  ///< the restored solver's time [s]
 };
 
 struct RestoredRun {
@@ -63,13 +63,16 @@ struct RestoredRun {
   bool arched = false;
 };
 
-/// Error unless `f` (read from `path`) was written for `scene` (checked before anything is restored).
-void CheckCheckpointScene(const CheckpointFile& f, const std::string& path, const HopperScene& scene);
+/// Error unless `f` (read from `path`) was written for `scene` (checked before anything is
+/// restored).
+void CheckCheckpointScene(const CheckpointFile& f, const std::string& path,
+                          const HopperScene& scene);
 
 /// Reads and checks the "run.*" sections of `f` (read from `path`, for the messages); throws
 /// CheckpointError naming the section and the rule it broke. Reads both the named sections and the
 /// positional "run.scalars" of older checkpoints.
-RestoredRun ReadRunState(const CheckpointFile& f, const std::string& path, const RunCheckpointLimits& limits);
+RestoredRun ReadRunState(const CheckpointFile& f, const std::string& path,
+                         const RunCheckpointLimits& limits);
 
 /// A settled packing's scalars.
 struct PackingState {

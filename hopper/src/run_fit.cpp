@@ -1,5 +1,4 @@
 #include "silo/hopper/run_fit.hpp"
-#include "silo/hopper/run_record.hpp"
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
@@ -7,12 +6,14 @@
 #include "silo/calibration/outflow_curve.hpp"
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/csv.hpp"
+#include "silo/hopper/run_record.hpp"
 #include "silo/hopper/scene_variants.hpp"
 
 namespace silo::hopper {
 
-std::optional<calibration::TomasFitResult> FitTomasToRun(const HopperScene& scene, const std::string& dir,
-                                                         std::string* note, RunFitWindow* chosen) {
+std::optional<calibration::TomasFitResult> FitTomasToRun(const HopperScene& scene,
+                                                         const std::string& dir, std::string* note,
+                                                         RunFitWindow* chosen) {
   const RunRecord record = ReadRunRecordIn(dir);
   if (record.arched) {
     *note = "the run arched (summary.json: arched), so there is no outflow to fit";
@@ -40,7 +41,8 @@ std::optional<calibration::TomasFitResult> FitTomasToRun(const HopperScene& scen
   used.porosity_measured = measured > 0;
   if (chosen != nullptr) *chosen = used;
   try {
-    const calibration::OutflowCurveData data = calibration::ReadOutflowCurve(dir + "/timeseries.csv", columns);
+    const calibration::OutflowCurveData data =
+        calibration::ReadOutflowCurve(dir + "/timeseries.csv", columns);
     return calibration::FitTomas(data, TomasParametersOf(scene, porosity));
   } catch (const calibration::CalibrationError& e) {
     *note = e.what();

@@ -13,9 +13,11 @@
 
 namespace silo::hopper {
 
-std::vector<CachedRun> RunOrReuseAll(const std::vector<HopperScene>& scenes, const RunPoolOptions& options) {
+std::vector<CachedRun> RunOrReuseAll(const std::vector<HopperScene>& scenes,
+                                     const RunPoolOptions& options) {
   if (options.jobs < 1) throw Error(fmt::format("run pool: jobs = {}: must be >= 1", options.jobs));
-  if (options.threads < 1) throw Error(fmt::format("run pool: threads = {}: must be >= 1", options.threads));
+  if (options.threads < 1)
+    throw Error(fmt::format("run pool: threads = {}: must be >= 1", options.threads));
   // Identical scenes (e.g. the same outlet in two rounds) are run once: two workers must never
   // write the same run folder.
   std::vector<std::size_t> first_of(scenes.size());

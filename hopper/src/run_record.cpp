@@ -17,15 +17,43 @@ using json = nlohmann::json;
 
 // Keys of version 1, and which a record must have (the others take their defaults: older builds
 // did not write them).
-const std::set<std::string> kKeys = {
-    "version", "engine", "scene", "scene_file", "scene_echo", "geometry", "completed", "end_reason", "arched",
-    "arched_at", "mass_flow_steady", "v_outlet_steady", "outlet_porosity", "t76_measured", "stationary_window",
-    "particles", "steps", "settle_steps", "settled", "settle_time", "packing_reused", "wall_time_s",
-    "particle_steps", "particle_steps_per_second", "threads", "initial_mass", "discharged_mass", "removed_mass",
-    "remaining_mass", "derived", "depth", "mass_flow_per_depth", "liggghts"};
-const std::set<std::string> kRequired = {"scene", "completed", "arched", "mass_flow_steady", "v_outlet_steady",
-                                         "outlet_porosity", "t76_measured", "stationary_window", "particles",
-                                         "steps", "wall_time_s"};
+const std::set<std::string> kKeys = {"version",
+                                     "engine",
+                                     "scene",
+                                     "scene_file",
+                                     "scene_echo",
+                                     "geometry",
+                                     "completed",
+                                     "end_reason",
+                                     "arched",
+                                     "arched_at",
+                                     "mass_flow_steady",
+                                     "v_outlet_steady",
+                                     "outlet_porosity",
+                                     "t76_measured",
+                                     "stationary_window",
+                                     "particles",
+                                     "steps",
+                                     "settle_steps",
+                                     "settled",
+                                     "settle_time",
+                                     "packing_reused",
+                                     "wall_time_s",
+                                     "particle_steps",
+                                     "particle_steps_per_second",
+                                     "threads",
+                                     "initial_mass",
+                                     "discharged_mass",
+                                     "removed_mass",
+                                     "remaining_mass",
+                                     "derived",
+                                     "depth",
+                                     "mass_flow_per_depth",
+                                     "liggghts"};
+const std::set<std::string> kRequired = {
+    "scene",           "completed",       "arched",       "mass_flow_steady",
+    "v_outlet_steady", "outlet_porosity", "t76_measured", "stationary_window",
+    "particles",       "steps",           "wall_time_s"};
 
 class Reader {
  public:
@@ -42,7 +70,8 @@ class Reader {
       Fail(key, j_.at(key).dump().substr(0, 80), "has the wrong type");
     }
   }
-  [[noreturn]] void Fail(const std::string& key, const std::string& value, const std::string& rule) const {
+  [[noreturn]] void Fail(const std::string& key, const std::string& value,
+                         const std::string& rule) const {
     throw InputError(InputLocation{source_, 0}, key, value, rule);
   }
 
@@ -53,8 +82,8 @@ class Reader {
 
 }  // namespace
 
-RunRecord RecordOfRun(const HopperScene& scene, const RunSummary& out, const dem::TimeStepReport& report,
-                      double wall_top, double zone_height) {
+RunRecord RecordOfRun(const HopperScene& scene, const RunSummary& out,
+                      const dem::TimeStepReport& report, double wall_top, double zone_height) {
   RunRecord r;
   r.scene = scene.name;
   r.scene_file = scene.source;
@@ -77,18 +106,19 @@ RunRecord RecordOfRun(const HopperScene& scene, const RunSummary& out, const dem
   r.initial_mass = out.initial_mass;
   r.discharged_mass = out.discharged_mass;
   r.remaining_mass = out.remaining_mass;
-  r.derived_json = json{{"rayleigh_time", report.rayleigh_time},
-                        {"hertz_time", report.hertz_time},
-                        {"time_step_bound", report.bound},
-                        {"time_step", report.time_step},
-                        {"time_step_fraction", report.fraction},
-                        {"impact_overlap", report.impact_overlap},
-                        {"stiffness_at_impact_overlap", report.impact_stiffness},
-                        {"time_step_warnings", report.warnings},
-                        {"cone_top_radius", scene.geometry.TopRadius()},
-                        {"wall_top", wall_top},
-                        {"outlet_zone_height", zone_height}}
-                       .dump();
+  r.derived_json = json{
+      {"rayleigh_time", report.rayleigh_time},
+      {"hertz_time", report.hertz_time},
+      {"time_step_bound", report.bound},
+      {"time_step", report.time_step},
+      {"time_step_fraction", report.fraction},
+      {"impact_overlap", report.impact_overlap},
+      {"stiffness_at_impact_overlap", report.impact_stiffness},
+      {"time_step_warnings", report.warnings},
+      {"cone_top_radius", scene.geometry.TopRadius()},
+      {"wall_top", wall_top},
+      {"outlet_zone_height",
+       zone_height}}.dump();
   r.scene_echo = DescribeScene(scene);
   const bool slot = scene.geometry.IsSlot();
   r.geometry = slot ? "slot" : "cone";
@@ -113,8 +143,9 @@ std::string RunRecordJson(const RunRecord& r) {
             {"v_outlet_steady", r.v_outlet_steady},
             {"outlet_porosity", r.outlet_porosity},
             {"t76_measured", r.t76_measured},
-            {"stationary_window", r.stationary_found ? json{{"t_start", r.stationary_start}, {"t_end", r.stationary_end}}
-                                                     : json{{"found", false}, {"reason", r.stationary_reason}}},
+            {"stationary_window",
+             r.stationary_found ? json{{"t_start", r.stationary_start}, {"t_end", r.stationary_end}}
+                                : json{{"found", false}, {"reason", r.stationary_reason}}},
             {"particles", r.particles},
             {"steps", r.steps},
             {"settle_steps", r.settle_steps},
@@ -143,7 +174,8 @@ RunRecord ParseRunRecord(const std::string& text, const std::string& source) {
   try {
     j = json::parse(text);
   } catch (const json::exception& e) {
-    throw InputError(InputLocation{source, 0}, "summary.json", "", std::string("is not valid JSON: ") + e.what());
+    throw InputError(InputLocation{source, 0}, "summary.json", "",
+                     std::string("is not valid JSON: ") + e.what());
   }
   const Reader in(j, source);
   if (!j.is_object()) in.Fail("summary.json", "", "is not a JSON object");
@@ -154,7 +186,8 @@ RunRecord ParseRunRecord(const std::string& text, const std::string& source) {
   in.Get("version", r.version);
   if (r.version < 0 || r.version > RunRecord::kVersion)
     in.Fail("version", std::to_string(r.version),
-            fmt::format("this build reads versions 0 to {} (the run was written by a newer silo)", RunRecord::kVersion));
+            fmt::format("this build reads versions 0 to {} (the run was written by a newer silo)",
+                        RunRecord::kVersion));
   in.Get("engine", r.engine);
   in.Get("scene", r.scene);
   in.Get("scene_file", r.scene_file);
@@ -199,7 +232,8 @@ RunRecord ParseRunRecord(const std::string& text, const std::string& source) {
   if (j.contains("derived")) r.derived_json = j.at("derived").dump();
   if (j.contains(r.engine) && r.engine != "silo") r.engine_json = j.at(r.engine).dump();
   if (j.contains("depth")) r.depth = j.at("depth").get<double>();
-  if (j.contains("mass_flow_per_depth")) r.mass_flow_per_depth = j.at("mass_flow_per_depth").get<double>();
+  if (j.contains("mass_flow_per_depth"))
+    r.mass_flow_per_depth = j.at("mass_flow_per_depth").get<double>();
   return r;
 }
 

@@ -42,7 +42,8 @@ double SphereSlabVolume(double zc, double r, double a, double b) {
 // A jammed random monolayer of discs of diameter d in the periodic square [0, L)^2: random
 // sequential adsorption, then a scan of a fine grid fills every remaining hole where a disc fits,
 // so no sphere of diameter >= d can pass through the layer.
-std::vector<std::pair<double, double>> JammedMonolayer(double length, double d, std::uint64_t seed) {
+std::vector<std::pair<double, double>> JammedMonolayer(double length, double d,
+                                                       std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, length);
   std::vector<std::pair<double, double>> c;
@@ -108,7 +109,8 @@ class Cell {
       probe.Add({0, 0, 0}, r_min, scene.particle_material.density, kBulk);
       probe.Add({4 * scene.diameter_max, 0, 0}, r_min, scene.particle_material.density, kBulk);
       dem::Walls none;
-      const auto bounds = dem::ComputeTimeStepBounds(probe, materials, none, scene.time.max_expected_speed, 1.0);
+      const auto bounds =
+          dem::ComputeTimeStepBounds(probe, materials, none, scene.time.max_expected_speed, 1.0);
       dt = scene.time.step.value_or(scene.time.step_fraction * bounds.bound);
     }
     dem::SimulationOptions o;
@@ -131,10 +133,11 @@ class Cell {
       // Bottom layer (centres at z = 0), bulk inserted loose above it, top layer above the bulk.
       const auto layer = JammedMonolayer(length_, d, scene.cell.seed * 7919 + 17);
       const double vp = kPi / 6.0 * MeanCube(scene.diameter_min, scene.diameter_max);
-      const std::size_t count = scene.cell.count > 0
-                                    ? scene.cell.count
-                                    : static_cast<std::size_t>(std::lround(
-                                          kTargetSolidFraction * area_ * scene.cell.height_diameters * d / vp));
+      const std::size_t count =
+          scene.cell.count > 0
+              ? scene.cell.count
+              : static_cast<std::size_t>(std::lround(kTargetSolidFraction * area_ *
+                                                     scene.cell.height_diameters * d / vp));
       const double h0 = double(count) * vp / (kInsertionSolidFraction * area_) + 2 * d;
       for (const auto& [x, y] : layer) AddGlued(p, {x, y, 0.0}, 0.5 * d, rho, kBottomGrain);
       dem::InsertionRegion region;
@@ -151,8 +154,8 @@ class Cell {
       ins.periodic = o.periodic;
       const auto r = dem::InsertParticles(p, region, ins);
       if (r.inserted < count)
-        throw Error(fmt::format("{}: only {} of {} particles fit the loose shear cell", scene.source,
-                                r.inserted, count));
+        throw Error(fmt::format("{}: only {} of {} particles fit the loose shear cell",
+                                scene.source, r.inserted, count));
       const auto top_layer = JammedMonolayer(length_, d, scene.cell.seed * 7919 + 29);
       for (const auto& [x, y] : top_layer) AddGlued(p, {x, y, h0}, 0.5 * d, rho, kTopGrain);
     } else {
@@ -250,7 +253,8 @@ class Cell {
     const double strain_per_step = ph.speed * dt / h0;
     std::int64_t block = 1;
     if (ph.record && strain_per_step > 0)
-      block = std::max<std::int64_t>(1, std::llround(1.0 / (scene_.procedure.samples_per_strain * strain_per_step)));
+      block = std::max<std::int64_t>(
+          1, std::llround(1.0 / (scene_.procedure.samples_per_strain * strain_per_step)));
     else
       block = std::max<std::int64_t>(1, std::llround(0.25 * tau_s / dt));
     const double cap = scene_.procedure.compaction_speed;
@@ -288,8 +292,10 @@ class Cell {
       t += dt;
       RefreshIndices();
       forces_ = MeasureForces();
-      const double sigma = two_sided_ ? 0.5 * (forces_.top.z - forces_.bottom.z) / area_ : forces_.top.z / area_;
-      const double tau = two_sided_ ? 0.5 * (forces_.bottom.x - forces_.top.x) / area_ : -forces_.top.x / area_;
+      const double sigma =
+          two_sided_ ? 0.5 * (forces_.top.z - forces_.bottom.z) / area_ : forces_.top.z / area_;
+      const double tau =
+          two_sided_ ? 0.5 * (forces_.bottom.x - forces_.top.x) / area_ : -forces_.top.x / area_;
       sum_sigma += sigma;
       sum_tau += tau;
       if (++in_block == block) {
@@ -299,7 +305,9 @@ class Cell {
         const double gap = Gap();
         if (ph.record) out.push_back({t, displacement, displacement / h0, ms, mt, gap});
         if (ph.until_settled) {
-          held = std::abs(ms - ph.sigma) < 0.03 * ph.sigma && std::abs(vz) < 0.01 * cap ? held + block : 0;
+          held = std::abs(ms - ph.sigma) < 0.03 * ph.sigma && std::abs(vz) < 0.01 * cap
+                     ? held + block
+                     : 0;
           if (s + 1 >= min_steps && held >= hold_steps) break;
         }
         sum_sigma = sum_tau = 0;
@@ -329,7 +337,8 @@ class Cell {
   static double MeanCube(double a, double b) {  // mean of d^3 for d uniform in [a, b]
     return a == b ? a * a * a : (b * b * b * b - a * a * a * a) / (4.0 * (b - a));
   }
-  static void AddGlued(dem::Particles& p, const dem::Vec3& x, double r, double rho, std::uint16_t material) {
+  static void AddGlued(dem::Particles& p, const dem::Vec3& x, double r, double rho,
+                       std::uint16_t material) {
     const std::size_t i = p.Add(x, r, rho, material);
     // Prescribed motion: kicks leave the velocity as set (gravity is off). Not exactly 0, which
     // checkpoints refuse; 1e-200 keeps the kick's products normal doubles (no subnormal slowdown)
@@ -397,10 +406,11 @@ std::int64_t StepsFor(double strain, double gap, double speed, double dt) {
 }  // namespace
 
 bool ShearCellGeometry::IsValid(std::string* error) const {
-  return Check(error, width_diameters >= 4.0, "cell.width", width_diameters,
-               "must be >= 4 particle diameters (periodic box: three neighbour cells of d + skin)") &&
-         Check(error, height_diameters >= 4.0 && height_diameters <= 200.0, "cell.height", height_diameters,
-               "must be in [4, 200] particle diameters") &&
+  return Check(
+             error, width_diameters >= 4.0, "cell.width", width_diameters,
+             "must be >= 4 particle diameters (periodic box: three neighbour cells of d + skin)") &&
+         Check(error, height_diameters >= 4.0 && height_diameters <= 200.0, "cell.height",
+               height_diameters, "must be in [4, 200] particle diameters") &&
          Check(error, count <= 2000000, "cell.count", count, "must be <= 2e6");
 }
 
@@ -409,40 +419,54 @@ bool ShearProcedure::IsValid(std::string* error) const {
              "procedure.pre_shear_stresses", pre_shear_stresses.size(),
              "at least one level; stresses > 0 [Pa] and strictly increasing"))
     return false;
-  if (!Check(error, shear_fractions.size() >= 2 && IncreasingPositive(shear_fractions) && shear_fractions.back() < 1.0,
+  if (!Check(error,
+             shear_fractions.size() >= 2 && IncreasingPositive(shear_fractions) &&
+                 shear_fractions.back() < 1.0,
              "procedure.shear_fractions", shear_fractions.size(),
              "at least two fractions of sigma_pre, strictly increasing in (0, 1)"))
     return false;
   std::vector<double> wall(wall_stresses.rbegin(), wall_stresses.rend());
-  return Check(error, inertial_number > 0, "procedure.inertial_number", inertial_number, "must be > 0") &&
-         Check(error, max_inertial_number > 0, "procedure.max_inertial_number", max_inertial_number, "must be > 0") &&
-         Check(error, allow_fast_shear || inertial_number <= max_inertial_number, "procedure.inertial_number",
-               inertial_number,
-               "must be <= max_inertial_number (1e-3: quasi-static); set allow_fast_shear = true to accept a "
+  return Check(error, inertial_number > 0, "procedure.inertial_number", inertial_number,
+               "must be > 0") &&
+         Check(error, max_inertial_number > 0, "procedure.max_inertial_number", max_inertial_number,
+               "must be > 0") &&
+         Check(error, allow_fast_shear || inertial_number <= max_inertial_number,
+               "procedure.inertial_number", inertial_number,
+               "must be <= max_inertial_number (1e-3: quasi-static); set allow_fast_shear = true "
+               "to accept a "
                "faster, rate-dependent test") &&
          Check(error, pre_shear_strain > 0 && pre_shear_strain <= 20, "procedure.pre_shear_strain",
                pre_shear_strain, "must be in (0, 20]") &&
-         Check(error, failure_strain > 0 && failure_strain <= 5, "procedure.failure_strain", failure_strain,
-               "must be in (0, 5]") &&
-         Check(error, samples_per_strain >= 10, "procedure.samples_per_strain", samples_per_strain, "must be >= 10") &&
-         Check(error, smoothing_samples >= 1, "procedure.smoothing_samples", smoothing_samples, "must be >= 1") &&
-         Check(error, servo_wave_times >= 2, "procedure.servo_wave_times", servo_wave_times, "must be >= 2") &&
-         Check(error, servo_damping_ratio > 0, "procedure.servo_damping_ratio", servo_damping_ratio, "must be > 0") &&
-         Check(error, relax_servo_times >= 1, "procedure.relax_servo_times", relax_servo_times, "must be >= 1") &&
-         Check(error, compaction_speed > 0, "procedure.compaction_speed", compaction_speed, "must be > 0 [m/s]") &&
-         Check(error, max_consolidation_time > 0, "procedure.max_consolidation_time", max_consolidation_time,
-               "must be > 0 [s]") &&
-         Check(error, wall.empty() || IncreasingPositive(wall), "wall_test.stresses", wall_stresses.size(),
-               "wall normal stresses > 0 [Pa], strictly decreasing (the order of a Jenike wall test)") &&
-         Check(error, wall_strain_per_point > 0, "wall_test.strain_per_point", wall_strain_per_point, "must be > 0");
+         Check(error, failure_strain > 0 && failure_strain <= 5, "procedure.failure_strain",
+               failure_strain, "must be in (0, 5]") &&
+         Check(error, samples_per_strain >= 10, "procedure.samples_per_strain", samples_per_strain,
+               "must be >= 10") &&
+         Check(error, smoothing_samples >= 1, "procedure.smoothing_samples", smoothing_samples,
+               "must be >= 1") &&
+         Check(error, servo_wave_times >= 2, "procedure.servo_wave_times", servo_wave_times,
+               "must be >= 2") &&
+         Check(error, servo_damping_ratio > 0, "procedure.servo_damping_ratio", servo_damping_ratio,
+               "must be > 0") &&
+         Check(error, relax_servo_times >= 1, "procedure.relax_servo_times", relax_servo_times,
+               "must be >= 1") &&
+         Check(error, compaction_speed > 0, "procedure.compaction_speed", compaction_speed,
+               "must be > 0 [m/s]") &&
+         Check(error, max_consolidation_time > 0, "procedure.max_consolidation_time",
+               max_consolidation_time, "must be > 0 [s]") &&
+         Check(error, wall.empty() || IncreasingPositive(wall), "wall_test.stresses",
+               wall_stresses.size(),
+               "wall normal stresses > 0 [Pa], strictly decreasing (the order of a Jenike wall "
+               "test)") &&
+         Check(error, wall_strain_per_point > 0, "wall_test.strain_per_point",
+               wall_strain_per_point, "must be > 0");
 }
 
 bool ShearCellScene::IsValid(std::string* error) const {
   return particle_material.IsValid(error) && wall_material.IsValid(error) &&
          particle_particle.IsValid(error) && particle_wall.IsValid(error) && time.IsValid(error) &&
          cell.IsValid(error) && procedure.IsValid(error) &&
-         Check(error, diameter_min > 0 && diameter_max >= diameter_min, "particles.diameter", diameter_min,
-               "diameters > 0, diameter_max >= diameter_min") &&
+         Check(error, diameter_min > 0 && diameter_max >= diameter_min, "particles.diameter",
+               diameter_min, "diameters > 0, diameter_max >= diameter_min") &&
          Check(error, diameter_max <= 1.5 * diameter_min, "particles.diameter_max", diameter_max,
                "must be <= 1.5 diameter_min (the glued layers have the mean diameter)");
 }
@@ -483,10 +507,12 @@ ShearTestResult RunShearTests(const ShearCellScene& scene, const ShearRunOptions
   ShearTestResult result;
   result.name = scene.name;
   if (pr.inertial_number > pr.max_inertial_number)
-    result.warnings.push_back(fmt::format(
-        "inertial number {:.3g} above the quasi-static limit {:.3g} (allow_fast_shear): the shear stresses "
-        "include a rate-dependent part (mu(I) rheology, Jop et al. 2006: about +0.26 I/(I + 0.28) in tau/sigma)",
-        pr.inertial_number, pr.max_inertial_number));
+    result.warnings.push_back(
+        fmt::format("inertial number {:.3g} above the quasi-static limit {:.3g} "
+                    "(allow_fast_shear): the shear stresses "
+                    "include a rate-dependent part (mu(I) rheology, Jop et al. 2006: about +0.26 "
+                    "I/(I + 0.28) in tau/sigma)",
+                    pr.inertial_number, pr.max_inertial_number));
   const auto say = [&](const std::string& line) {
     if (options.progress) options.progress(line);
   };
@@ -520,7 +546,8 @@ ShearTestResult RunShearTests(const ShearCellScene& scene, const ShearRunOptions
   {
     const double sigma = pr.pre_shear_stresses.front();
     say(fmt::format("consolidating {} particles at {:.4g} Pa", cell.bulk(), sigma));
-    cell.Run({"consolidation", sigma, 0.0, std::llround(pr.max_consolidation_time / dt), false, true});
+    cell.Run(
+        {"consolidation", sigma, 0.0, std::llround(pr.max_consolidation_time / dt), false, true});
   }
 
   for (std::size_t level = 0; level < pr.pre_shear_stresses.size(); ++level) {
@@ -539,10 +566,11 @@ ShearTestResult RunShearTests(const ShearCellScene& scene, const ShearRunOptions
       pre.steady_drift = last.ratio > 0 ? std::abs(last.ratio - before.ratio) / last.ratio : 1.0;
       pre.bulk_density = cell.BulkDensity();
       if (pre.steady_drift > 0.05)
-        result.warnings.push_back(fmt::format(
-            "level {}: the pre-shear did not reach a steady state (tau/sigma changed by {:.1f} % over the last "
-            "quarter of {} strain); raise pre_shear_strain",
-            level + 1, 100 * pre.steady_drift, pr.pre_shear_strain));
+        result.warnings.push_back(
+            fmt::format("level {}: the pre-shear did not reach a steady state (tau/sigma changed "
+                        "by {:.1f} % over the last "
+                        "quarter of {} strain); raise pre_shear_strain",
+                        level + 1, 100 * pre.steady_drift, pr.pre_shear_strain));
     }
     CheckpointFile state;
     cell.Save(state);
@@ -572,10 +600,11 @@ ShearTestResult RunShearTests(const ShearCellScene& scene, const ShearRunOptions
       }
       run.peak_inside = best_i + w < c.size() * 9 / 10;
       if (!run.peak_inside)
-        result.warnings.push_back(fmt::format(
-            "{}: the shear stress was still rising at the end ({} strain): the peak is a lower bound; raise "
-            "failure_strain",
-            run.label, pr.failure_strain));
+        result.warnings.push_back(
+            fmt::format("{}: the shear stress was still rising at the end ({} strain): the peak is "
+                        "a lower bound; raise "
+                        "failure_strain",
+                        run.label, pr.failure_strain));
       lr.shear.push_back(std::move(run));
     }
     cell.Restore(state);
@@ -613,7 +642,8 @@ ShearTestResult RunShearTests(const ShearCellScene& scene, const ShearRunOptions
     result.particle_steps += wall.particle_steps();
   }
   result.particle_steps += cell.particle_steps();
-  result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
 

@@ -43,7 +43,8 @@ dem::OutletPlug AddConvergingWallsAndPlug(dem::Walls& walls, const HopperGeometr
   return plug;
 }
 
-void AddVerticalWalls(dem::Walls& walls, const HopperGeometry& g, double wall_top, std::uint16_t material) {
+void AddVerticalWalls(dem::Walls& walls, const HopperGeometry& g, double wall_top,
+                      std::uint16_t material) {
   for (const double side : {1.0, -1.0}) {
     dem::PlaneStripWall wall;
     wall.origin = {side * g.TopRadius(), 0.0, g.cone_height};
@@ -75,12 +76,15 @@ std::size_t Fill(dem::Particles& particles, const HopperGeometry& g, dem::Insert
   };
   const double layer = 4.0 * r_max;
   const double z_converging = std::min(*top, g.cone_height);
-  // Bounded by the layer count too: z0 += layer never advances when a layer is below z's resolution.
+  // Bounded by the layer count too: z0 += layer never advances when a layer is below z's
+  // resolution.
   const double layers = std::floor((z_converging - 3.0 * r_max) / layer) + 2.0;
   double k = 0;
-  for (double z0 = r_max; z0 + 2.0 * r_max <= z_converging && k < layers && !*stopped; z0 += layer, ++k) {
+  for (double z0 = r_max; z0 + 2.0 * r_max <= z_converging && k < layers && !*stopped;
+       z0 += layer, ++k) {
     const double z1 = std::min(z0 + layer, z_converging);
-    // The half-width at the lowest centre (z0 + r) bounds the layer; a box edge is r beyond a centre.
+    // The half-width at the lowest centre (z0 + r) bounds the layer; a box edge is r beyond a
+    // centre.
     insert(z0, z1, g.OutletRadius() + (z0 + r_max) * t - margin + r_max);
   }
   const double vertical = g.TopRadius() - 0.05 * r_max;
@@ -96,8 +100,10 @@ std::size_t Fill(dem::Particles& particles, const HopperGeometry& g, dem::Insert
   return inserted;
 }
 
-std::vector<std::vector<std::pair<double, double>>> WallProfiles(const HopperGeometry& g, double wall_top) {
-  std::vector<std::pair<double, double>> right = {{g.OutletRadius(), 0.0}, {g.TopRadius(), g.cone_height}};
+std::vector<std::vector<std::pair<double, double>>> WallProfiles(const HopperGeometry& g,
+                                                                 double wall_top) {
+  std::vector<std::pair<double, double>> right = {{g.OutletRadius(), 0.0},
+                                                  {g.TopRadius(), g.cone_height}};
   if (wall_top > g.cone_height) right.emplace_back(g.TopRadius(), wall_top);
   std::vector<std::pair<double, double>> left;
   for (const auto& [x, z] : right) left.emplace_back(-x, z);

@@ -24,7 +24,8 @@ dem::PeriodicOptions PeriodicBox(const HopperGeometry& g);
 dem::OutletPlug AddConvergingWallsAndPlug(dem::Walls& walls, const HopperGeometry& g, double r_max,
                                           std::uint16_t material);
 /// Adds the vertical strips from the top of the converging section to wall_top [m].
-void AddVerticalWalls(dem::Walls& walls, const HopperGeometry& g, double wall_top, std::uint16_t material);
+void AddVerticalWalls(dem::Walls& walls, const HopperGeometry& g, double wall_top,
+                      std::uint16_t material);
 /// Inserts up to `count` particles below `top` [m], in layers of boxes two diameters high, each
 /// narrowed so that its spheres clear the inclined walls; then in boxes of the vertical section
 /// above until all are in (at most 80 more). Returns how many were inserted; *top becomes the top
@@ -32,6 +33,7 @@ void AddVerticalWalls(dem::Walls& walls, const HopperGeometry& g, double wall_to
 std::size_t Fill(dem::Particles& particles, const HopperGeometry& g, dem::InsertionOptions ins,
                  std::size_t count, double r_max, double* top, bool* stopped);
 /// The two wall profiles (x, z) for VTK: left and right, each from the outlet to wall_top.
-std::vector<std::vector<std::pair<double, double>>> WallProfiles(const HopperGeometry& g, double wall_top);
+std::vector<std::vector<std::pair<double, double>>> WallProfiles(const HopperGeometry& g,
+                                                                 double wall_top);
 
 }  // namespace silo::hopper::slot

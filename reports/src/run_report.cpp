@@ -18,10 +18,10 @@
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/csv.hpp"
 #include "silo/core/error.hpp"
-#include "silo/hopper/scene_variants.hpp"
 #include "silo/hopper/run_fit.hpp"
 #include "silo/hopper/run_record.hpp"
 #include "silo/hopper/scene_io.hpp"
+#include "silo/hopper/scene_variants.hpp"
 #include "silo/reports/html_report.hpp"
 #include "silo/reports/svg_plot.hpp"
 #include "silo/tomas/outflow_prediction.hpp"
@@ -88,8 +88,9 @@ void Guarded(HtmlReport& report, const std::string& what, const std::function<vo
 
 struct RunFiles {
   std::string dir;
-  const hopper::HopperScene* scene = nullptr;  ///< the run's scene when the caller knows it (a study case)
-  std::string scene_label;                     ///< where that scene came from
+  const hopper::HopperScene* scene =
+      nullptr;              ///< the run's scene when the caller knows it (a study case)
+  std::string scene_label;  ///< where that scene came from
   std::string File(const std::string& name) const { return (fs::path(dir) / name).string(); }
   bool Has(const std::string& name) const { return fs::is_regular_file(File(name)); }
 };
@@ -103,7 +104,8 @@ struct TomasBase {
 };
 
 std::string FitWindowRule(const hopper::RunFitWindow& w) {
-  return w.stationary ? "the end of the stationary window" : "80 % of the mass discharged: no stationary window";
+  return w.stationary ? "the end of the stationary window"
+                      : "80 % of the mass discharged: no stationary window";
 }
 
 // The scene file named in summary.json: as written by `silo dem run` (relative to where it ran),
@@ -124,7 +126,8 @@ std::string FindSceneFile(const RunFiles& run, const json& summary, std::string*
   for (const fs::path& c : candidates)
     if (fs::is_regular_file(c)) return c.string();
   *reason = "the scene file " + scene_file +
-            " named in summary.json was not found (looked where the run was started and above the run folder)";
+            " named in summary.json was not found (looked where the run was started and above the "
+            "run folder)";
   return "";
 }
 
@@ -138,21 +141,25 @@ TomasBase ResolveTomasBase(const RunFiles& run, const json& summary) {
     out.scene_path = FindSceneFile(run, summary, &out.reason);
     if (out.scene_path.empty()) return out;
   }
-  const hopper::HopperScene scene = run.scene != nullptr ? *run.scene : hopper::ReadScene(out.scene_path);
+  const hopper::HopperScene scene =
+      run.scene != nullptr ? *run.scene : hopper::ReadScene(out.scene_path);
   const std::string echo = Text(summary, "scene_echo", "");
   if (!echo.empty() && hopper::DescribeScene(scene) != echo) {
     out.reason = run.scene != nullptr
-                     ? "the scene of " + run.scene_label + " differs from the scene_echo in summary.json (the study "
-                       "or its scene was edited after the run)"
+                     ? "the scene of " + run.scene_label +
+                           " differs from the scene_echo in summary.json (the study "
+                           "or its scene was edited after the run)"
                      : "the scene file " + out.scene_path +
-                           " differs from the scene_echo in summary.json (it was edited after the run), so its "
+                           " differs from the scene_echo in summary.json (it was edited after the "
+                           "run), so its "
                            "parameters would not describe this run";
     return out;
   }
   out.scene = scene;
   const std::optional<double> porosity = Number(summary, "outlet_porosity");
   if (!porosity || *porosity <= 0 || *porosity >= 1) {
-    out.reason = "summary.json has no outlet porosity in (0, 1) (no stationary outflow was measured)";
+    out.reason =
+        "summary.json has no outlet porosity in (0, 1) (no stationary outflow was measured)";
     return out;
   }
   tomas::OutflowParameters p = hopper::TomasParametersOf(scene, *porosity);
@@ -262,8 +269,8 @@ void VelocitySection(HtmlReport& report, const RunFiles& run, const json& s, int
         report.AddNote("No TOMAS fit: " + note + ".");
         return;
       }
-      plot.series.push_back({fmt::format("TOMAS fitted (t ≤ {:.3g} s)", window.t_max), fit->t, fit->v_fit,
-                             SeriesStyle::kLines, kFitColor, false});
+      plot.series.push_back({fmt::format("TOMAS fitted (t ≤ {:.3g} s)", window.t_max), fit->t,
+                             fit->v_fit, SeriesStyle::kLines, kFitColor, false});
     });
   }
   report.AddFigure(
@@ -280,10 +287,11 @@ void VelocitySection(HtmlReport& report, const RunFiles& run, const json& s, int
   res.series.push_back({"residual", fit->t, residual, SeriesStyle::kPoints, kFitColor, false});
   res.zero_line = true;
   res.height = 300;
-  report.AddFigure(RenderSvg(res, fmt::format("p{}", ++plot_id)),
-                   "Residuals of the fit: DEM outlet velocity minus the fitted TOMAS curve, over "
-                   "the fit window.",
-                   fmt::format("timeseries.csv (t ≤ {:.3g} s: {})", window.t_max, FitWindowRule(window)));
+  report.AddFigure(
+      RenderSvg(res, fmt::format("p{}", ++plot_id)),
+      "Residuals of the fit: DEM outlet velocity minus the fitted TOMAS curve, over "
+      "the fit window.",
+      fmt::format("timeseries.csv (t ≤ {:.3g} s: {})", window.t_max, FitWindowRule(window)));
 
   const double b = hopper::TomasParametersOf(*base.scene, window.porosity).outlet_width;
   Table ft{
@@ -291,10 +299,12 @@ void VelocitySection(HtmlReport& report, const RunFiles& run, const json& s, int
                   fit->points,
                   fit->noise_estimated ? "noise estimated from the curve" : "noise from the data",
                   fit->converged ? "converged" : "did not converge"),
-      fmt::format("timeseries.csv up to {:.3g} s ({}); fixed parameters from {} with porosity {:.3g}{} "
-                  "(hopper/run_fit.hpp)",
-                  window.t_max, FitWindowRule(window), base.scene_path, window.porosity,
-                  window.porosity_measured ? " (measured, clamped to [0.3, 0.95])" : " (default: none measured)"),
+      fmt::format(
+          "timeseries.csv up to {:.3g} s ({}); fixed parameters from {} with porosity {:.3g}{} "
+          "(hopper/run_fit.hpp)",
+          window.t_max, FitWindowRule(window), base.scene_path, window.porosity,
+          window.porosity_measured ? " (measured, clamped to [0.3, 0.95])"
+                                   : " (default: none measured)"),
       {"parameter", "value", "standard error", "unit"},
       {}};
   ft.rows = {{"t76", Num(fit->t76 * 1e3), StdErr(fit->t76_stderr, 1e3), "ms"},
@@ -363,10 +373,12 @@ void MassFlowSection(HtmlReport& report, const RunFiles& run, const json& s, int
 void ProfileSection(HtmlReport& report, const RunFiles& run, bool slot, int& plot_id) {
   const std::string file = slot ? "slot_profile.csv" : "radial_profile.csv";
   const std::string column = slot ? "x" : "r";
-  report.AddSection(slot ? "Profile of the outlet velocity across the slot (plane-flow counterpart of Fig. 7)"
-                         : "Radial profile of the outlet velocity (paper Fig. 7)");
+  report.AddSection(
+      slot ? "Profile of the outlet velocity across the slot (plane-flow counterpart of Fig. 7)"
+           : "Radial profile of the outlet velocity (paper Fig. 7)");
   if (!run.Has(file)) {
-    report.AddNote(file + " is missing from the run folder (it is averaged over the stationary "
+    report.AddNote(file +
+                   " is missing from the run folder (it is averaged over the stationary "
                    "window, so a run without one has no profile).");
     return;
   }
@@ -389,14 +401,19 @@ void ProfileSection(HtmlReport& report, const RunFiles& run, bool slot, int& plo
                    " with samples (no stationary outflow was measured).");
     return;
   }
-  Plot plot{slot ? "Axial outlet velocity across the slot" : "Axial outlet velocity across the outlet",
-            column + " [mm]", "v axial [m/s]", {ser}, std::nullopt};
-  report.AddFigure(RenderSvg(plot, fmt::format("p{}", ++plot_id)),
-                   slot ? "Mean axial velocity of the particles in the outlet zone in strips of x across "
-                          "the slot, over its periodic depth (strips without samples are left out)."
-                        : "Mean axial velocity of the particles in the outlet zone in annuli of radius r "
-                          "(annuli without samples are left out).",
-                   file + " (" + column + ", v_axial, samples)");
+  Plot plot{
+      slot ? "Axial outlet velocity across the slot" : "Axial outlet velocity across the outlet",
+      column + " [mm]",
+      "v axial [m/s]",
+      {ser},
+      std::nullopt};
+  report.AddFigure(
+      RenderSvg(plot, fmt::format("p{}", ++plot_id)),
+      slot ? "Mean axial velocity of the particles in the outlet zone in strips of x across "
+             "the slot, over its periodic depth (strips without samples are left out)."
+           : "Mean axial velocity of the particles in the outlet zone in annuli of radius r "
+             "(annuli without samples are left out).",
+      file + " (" + column + ", v_axial, samples)");
 }
 
 void FieldSection(HtmlReport& report, const RunFiles& run, bool slot, int& plot_id) {
@@ -441,17 +458,19 @@ void FieldSection(HtmlReport& report, const RunFiles& run, bool slot, int& plot_
            {Quantity{"porosity", "porosity [-]", "Porosity", std::nullopt, 1.0},
             Quantity{"speed", "speed [m/s]", "Particle speed", std::nullopt, std::nullopt}}) {
         FieldMap map{r, z, f.ColumnValues(q.column, name), q.label, !slot, q.lo, q.hi};
-        Plot plot{fmt::format("{} at t = {:.4g} s", q.what, time), across + " [mm]", "z [mm]", {}, map};
+        Plot plot{
+            fmt::format("{} at t = {:.4g} s", q.what, time), across + " [mm]", "z [mm]", {}, map};
         plot.equal_axes = true;
         plot.height = 520;
         report.AddFigure(
             RenderSvg(plot, fmt::format("p{}", ++plot_id)),
-            fmt::format("{} in {} at t = {:.4g} s after opening ({}; outlet at z = 0; empty space "
-                        "has porosity 1 and speed 0).",
-                        q.what, slot ? "the x-z plane of the slot hopper" : "an axial section of the hopper",
-                        time,
-                        slot ? "plane coarse-grained field, averaged over the periodic depth"
-                             : "axisymmetric coarse-grained field, mirrored about the axis"),
+            fmt::format(
+                "{} in {} at t = {:.4g} s after opening ({}; outlet at z = 0; empty space "
+                "has porosity 1 and speed 0).",
+                q.what,
+                slot ? "the x-z plane of the slot hopper" : "an axial section of the hopper", time,
+                slot ? "plane coarse-grained field, averaged over the periodic depth"
+                     : "axisymmetric coarse-grained field, mirrored about the axis"),
             name + " (" + across + ", z, " + q.column + ")");
       }
     });
@@ -522,8 +541,8 @@ void WriteRunReport(const std::string& run_dir, const std::string& html_path) {
   WriteRunReport(run_dir, html_path, nullptr, "");
 }
 
-void WriteRunReport(const std::string& run_dir, const std::string& html_path, const hopper::HopperScene* scene,
-                    const std::string& scene_label) {
+void WriteRunReport(const std::string& run_dir, const std::string& html_path,
+                    const hopper::HopperScene* scene, const std::string& scene_label) {
   const RunFiles run{run_dir, scene, scene_label};
   if (!fs::is_directory(run_dir)) throw Error("silo report: " + run_dir + " is not a folder");
   if (!run.Has("summary.json"))

@@ -22,7 +22,9 @@ namespace fs = std::filesystem;
 const char* kHues[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
 
 std::string Num(double v, int digits = 3) { return fmt::format("{:.{}g}", v, digits); }
-std::string Num(const json& v, int digits = 3) { return v.is_number() ? Num(v.get<double>(), digits) : "-"; }
+std::string Num(const json& v, int digits = 3) {
+  return v.is_number() ? Num(v.get<double>(), digits) : "-";
+}
 
 std::string Label(const json& t, bool with_seed) {
   const std::string name = t.at("name").get<std::string>();
@@ -47,21 +49,27 @@ std::string BminOf(const json& t) {
 
 // Shear stress against displacement of one test's phases whose curve file starts with `prefix`
 // ("level1_", ..., "wall"): one plot per consolidation level keeps each readable.
-Plot CurvesPlot(const json& t, const std::string& label, const std::string& prefix, const std::string& what) {
-  Plot p{"Shear stress against displacement: " + label + ", " + what, "shear displacement [mm]", "tau [Pa]", {},
+Plot CurvesPlot(const json& t, const std::string& label, const std::string& prefix,
+                const std::string& what) {
+  Plot p{"Shear stress against displacement: " + label + ", " + what,
+         "shear displacement [mm]",
+         "tau [Pa]",
+         {},
          std::nullopt};
   const std::string curves = t.at("dir").get<std::string>() + "/curves";
   if (!fs::exists(curves)) return p;
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(curves))
-    if (e.path().extension() == ".csv" && e.path().stem().string().starts_with(prefix)) files.push_back(e.path());
+    if (e.path().extension() == ".csv" && e.path().stem().string().starts_with(prefix))
+      files.push_back(e.path());
   std::sort(files.begin(), files.end());
   int hue = 0;
   for (const fs::path& f : files) {
     const CsvTable c = CsvTable::Read(f.string());
     if (c.rows.empty()) continue;
-    Series s{f.stem().string(), c.ColumnValues("displacement"), c.ColumnValues("tau"), SeriesStyle::kLines,
-             kHues[hue++ % 6], false};
+    Series s{f.stem().string(),     c.ColumnValues("displacement"),
+             c.ColumnValues("tau"), SeriesStyle::kLines,
+             kHues[hue++ % 6],      false};
     for (double& x : s.x) x *= 1e3;
     p.series.push_back(s);
   }
@@ -76,8 +84,11 @@ Plot YieldLociPlot(const json& t, const std::string& label) {
     const std::string h = kHues[hue % 6];
     const std::string lv = fmt::format("level {}", ++hue);
     Series points{fmt::format("{} (sigma_pre {:.0f} Pa)", lv, l.at("sigma_pre").get<double>()),
-                  {l.at("sigma_pre").get<double>()}, {l.at("tau_pre").get<double>()},
-                  SeriesStyle::kPoints, h, false};
+                  {l.at("sigma_pre").get<double>()},
+                  {l.at("tau_pre").get<double>()},
+                  SeriesStyle::kPoints,
+                  h,
+                  false};
     double top = l.value("sigma_1", l.at("sigma_pre").get<double>());
     for (const json& q : l.at("failure")) {
       points.x.push_back(q[0].get<double>());
@@ -99,7 +110,8 @@ Plot YieldLociPlot(const json& t, const std::string& label) {
       locus.x.push_back(s);
       locus.y.push_back(tau_c + tan_phi * s);
     }
-    for (int i = 0; i <= 90; ++i) {  // upper halves: the steady-state circle, then the unconfined one
+    for (int i = 0; i <= 90;
+         ++i) {  // upper halves: the steady-state circle, then the unconfined one
       const double a = std::numbers::pi * i / 90;
       steady.x.push_back(0.5 * (s1 + s2) + 0.5 * (s1 - s2) * std::cos(a));
       steady.y.push_back(0.5 * (s1 - s2) * std::sin(a));
@@ -136,45 +148,57 @@ void AddShearTestSection(HtmlReport& report, const json& study) {
   const bool seeds = SeveralSeeds(tests);
   report.AddSection("Virtual shear test and Jenike's b_min");
   report.AddParagraph(
-      "Each case's material (particles, contact model, cohesion k, time step of its scene) sheared in a periodic "
-      "cell between glued grain layers under a servo-controlled normal stress (silo dem shear-test, "
-      "docs/shear_test.md): pre-shear to steady state and shear to failure per consolidation level, and a wall "
-      "test on the hopper's wall material. The Jenike chain (silo jenike) turns the points into yield loci, the "
-      "flow function, the flow factor ff of the radial stress field for the case's cone, and b_min = H "
+      "Each case's material (particles, contact model, cohesion k, time step of its scene) sheared "
+      "in a periodic "
+      "cell between glued grain layers under a servo-controlled normal stress (silo dem "
+      "shear-test, "
+      "docs/shear_test.md): pre-shear to steady state and shear to failure per consolidation "
+      "level, and a wall "
+      "test on the hopper's wall material. The Jenike chain (silo jenike) turns the points into "
+      "yield loci, the "
+      "flow function, the flow factor ff of the radial stress field for the case's cone, and b_min "
+      "= H "
       "sigma_c,crit / (rho_b g).");
-  Table t{"Jenike's chain on the DEM shear tests. sigma_1,crit is where the flow function meets sigma_1/ff; "
-          "'extrapolated' means it lies outside the tested consolidation stresses.",
-          "study.json (shear_tests); each test's shear_test.toml and summary.json",
-          {"case", "seed", "k [J/m^3]", "flow function", "phi_e [deg]", "phi_x [deg]", "ff", "sigma_1,crit [Pa]",
-           "sigma_c,crit [Pa]", "rho_b [kg/m^3]", "b_min [mm]", "b_min/b", "largest I", "particle-steps",
-           "wall time [s]"},
-          {}};
+  Table t{
+      "Jenike's chain on the DEM shear tests. sigma_1,crit is where the flow function meets "
+      "sigma_1/ff; "
+      "'extrapolated' means it lies outside the tested consolidation stresses.",
+      "study.json (shear_tests); each test's shear_test.toml and summary.json",
+      {"case", "seed", "k [J/m^3]", "flow function", "phi_e [deg]", "phi_x [deg]", "ff",
+       "sigma_1,crit [Pa]", "sigma_c,crit [Pa]", "rho_b [kg/m^3]", "b_min [mm]", "b_min/b",
+       "largest I", "particle-steps", "wall time [s]"},
+      {}};
   for (const json& s : tests) {
     const bool ok = !s.contains("jenike_error");
     auto field = [&](const char* key, double scale = 1, int digits = 3) {
-      return ok && s.at(key).is_number() ? Num(s.at(key).get<double>() * scale, digits) : std::string("-");
+      return ok && s.at(key).is_number() ? Num(s.at(key).get<double>() * scale, digits)
+                                         : std::string("-");
     };
-    t.rows.push_back({s.at("name").get<std::string>(), std::to_string(s.at("seed").get<std::uint64_t>()),
-                      Num(s.at("cohesion_energy_density")),
-                      ok ? s.at("flow_function").get<std::string>() : s.at("jenike_error").get<std::string>(),
-                      field("phi_e_deg"), field("phi_x_deg"), field("flow_factor"), field("sigma_1_crit"),
-                      field("sigma_c_crit"), ok && s.at("bulk_density_crit").get<double>() > 0 ? Num(s.at("bulk_density_crit")) : "-",
-                      field("b_min", 1e3),
-                      BminOf(s), Num(s.at("max_inertial_number")), Num(s.at("particle_steps")),
-                      Num(s.at("wall_seconds"), 3)});
+    t.rows.push_back(
+        {s.at("name").get<std::string>(), std::to_string(s.at("seed").get<std::uint64_t>()),
+         Num(s.at("cohesion_energy_density")),
+         ok ? s.at("flow_function").get<std::string>() : s.at("jenike_error").get<std::string>(),
+         field("phi_e_deg"), field("phi_x_deg"), field("flow_factor"), field("sigma_1_crit"),
+         field("sigma_c_crit"),
+         ok && s.at("bulk_density_crit").get<double>() > 0 ? Num(s.at("bulk_density_crit")) : "-",
+         field("b_min", 1e3), BminOf(s), Num(s.at("max_inertial_number")),
+         Num(s.at("particle_steps")), Num(s.at("wall_seconds"), 3)});
   }
   report.AddTable(t);
-  Table levels{"Per consolidation level: the steady pre-shear point, the linear yield locus through the failure "
-               "points, and its Mohr circles.",
-               "study.json (shear_tests: levels)",
-               {"case", "seed", "level", "sigma_pre [Pa]", "tau_pre/sigma_pre", "phi_lin [deg]", "tau_c [Pa]",
-                "sigma_1 [Pa]", "sigma_c [Pa]", "phi_e [deg]", "rho_b [kg/m^3]"},
-               {}};
+  Table levels{
+      "Per consolidation level: the steady pre-shear point, the linear yield locus through the "
+      "failure "
+      "points, and its Mohr circles.",
+      "study.json (shear_tests: levels)",
+      {"case", "seed", "level", "sigma_pre [Pa]", "tau_pre/sigma_pre", "phi_lin [deg]",
+       "tau_c [Pa]", "sigma_1 [Pa]", "sigma_c [Pa]", "phi_e [deg]", "rho_b [kg/m^3]"},
+      {}};
   for (const json& s : tests) {
     int i = 0;
     for (const json& l : s.at("levels"))
-      levels.rows.push_back({s.at("name").get<std::string>(), std::to_string(s.at("seed").get<std::uint64_t>()),
-                             std::to_string(++i), Num(l.at("sigma_pre")),
+      levels.rows.push_back({s.at("name").get<std::string>(),
+                             std::to_string(s.at("seed").get<std::uint64_t>()), std::to_string(++i),
+                             Num(l.at("sigma_pre")),
                              Num(l.at("tau_pre").get<double>() / l.at("sigma_pre").get<double>()),
                              Num(l.value("phi_lin_deg", json())), Num(l.value("tau_c", json())),
                              Num(l.value("sigma_1", json())), Num(l.value("sigma_c", json())),
@@ -183,11 +207,15 @@ void AddShearTestSection(HtmlReport& report, const json& study) {
   if (!levels.rows.empty()) report.AddTable(levels);
   std::string warnings;
   for (const json& s : tests)
-    for (const json& w : s.at("warnings")) warnings += Label(s, seeds) + ": " + w.get<std::string>() + ". ";
+    for (const json& w : s.at("warnings"))
+      warnings += Label(s, seeds) + ": " + w.get<std::string>() + ". ";
   if (!warnings.empty()) report.AddNote("Warnings of the shear tester: " + warnings);
 
   // The flow functions of all cases against each case's sigma_1/ff line.
-  Plot ff{"Flow function sigma_c(sigma_1) and the flow-factor line sigma_1/ff", "sigma_1 [Pa]", "sigma_c [Pa]", {},
+  Plot ff{"Flow function sigma_c(sigma_1) and the flow-factor line sigma_1/ff",
+          "sigma_1 [Pa]",
+          "sigma_c [Pa]",
+          {},
           std::nullopt};
   int hue = 0;
   for (const json& s : tests) {
@@ -203,20 +231,26 @@ void AddShearTestSection(HtmlReport& report, const json& study) {
     }
     const double a = s.at("flow_function_linear").at("intercept").get<double>();
     const double b = s.at("flow_function_linear").at("slope").get<double>();
-    Series fit{Label(s, seeds) + " linear fit", {0, top}, {std::max(0.0, a), std::max(0.0, a + b * top)},
-               SeriesStyle::kLines, h, false};
+    Series fit{Label(s, seeds) + " linear fit",
+               {0, top},
+               {std::max(0.0, a), std::max(0.0, a + b * top)},
+               SeriesStyle::kLines,
+               h,
+               false};
     ff.series.push_back(points);
     ff.series.push_back(fit);
     if (s.at("flow_factor").is_number()) {
       const double f = s.at("flow_factor").get<double>();
-      ff.series.push_back(Series{Label(s, seeds) + " sigma_1/ff", {0, top}, {0, top / f}, SeriesStyle::kLines, h, true});
+      ff.series.push_back(Series{
+          Label(s, seeds) + " sigma_1/ff", {0, top}, {0, top / f}, SeriesStyle::kLines, h, true});
     }
   }
   if (!ff.series.empty())
-    report.AddFigure(RenderSvg(ff, "jff"),
-                     "Measured (sigma_1, sigma_c) per level (points), the linear flow-function fit (line) and "
-                     "sigma_1/ff of the case's cone (dashed): b_min follows from where they cross.",
-                     "study.json (shear_tests: levels, flow_function_linear, flow_factor)");
+    report.AddFigure(
+        RenderSvg(ff, "jff"),
+        "Measured (sigma_1, sigma_c) per level (points), the linear flow-function fit (line) and "
+        "sigma_1/ff of the case's cone (dashed): b_min follows from where they cross.",
+        "study.json (shear_tests: levels, flow_function_linear, flow_factor)");
   hue = 0;
   for (const json& s : tests) {
     const std::string label = Label(s, seeds);
@@ -230,17 +264,20 @@ void AddShearTestSection(HtmlReport& report, const json& study) {
     for (const auto& [prefix, what] : groups) {
       const Plot curves = CurvesPlot(s, label, prefix, what);
       if (curves.series.empty()) continue;
-      report.AddFigure(RenderSvg(curves, fmt::format("jc{}_{}", hue, part++)),
-                       "Shear stress against the shear displacement of the lid: the pre-shear to steady state and "
-                       "each shear to failure from the pre-sheared state (or each wall-test stress).",
-                       s.at("dir").get<std::string>() + "/curves/" + prefix + "*.csv");
+      report.AddFigure(
+          RenderSvg(curves, fmt::format("jc{}_{}", hue, part++)),
+          "Shear stress against the shear displacement of the lid: the pre-shear to steady state "
+          "and "
+          "each shear to failure from the pre-sheared state (or each wall-test stress).",
+          s.at("dir").get<std::string>() + "/curves/" + prefix + "*.csv");
     }
     if (!s.at("levels").empty())
-      report.AddFigure(RenderSvg(YieldLociPlot(s, label), fmt::format("jy{}", hue)),
-                       "Pre-shear and failure points of each level (markers), in the level's colour its linear "
-                       "yield locus (line), the steady-state Mohr circle through sigma_1 and the unconfined one "
-                       "through sigma_c (dashed).",
-                       "study.json (shear_tests: levels)");
+      report.AddFigure(
+          RenderSvg(YieldLociPlot(s, label), fmt::format("jy{}", hue)),
+          "Pre-shear and failure points of each level (markers), in the level's colour its linear "
+          "yield locus (line), the steady-state Mohr circle through sigma_1 and the unconfined one "
+          "through sigma_c (dashed).",
+          "study.json (shear_tests: levels)");
     ++hue;
   }
 }

@@ -8,18 +8,18 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "shear_test_report.hpp"
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/csv.hpp"
 #include "silo/core/error.hpp"
-#include "silo/hopper/scene_variants.hpp"
 #include "silo/hopper/scene_io.hpp"
-#include "silo/studies/study.hpp"
+#include "silo/hopper/scene_variants.hpp"
 #include "silo/reports/html_report.hpp"
 #include "silo/reports/run_report.hpp"
 #include "silo/reports/svg_plot.hpp"
+#include "silo/studies/study.hpp"
 #include "silo/tomas/closed_form_outflow.hpp"
 #include "silo/tomas/rate_equation.hpp"
-#include "shear_test_report.hpp"
 
 namespace silo::reports {
 
@@ -47,35 +47,42 @@ std::string RelativeTo(const std::string& path, const std::string& base) {
   return fs::relative(fs::path(path), fs::path(base)).generic_string();
 }
 
-
 // The paper's Fig. 4 statement, measured: DEM against Eq. (1) fitted and predicted without fitting.
-void AddPredictionSection(HtmlReport& report, const std::vector<json>& cases, const Plot& predicted) {
-  Table t{"Steady outlet velocity and mass flow of the DEM against Eq. (1): fitted (t76, b_min free) and predicted "
-          "without fitting (b_min from the case's outlet reduction, t76 from geometry and drag, the run's outlet "
-          "porosity). The paper reports the DEM faster than Eq. (1); the ratio column measures by how much.",
-          "study.json (cases: v_outlet_steady, mass_flow_steady, tomas_fit, tomas_predicted)",
-          {"case", "v_st DEM [m/s]", "v_st Eq. 1 fitted", "v_st Eq. 1 predicted", "DEM / predicted",
-           "mass flow DEM [g/s]", "mass flow predicted [g/s]", "t76 fitted [ms]", "t76 predicted [ms]"}, {}};
+void AddPredictionSection(HtmlReport& report, const std::vector<json>& cases,
+                          const Plot& predicted) {
+  Table t{
+      "Steady outlet velocity and mass flow of the DEM against Eq. (1): fitted (t76, b_min free) "
+      "and predicted "
+      "without fitting (b_min from the case's outlet reduction, t76 from geometry and drag, the "
+      "run's outlet "
+      "porosity). The paper reports the DEM faster than Eq. (1); the ratio column measures by how "
+      "much.",
+      "study.json (cases: v_outlet_steady, mass_flow_steady, tomas_fit, tomas_predicted)",
+      {"case", "v_st DEM [m/s]", "v_st Eq. 1 fitted", "v_st Eq. 1 predicted", "DEM / predicted",
+       "mass flow DEM [g/s]", "mass flow predicted [g/s]", "t76 fitted [ms]", "t76 predicted [ms]"},
+      {}};
   for (const json& c : cases) {
     const json& fit = c.at("tomas_fit");
     const bool has_pred = c.contains("tomas_predicted");
     const bool steady = !c.at("arched").get<bool>() && c.at("v_outlet_steady").get<double>() > 0;
     const json none = json::object();
     const json& pr = has_pred ? c.at("tomas_predicted") : none;
-    t.rows.push_back({c.at("name").get<std::string>(),
-                      steady ? Num(c.at("v_outlet_steady").get<double>(), 3) : "no stationary window",
-                      fit.contains("v_st") ? Num(fit.at("v_st").get<double>(), 3) : "no fit",
-                      has_pred ? Num(pr.at("v_st").get<double>(), 3) : "no outlet reduction",
-                      has_pred && steady ? Num(pr.at("dem_over_predicted_v_st").get<double>(), 3) : "-",
-                      steady ? Num(1e3 * c.at("mass_flow_steady").get<double>(), 3) : "-",
-                      has_pred ? Num(1e3 * pr.at("mass_flow").get<double>(), 3) : "-",
-                      fit.contains("t76") ? Num(1e3 * fit.at("t76").get<double>(), 3) : "no fit",
-                      has_pred ? Num(1e3 * pr.at("t76").get<double>(), 3) : "-"});
+    t.rows.push_back(
+        {c.at("name").get<std::string>(),
+         steady ? Num(c.at("v_outlet_steady").get<double>(), 3) : "no stationary window",
+         fit.contains("v_st") ? Num(fit.at("v_st").get<double>(), 3) : "no fit",
+         has_pred ? Num(pr.at("v_st").get<double>(), 3) : "no outlet reduction",
+         has_pred && steady ? Num(pr.at("dem_over_predicted_v_st").get<double>(), 3) : "-",
+         steady ? Num(1e3 * c.at("mass_flow_steady").get<double>(), 3) : "-",
+         has_pred ? Num(1e3 * pr.at("mass_flow").get<double>(), 3) : "-",
+         fit.contains("t76") ? Num(1e3 * fit.at("t76").get<double>(), 3) : "no fit",
+         has_pred ? Num(1e3 * pr.at("t76").get<double>(), 3) : "-"});
   }
   report.AddTable(t);
   if (!predicted.series.empty())
     report.AddFigure(RenderSvg(predicted, "spr"),
-                     "DEM outlet velocity (points) and Eq. (1) predicted without any fit (dashed): b_min from the "
+                     "DEM outlet velocity (points) and Eq. (1) predicted without any fit (dashed): "
+                     "b_min from the "
                      "outlet reduction, t76 = 1/sqrt(K^2 + C A) from geometry and drag.",
                      "each run's timeseries.csv; study.json (tomas_predicted)");
 }
@@ -89,22 +96,29 @@ std::string Reading(const json& c) {
 // Table 2 with every outlet-reduction case (and discharged cases without one), grouped by reading.
 void AddTable2(HtmlReport& report, const json& study, const std::vector<json>& cases) {
   report.AddSection("Minimum outlet b_min/b (paper Table 2)");
-  Table t2{"b_min/b from the outlet reduction (k-section at constant half-angle, with its bracket), from the TOMAS fit, "
-           "from Jenike, and the paper's published values. 'floor' is the non-cohesive case: the geometric limit "
-           "below which no cohesion level can be resolved. Cases of one reading of Table 1 share a group.",
-           "study.json (bmin, cases: tomas_fit); paper Tables 1 and 2",
-           {"case", "reading of Table 1", "k used [J/m^3]", "paper k [J/m^3]", "outlet reduction", "bracket",
-            "DEM runs", "TOMAS fit", "Jenike", "paper"}, {}};
+  Table t2{
+      "b_min/b from the outlet reduction (k-section at constant half-angle, with its bracket), "
+      "from the TOMAS fit, "
+      "from Jenike, and the paper's published values. 'floor' is the non-cohesive case: the "
+      "geometric limit "
+      "below which no cohesion level can be resolved. Cases of one reading of Table 1 share a "
+      "group.",
+      "study.json (bmin, cases: tomas_fit); paper Tables 1 and 2",
+      {"case", "reading of Table 1", "k used [J/m^3]", "paper k [J/m^3]", "outlet reduction",
+       "bracket", "DEM runs", "TOMAS fit", "Jenike", "paper"},
+      {}};
   auto fit_of = [&](const std::string& name) -> std::string {
     for (const json& c : cases)
       if (c.at("name") == name)
-        return c.at("tomas_fit").contains("b_min_over_b") ? Num(c.at("tomas_fit").at("b_min_over_b").get<double>(), 3)
-                                                           : "no fit";
+        return c.at("tomas_fit").contains("b_min_over_b")
+                   ? Num(c.at("tomas_fit").at("b_min_over_b").get<double>(), 3)
+                   : "no fit";
     return "not discharged";
   };
   auto paper_k = [](const json& c) {
-    return c.contains("paper_cohesion_energy_density") ? Num(c.at("paper_cohesion_energy_density").get<double>(), 3)
-                                                       : std::string("-");
+    return c.contains("paper_cohesion_energy_density")
+               ? Num(c.at("paper_cohesion_energy_density").get<double>(), 3)
+               : std::string("-");
   };
   std::vector<std::string> listed;
   for (const json& bm : study.at("bmin")) {
@@ -112,36 +126,45 @@ void AddTable2(HtmlReport& report, const json& study, const std::vector<json>& c
     listed.push_back(name);
     const double paper = PaperBminOverB(bm);
     t2.rows.push_back({name, Reading(bm),
-                       bm.contains("cohesion_energy_density") ? Num(bm.at("cohesion_energy_density").get<double>(), 3) : "-",
+                       bm.contains("cohesion_energy_density")
+                           ? Num(bm.at("cohesion_energy_density").get<double>(), 3)
+                           : "-",
                        paper_k(bm), Num(bm.at("b_min_over_b").get<double>(), 3),
                        fmt::format("[{}, {}]", Num(bm.at("bracket")[0].get<double>(), 3),
                                    Num(bm.at("bracket")[1].get<double>(), 3)),
-                       std::to_string(bm.at("runs").size()), fit_of(name), JenikeBminCell(study, name),
-                       paper >= 0 ? Num(paper, 3) : "-"});
+                       std::to_string(bm.at("runs").size()), fit_of(name),
+                       JenikeBminCell(study, name), paper >= 0 ? Num(paper, 3) : "-"});
   }
   for (const json& c : cases) {
     const std::string name = c.at("name").get<std::string>();
     if (std::find(listed.begin(), listed.end(), name) != listed.end()) continue;
     const double paper = PaperBminOverB(c);
-    t2.rows.push_back({name, Reading(c), Num(c.at("cohesion_energy_density").get<double>(), 3), paper_k(c),
-                       "not studied", "-", "0", fit_of(name), JenikeBminCell(study, name),
-                       paper >= 0 ? Num(paper, 3) : "-"});
+    t2.rows.push_back({name, Reading(c), Num(c.at("cohesion_energy_density").get<double>(), 3),
+                       paper_k(c), "not studied", "-", "0", fit_of(name),
+                       JenikeBminCell(study, name), paper >= 0 ? Num(paper, 3) : "-"});
   }
   report.AddTable(t2);
   std::string notes;
   for (const json& bm : study.at("bmin"))
-    notes += fmt::format("{}: {}. ", bm.at("name").get<std::string>(), bm.at("note").get<std::string>());
+    notes +=
+        fmt::format("{}: {}. ", bm.at("name").get<std::string>(), bm.at("note").get<std::string>());
   if (!notes.empty()) report.AddParagraph("How each bracket was found: " + notes);
   if (!study.contains("fill_checks")) return;
   for (const json& fc : study.at("fill_checks")) {
-    Table t{fmt::format("The short-fill rule checked on case {}: every outlet its reduction evaluated, run again with "
+    Table t{fmt::format("The short-fill rule checked on case {}: every outlet its reduction "
+                        "evaluated, run again with "
                         "the case's full fill. {} ({:.3g} against {:.3g} particle-steps).",
                         fc.at("name").get<std::string>(),
-                        fc.at("same_bracket").get<bool>() ? "Every outcome agrees: the full fill gives the same bracket"
-                                                          : "Some outcomes differ: the brackets are not the same",
-                        fc.at("particle_steps_short_fill").get<double>(), fc.at("particle_steps_full_fill").get<double>()),
-            "study.json (fill_checks)", {"outlet [mm]", fmt::format("short fill ({} b')", Num(fc.at("fill_height_factor").get<double>(), 3)),
-                                         "full fill"}, {}};
+                        fc.at("same_bracket").get<bool>()
+                            ? "Every outcome agrees: the full fill gives the same bracket"
+                            : "Some outcomes differ: the brackets are not the same",
+                        fc.at("particle_steps_short_fill").get<double>(),
+                        fc.at("particle_steps_full_fill").get<double>()),
+            "study.json (fill_checks)",
+            {"outlet [mm]",
+             fmt::format("short fill ({} b')", Num(fc.at("fill_height_factor").get<double>(), 3)),
+             "full fill"},
+            {}};
     for (const json& p : fc.at("points"))
       t.rows.push_back({Num(1e3 * p.at("outlet_diameter").get<double>(), 4),
                         p.at("arched_short_fill").get<bool>() ? "arches" : "flows",
@@ -152,31 +175,48 @@ void AddTable2(HtmlReport& report, const json& study, const std::vector<json>& c
 
 void AddSpeedVsError(HtmlReport& report, const json& sve, const std::string& source) {
   report.AddSection("Speed against error");
-  Table t{fmt::format("Each case against the reference case '{}': relative errors of the steady mass flow, the steady "
-                      "outlet velocity and the fitted t76, and |b_min - b_min,ref|/b; cost as wall time and "
-                      "particle-steps.", sve.at("reference").get<std::string>()),
-          source,
-          {"case", "wall time [s]", "particle-steps", "mass flow", "v_outlet", "t76", "b_min/b", "worst"}, {}};
-  Plot pareto{"Worst error against cost", "wall time [s]", "worst relative error [%]", {}, std::nullopt};
+  Table t{
+      fmt::format(
+          "Each case against the reference case '{}': relative errors of the steady mass flow, the "
+          "steady "
+          "outlet velocity and the fitted t76, and |b_min - b_min,ref|/b; cost as wall time and "
+          "particle-steps.",
+          sve.at("reference").get<std::string>()),
+      source,
+      {"case", "wall time [s]", "particle-steps", "mass flow", "v_outlet", "t76", "b_min/b",
+       "worst"},
+      {}};
+  Plot pareto{
+      "Worst error against cost", "wall time [s]", "worst relative error [%]", {}, std::nullopt};
   pareto.log_x = true;
   int ci = 0;
   for (const json& r : sve.at("rows")) {
     const bool ok = r.at("comparable").get<bool>();
-    auto pct = [&](const char* key) { return ok ? fmt::format("{:.2f} %", 100 * r.at(key).get<double>()) : std::string("not comparable"); };
+    auto pct = [&](const char* key) {
+      return ok ? fmt::format("{:.2f} %", 100 * r.at(key).get<double>())
+                : std::string("not comparable");
+    };
     t.rows.push_back({r.at("name").get<std::string>(), Num(r.at("wall_time_s").get<double>(), 3),
-                      Num(r.at("particle_steps").get<double>(), 3), pct("error_mass_flow"), pct("error_v_outlet"),
-                      pct("error_t76"), pct("error_b_min_over_b"), pct("worst_error")});
+                      Num(r.at("particle_steps").get<double>(), 3), pct("error_mass_flow"),
+                      pct("error_v_outlet"), pct("error_t76"), pct("error_b_min_over_b"),
+                      pct("worst_error")});
     if (ok && r.at("wall_time_s").get<double>() > 0)
-      pareto.series.push_back({r.at("name").get<std::string>(), {r.at("wall_time_s").get<double>()},
-                               {100 * r.at("worst_error").get<double>()}, SeriesStyle::kPoints, kColors[ci++ % 6], false});
+      pareto.series.push_back({r.at("name").get<std::string>(),
+                               {r.at("wall_time_s").get<double>()},
+                               {100 * r.at("worst_error").get<double>()},
+                               SeriesStyle::kPoints,
+                               kColors[ci++ % 6],
+                               false});
   }
   report.AddTable(t);
   if (!pareto.series.empty())
-    report.AddFigure(RenderSvg(pareto, "sp"), "Pareto plot: each case's worst error against its wall time (the reference sits at zero error).",
+    report.AddFigure(RenderSvg(pareto, "sp"),
+                     "Pareto plot: each case's worst error against its wall time (the reference "
+                     "sits at zero error).",
                      source);
   report.AddParagraph("Recommendation (within the stated tolerance of " +
-                      fmt::format("{:.0f} %", 100 * sve.at("tolerance").get<double>()) + "): " +
-                      sve.at("recommendation").get<std::string>() + ".");
+                      fmt::format("{:.0f} %", 100 * sve.at("tolerance").get<double>()) +
+                      "): " + sve.at("recommendation").get<std::string>() + ".");
 }
 
 // Each case's scene: the base scene with the case's overrides, from the study file (empty when the
@@ -185,30 +225,38 @@ std::map<std::string, hopper::HopperScene> CaseScenes(const std::string& study_f
   std::map<std::string, hopper::HopperScene> scenes;
   try {
     const studies::Study definition = studies::ReadStudy(study_file);
-    for (const studies::StudyCase& c : definition.cases) scenes[c.name] = studies::ApplyCase(definition.base, c);
+    for (const studies::StudyCase& c : definition.cases)
+      scenes[c.name] = studies::ApplyCase(definition.base, c);
   } catch (const Error&) {
   }
   return scenes;
 }
 
 // Every case's own run report, with its case's scene so that its TOMAS fit is the study's.
-void WriteCaseRunReports(const std::vector<json>& cases, const std::map<std::string, hopper::HopperScene>& scenes,
+void WriteCaseRunReports(const std::vector<json>& cases,
+                         const std::map<std::string, hopper::HopperScene>& scenes,
                          const std::string& study_file) {
   for (const json& c : cases) {
-    const std::string run = c.at("run_dir").get<std::string>(), name = c.at("name").get<std::string>();
+    const std::string run = c.at("run_dir").get<std::string>(),
+                      name = c.at("name").get<std::string>();
     const auto it = scenes.find(name);
     WriteRunReport(run, run + "/report.html", it == scenes.end() ? nullptr : &it->second,
                    "case " + name + " of " + study_file);
   }
 }
 
-void AddSteadyTable(HtmlReport& report, const std::vector<json>& cases, double b, const std::string& out_dir) {
+void AddSteadyTable(HtmlReport& report, const std::vector<json>& cases, double b,
+                    const std::string& out_dir) {
   report.AddSection("Steady discharge of each case");
-  Table steady{"Steady values over each run's stationary window, the bulk values over 20-70 % of the discharged mass "
-               "(defined also for bursty flow without a stationary window), and the TOMAS fit.", "study.json (from each run's summary.json and timeseries.csv)",
-               {"case", "k [J/m^3]", "v_outlet [m/s]", "mass flow [g/s]", "v_outlet bulk [m/s]", "mass flow bulk [g/s]",
-                "outlet porosity", "t76 measured [ms]",
-                "t76 fitted [ms]", "b_min/b fitted", "wall time [s]", "particle-steps/s", "run report"}, {}};
+  Table steady{
+      "Steady values over each run's stationary window, the bulk values over 20-70 % of the "
+      "discharged mass "
+      "(defined also for bursty flow without a stationary window), and the TOMAS fit.",
+      "study.json (from each run's summary.json and timeseries.csv)",
+      {"case", "k [J/m^3]", "v_outlet [m/s]", "mass flow [g/s]", "v_outlet bulk [m/s]",
+       "mass flow bulk [g/s]", "outlet porosity", "t76 measured [ms]", "t76 fitted [ms]",
+       "b_min/b fitted", "wall time [s]", "particle-steps/s", "run report"},
+      {}};
   for (const json& c : cases) {
     const bool arched = c.at("arched").get<bool>();
     const json& fit = c.at("tomas_fit");
@@ -220,46 +268,60 @@ void AddSteadyTable(HtmlReport& report, const std::vector<json>& cases, double b
          has_steady ? Num(c.at("v_outlet_steady").get<double>()) : none,
          has_steady ? Num(1e3 * c.at("mass_flow_steady").get<double>()) : none,
          c.value("mass_flow_bulk", 0.0) > 0 ? Num(c.at("v_outlet_bulk").get<double>(), 3) : "-",
-         c.value("mass_flow_bulk", 0.0) > 0 ? Num(1e3 * c.at("mass_flow_bulk").get<double>(), 3) : "-",
+         c.value("mass_flow_bulk", 0.0) > 0 ? Num(1e3 * c.at("mass_flow_bulk").get<double>(), 3)
+                                            : "-",
          has_steady ? Num(c.at("outlet_porosity").get<double>(), 3) : none,
          has_steady ? Num(1e3 * c.at("t76_measured").get<double>()) : none,
-         fitted ? fmt::format("{} +- {}", Num(1e3 * fit.at("t76").get<double>()), Num(1e3 * fit.at("t76_stderr").get<double>(), 2))
+         fitted ? fmt::format("{} +- {}", Num(1e3 * fit.at("t76").get<double>()),
+                              Num(1e3 * fit.at("t76_stderr").get<double>(), 2))
                 : "no fit",
          fitted ? fmt::format("{} +- {}", Num(fit.at("b_min_over_b").get<double>(), 3),
                               Num(fit.at("b_min_stderr").get<double>() / b, 2))
                 : "no fit",
-         Num(c.at("wall_time_s").get<double>(), 3), Num(c.at("particle_steps_per_second").get<double>(), 3),
+         Num(c.at("wall_time_s").get<double>(), 3),
+         Num(c.at("particle_steps_per_second").get<double>(), 3),
          RelativeTo(c.at("run_dir").get<std::string>() + "/report.html", out_dir)});
   }
   report.AddTable(steady);
-
 }
 
 // Figs. 4, 7, 8 and the DEM against Eq. (1) predicted without fitting, from each run's files.
-void AddTimeSeriesSections(HtmlReport& report, const std::vector<json>& cases, const hopper::HopperScene& base,
+void AddTimeSeriesSections(HtmlReport& report, const std::vector<json>& cases,
+                           const hopper::HopperScene& base,
                            const std::map<std::string, hopper::HopperScene>& case_scenes) {
   report.AddSection("Outlet velocity over time (paper Fig. 4)");
-  Plot velocity{"Outlet velocity for each cohesion level", "t [s]", "v outlet [m/s]", {}, std::nullopt};
+  Plot velocity{
+      "Outlet velocity for each cohesion level", "t [s]", "v outlet [m/s]", {}, std::nullopt};
   Plot massflow{"Mass flow through the outlet", "t [s]", "mass flow [g/s]", {}, std::nullopt};
-  Plot radial{"Radial profile of the axial outlet velocity", "r [mm]", "v axial [m/s]", {}, std::nullopt};
-  Plot predicted{"Outlet velocity against Eq. (1) predicted without fitting", "t [s]", "v outlet [m/s]", {}, std::nullopt};
+  Plot radial{
+      "Radial profile of the axial outlet velocity", "r [mm]", "v axial [m/s]", {}, std::nullopt};
+  Plot predicted{"Outlet velocity against Eq. (1) predicted without fitting",
+                 "t [s]",
+                 "v outlet [m/s]",
+                 {},
+                 std::nullopt};
   int color = 0;
   for (const json& c : cases) {
     const std::string name = c.at("name").get<std::string>();
     const std::string run = c.at("run_dir").get<std::string>();
     const std::string hue = kColors[color++ % 6];
     const CsvTable ts = CsvTable::Read(run + "/timeseries.csv");
-    Series dem{name + " DEM", ts.ColumnValues("t"), ts.ColumnValues("v_outlet"), SeriesStyle::kPoints, hue, false};
-    Series mf{name, ts.ColumnValues("t"), ts.ColumnValues("mass_flow"), SeriesStyle::kLines, hue, false};
+    Series dem{
+        name + " DEM", ts.ColumnValues("t"), ts.ColumnValues("v_outlet"), SeriesStyle::kPoints, hue,
+        false};
+    Series mf{name, ts.ColumnValues("t"), ts.ColumnValues("mass_flow"), SeriesStyle::kLines, hue,
+              false};
     for (double& v : mf.y) v *= 1e3;
     velocity.series.push_back(dem);
     massflow.series.push_back(mf);
     const json& fit = c.at("tomas_fit");
     if (fit.contains("t76")) {
       hopper::HopperScene scene = base;
-      scene.particle_particle.cohesion_energy_density = c.at("cohesion_energy_density").get<double>();
+      scene.particle_particle.cohesion_energy_density =
+          c.at("cohesion_energy_density").get<double>();
       if (const auto it = case_scenes.find(name); it != case_scenes.end()) scene = it->second;
-      tomas::OutflowParameters p = hopper::TomasParametersOf(scene, std::clamp(c.at("outlet_porosity").get<double>(), 0.3, 0.95));
+      tomas::OutflowParameters p = hopper::TomasParametersOf(
+          scene, std::clamp(c.at("outlet_porosity").get<double>(), 0.3, 0.95));
       p.b_min = fit.at("b_min").get<double>();
       p.t76 = fit.at("t76").get<double>();
       const tomas::RateEquation eq = tomas::BuildRateEquation(p);
@@ -272,53 +334,64 @@ void AddTimeSeriesSections(HtmlReport& report, const std::vector<json>& cases, c
       }
       velocity.series.push_back(curve);
     }
-    if (c.contains("tomas_predicted")) {  // Eq. (1) without fitting: b_min from the outlet reduction
+    if (c.contains(
+            "tomas_predicted")) {  // Eq. (1) without fitting: b_min from the outlet reduction
       const json& pr = c.at("tomas_predicted");
       tomas::OutflowParameters p = hopper::TomasParametersOf(base, pr.at("porosity").get<double>());
       p.b_min = pr.at("b_min").get<double>();
       const tomas::RateEquation eq = tomas::BuildRateEquation(p);
       Series curve{name + " Eq. (1) predicted", {}, {}, SeriesStyle::kLines, hue, true};
       const double t_end = dem.x.empty() ? 0.0 : dem.x.back();
-      const double rate = 1.0 / pr.at("t76").get<double>();  // 1/t76 = sqrt(K^2 + C A), from Predict
+      const double rate =
+          1.0 / pr.at("t76").get<double>();  // 1/t76 = sqrt(K^2 + C A), from Predict
       for (int i = 0; i <= 200 && eq.A > 0; ++i) {
         const double t = t_end * i / 200.0;
         curve.x.push_back(t);
         curve.y.push_back(tomas::TomasVelocity(t, eq.A, eq.K, rate));
       }
       predicted.series.push_back(curve);
-      predicted.series.push_back(Series{name + " DEM", dem.x, dem.y, SeriesStyle::kPoints, hue, false});
+      predicted.series.push_back(
+          Series{name + " DEM", dem.x, dem.y, SeriesStyle::kPoints, hue, false});
     }
     if (fs::exists(run + "/radial_profile.csv")) {
       const CsvTable rp = CsvTable::Read(run + "/radial_profile.csv");
       if (!rp.rows.empty()) {
-        Series s{name, rp.ColumnValues("r"), rp.ColumnValues("v_axial"), SeriesStyle::kLinesPoints, hue, false};
+        Series s{
+            name, rp.ColumnValues("r"), rp.ColumnValues("v_axial"), SeriesStyle::kLinesPoints, hue,
+            false};
         for (double& r : s.x) r *= 1e3;
         radial.series.push_back(s);
       }
     }
   }
-  report.AddFigure(RenderSvg(velocity, "sv"),
-                   "Mean axial velocity of the particles in the outlet zone (points) and the TOMAS curve "
-                   "fitted to each (dashed).",
-                   "each run's timeseries.csv (t, v_outlet); fits from study.json (tomas_fit)");
+  report.AddFigure(
+      RenderSvg(velocity, "sv"),
+      "Mean axial velocity of the particles in the outlet zone (points) and the TOMAS curve "
+      "fitted to each (dashed).",
+      "each run's timeseries.csv (t, v_outlet); fits from study.json (tomas_fit)");
   AddPredictionSection(report, cases, predicted);
   report.AddSection("Mass flow over time (paper Fig. 8)");
-  report.AddFigure(RenderSvg(massflow, "sm"), "Mass flow through the outlet plane, each particle counted once.",
+  report.AddFigure(RenderSvg(massflow, "sm"),
+                   "Mass flow through the outlet plane, each particle counted once.",
                    "each run's timeseries.csv (t, mass_flow)");
   report.AddSection("Radial profile of the outlet velocity (paper Fig. 7)");
-  if (radial.series.empty()) report.AddNote("No case reached a stationary window, so there is no radial profile.");
+  if (radial.series.empty())
+    report.AddNote("No case reached a stationary window, so there is no radial profile.");
   else
-    report.AddFigure(RenderSvg(radial, "sr"), "Axial outlet velocity over the radius, averaged over each stationary window.",
+    report.AddFigure(RenderSvg(radial, "sr"),
+                     "Axial outlet velocity over the radius, averaged over each stationary window.",
                      "each run's radial_profile.csv");
-
 }
 
-// Fig. 1: force-displacement curves of the cohesion levels (contact_curve.csv, written by the study).
+// Fig. 1: force-displacement curves of the cohesion levels (contact_curve.csv, written by the
+// study).
 void AddContactCurveSection(HtmlReport& report, const std::string& dir) {
   report.AddSection("Force-displacement curves (paper Fig. 1)");
   const std::string curve_path = dir + "/contact_curve.csv";
   if (!fs::exists(curve_path)) {
-    report.AddNote("contact_curve.csv is missing from the study folder (written by silo study since version 0.1.0).");
+    report.AddNote(
+        "contact_curve.csv is missing from the study folder (written by silo study since version "
+        "0.1.0).");
   } else {
     const CsvTable cc = CsvTable::Read(curve_path);
     const auto k = cc.ColumnValues("cohesion"), branch = cc.ColumnValues("branch");
@@ -326,13 +399,21 @@ void AddContactCurveSection(HtmlReport& report, const std::string& dir) {
     std::vector<double> levels;
     for (double v : k)
       if (std::find(levels.begin(), levels.end(), v) == levels.end()) levels.push_back(v);
-    Plot fd{"Normal force of a two-sphere contact, loading and unloading", "overlap [um]", "normal force [mN]", {}, std::nullopt};
+    Plot fd{"Normal force of a two-sphere contact, loading and unloading",
+            "overlap [um]",
+            "normal force [mN]",
+            {},
+            std::nullopt};
     int ci = 0;
     for (double level : levels) {
       const std::string hue = kColors[ci++ % 6];
       for (int br = 0; br < 2; ++br) {
-        Series s{fmt::format("k = {} J/m^3 {}", Num(level, 3), br == 0 ? "loading" : "unloading"), {}, {},
-                 SeriesStyle::kLines, hue, br == 1};
+        Series s{fmt::format("k = {} J/m^3 {}", Num(level, 3), br == 0 ? "loading" : "unloading"),
+                 {},
+                 {},
+                 SeriesStyle::kLines,
+                 hue,
+                 br == 1};
         for (std::size_t i = 0; i < k.size(); ++i)
           if (k[i] == level && int(branch[i]) == br) {
             s.x.push_back(overlap[i] * 1e6);
@@ -342,12 +423,13 @@ void AddContactCurveSection(HtmlReport& report, const std::string& dir) {
       }
     }
     fd.zero_line = true;
-    report.AddFigure(RenderSvg(fd, "sf"),
-                     "Hertz + Tsuji damping + sjkr cohesion for the study's particle material: the cohesion lowers the "
-                     "force by k A on loading and holds the contact in tension on unloading.",
-                     "contact_curve.csv (cohesion, branch, overlap, normal_force), written by silo study");
+    report.AddFigure(
+        RenderSvg(fd, "sf"),
+        "Hertz + Tsuji damping + sjkr cohesion for the study's particle material: the cohesion "
+        "lowers the "
+        "force by k A on loading and holds the contact in tension on unloading.",
+        "contact_curve.csv (cohesion, branch, overlap, normal_force), written by silo study");
   }
-
 }
 
 // The study's own [speed_vs_error], else the one scripts/demo --full writes into speed_vs_error/.
@@ -356,24 +438,27 @@ void AddSpeedVsErrorPart(HtmlReport& report, const json& study, const std::strin
     AddSpeedVsError(report, study.at("speed_vs_error"), "study.json (speed_vs_error)");
   } else if (fs::exists(dir + "/speed_vs_error/study.json")) {
     const json sve_study = json::parse(ReadFile(dir + "/speed_vs_error/study.json"));
-    report.AddParagraph(fmt::format("The speed-against-error study {} (study file {}, run by scripts/demo --full) "
-                                    "measured at the strong cohesion level:",
-                                    sve_study.at("study").get<std::string>(), sve_study.value("study_file", "?")));
+    report.AddParagraph(
+        fmt::format("The speed-against-error study {} (study file {}, run by scripts/demo --full) "
+                    "measured at the strong cohesion level:",
+                    sve_study.at("study").get<std::string>(), sve_study.value("study_file", "?")));
     if (sve_study.contains("speed_vs_error"))
-      AddSpeedVsError(report, sve_study.at("speed_vs_error"), "speed_vs_error/study.json (speed_vs_error)");
+      AddSpeedVsError(report, sve_study.at("speed_vs_error"),
+                      "speed_vs_error/study.json (speed_vs_error)");
   } else {
-    report.AddNote("This study has no [speed_vs_error] section and no speed_vs_error/ folder; "
-                   "scripts/demo --full adds studies/speed_vs_error_strong.toml, which measures what cheaper "
-                   "settings cost in accuracy at the strong cohesion level.");
+    report.AddNote(
+        "This study has no [speed_vs_error] section and no speed_vs_error/ folder; "
+        "scripts/demo --full adds studies/speed_vs_error_strong.toml, which measures what cheaper "
+        "settings cost in accuracy at the strong cohesion level.");
   }
-
 }
 
 }  // namespace
 
 void WriteStudyReport(const std::string& dir, const std::string& html_path) {
   const std::string study_json = dir + "/study.json";
-  if (!fs::exists(study_json)) throw Error("silo report: " + study_json + " not found (not a study folder)");
+  if (!fs::exists(study_json))
+    throw Error("silo report: " + study_json + " not found (not a study folder)");
   const json study = json::parse(ReadFile(study_json));
   const std::string scene_path = study.at("scene").get<std::string>();
   const hopper::HopperScene base = hopper::ReadScene(scene_path);
@@ -382,9 +467,11 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
   const std::vector<json> cases(study.at("cases").begin(), study.at("cases").end());
   const std::map<std::string, hopper::HopperScene> case_scenes = CaseScenes(study_file);
 
-  HtmlReport report("Study " + study.at("study").get<std::string>() + ": cohesive hopper discharge");
+  HtmlReport report("Study " + study.at("study").get<std::string>() +
+                    ": cohesive hopper discharge");
   report.AddParagraph(fmt::format(
-      "Study file {}; base scene {}. Each case is one DEM discharge of the base scene with the case's "
+      "Study file {}; base scene {}. Each case is one DEM discharge of the base scene with the "
+      "case's "
       "cohesion energy density; TOMAS (the paper's Eq. 1) is fitted to each outlet-velocity curve. "
       "Every number below comes from study.json and the run folders it names.",
       study.value("study_file", "?"), scene_path));
@@ -395,12 +482,13 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
   AddTable2(report, study, cases);
   AddShearTestSection(report, study);
   AddSpeedVsErrorPart(report, study, dir);
-  report.AddMetadata({{"study", study.at("study").get<std::string>()},
-                      {"DEM runs in this invocation", std::to_string(study.at("dem_runs").get<int>())},
-                      {"runs reused from the cache", std::to_string(study.at("cached_runs").get<int>())},
-                      {"study wall time [s]", Num(study.at("wall_time_s").get<double>(), 4)},
-                      {"silo", "0.1.0"}},
-                     "study.json");
+  report.AddMetadata(
+      {{"study", study.at("study").get<std::string>()},
+       {"DEM runs in this invocation", std::to_string(study.at("dem_runs").get<int>())},
+       {"runs reused from the cache", std::to_string(study.at("cached_runs").get<int>())},
+       {"study wall time [s]", Num(study.at("wall_time_s").get<double>(), 4)},
+       {"silo", "0.1.0"}},
+      "study.json");
   report.Write(html_path);
 }
 

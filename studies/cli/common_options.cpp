@@ -16,7 +16,9 @@ CLI::Option* AddJsonFlag(CLI::App& cmd, bool& json, const std::string& help) {
   return cmd.add_flag("--json", json, help);
 }
 
-CLI::Option* AddQuietFlag(CLI::App& cmd, bool& quiet) { return cmd.add_flag("--quiet", quiet, "no progress output"); }
+CLI::Option* AddQuietFlag(CLI::App& cmd, bool& quiet) {
+  return cmd.add_flag("--quiet", quiet, "no progress output");
+}
 
 void PrintJson(const nlohmann::json& j) { std::cout << j.dump(2) << "\n"; }
 

@@ -5,18 +5,20 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace silo::cli {
 
 /// --threads T: OpenMP threads, 1 to 1024. `help` says what they run (e.g. "per DEM run").
-CLI::Option* AddThreadsOption(CLI::App& cmd, int& threads, const std::string& help = "OpenMP threads (default 1)");
+CLI::Option* AddThreadsOption(CLI::App& cmd, int& threads,
+                              const std::string& help = "OpenMP threads (default 1)");
 /// --out DIR: the command's output folder; `help` says what goes there.
 CLI::Option* AddOutOption(CLI::App& cmd, std::string& out, const std::string& help);
 /// --json: print the results as one JSON object (the keys the command documents) instead of text.
-CLI::Option* AddJsonFlag(CLI::App& cmd, bool& json, const std::string& help = "print the results as a JSON object");
+CLI::Option* AddJsonFlag(CLI::App& cmd, bool& json,
+                         const std::string& help = "print the results as a JSON object");
 /// --quiet: no progress output.
 CLI::Option* AddQuietFlag(CLI::App& cmd, bool& quiet);
 

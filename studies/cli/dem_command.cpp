@@ -190,9 +190,10 @@ void RegisterDemCommand(CLI::App& app) {
   b->add_option("--time-step", bench->options.time_step, "time step [s] (default 2e-6)");
   b->add_option("--cohesion", bench->options.cohesion,
                 "cohesion energy density k [J/m^3] (default 1e5)");
-  b->add_option("--liggghts-data", bench->liggghts_data,
-                "also write the scene's initial state as a LIGGGHTS read_data file (and its box and "
-                "hopper geometry [m] in the JSON)");
+  b->add_option(
+      "--liggghts-data", bench->liggghts_data,
+      "also write the scene's initial state as a LIGGGHTS read_data file (and its box and "
+      "hopper geometry [m] in the JSON)");
   AddJsonFlag(*b, bench->json, "print the results as a JSON object");
   SetRun(*b, bench, RunBench);
 }

@@ -120,19 +120,25 @@ void RunAnglesOnly(const JenikeOptions& o, tomas::HopperShape shape, double thet
   const double phi_e = DegToRad(*o.phi_e), phi_x = DegToRad(*o.phi_x);
   std::optional<double> ff = o.flow_factor;
   if (!ff)
-    if (const auto computed = jk::ComputeFlowFactor(shape, phi_e, phi_x, theta)) ff = computed->flow_factor;
+    if (const auto computed = jk::ComputeFlowFactor(shape, phi_e, phi_x, theta))
+      ff = computed->flow_factor;
   const jk::MassFlowLimitResult limit = jk::MassFlowLimit(shape, phi_e, phi_x);
   const std::optional<double> closed =
       shape == tomas::HopperShape::kCone ? jk::MassFlowLimitClosedForm(phi_e, phi_x) : std::nullopt;
-  const bool mass_flow = ff.has_value() && (o.flow_factor || theta <= limit.half_angle || !limit.bounded);
-  // Plain double + flag: an optional here trips GCC 12's -Wmaybe-uninitialized through json's inlining.
+  const bool mass_flow =
+      ff.has_value() && (o.flow_factor || theta <= limit.half_angle || !limit.bounded);
+  // Plain double + flag: an optional here trips GCC 12's -Wmaybe-uninitialized through json's
+  // inlining.
   const double enstad = mass_flow ? jk::EnstadFlowFactor(shape, phi_e, phi_x, theta) : 0.0;
-  const std::string verdict = mass_flow ? "needs flow function" : jk::VerdictName(jk::Verdict::kFunnelFlow);
-  const std::string explanation =
-      mass_flow ? "ff and the mass-flow limit need only the angles; b_min needs a flow function (a shear test "
-                  "with >= 2 consolidation levels, or --flow-function)"
-                : fmt::format("no mass-flow stress field at half-angle {:.3f} deg (limit {:.3f} deg): funnel flow",
-                              *o.half_angle, RadToDeg(limit.half_angle));
+  const std::string verdict =
+      mass_flow ? "needs flow function" : jk::VerdictName(jk::Verdict::kFunnelFlow);
+  const std::string explanation = mass_flow ? "ff and the mass-flow limit need only the angles; "
+                                              "b_min needs a flow function (a shear test "
+                                              "with >= 2 consolidation levels, or --flow-function)"
+                                            : fmt::format(
+                                                  "no mass-flow stress field at half-angle {:.3f} "
+                                                  "deg (limit {:.3f} deg): funnel flow",
+                                                  *o.half_angle, RadToDeg(limit.half_angle));
   if (o.json) {
     const json j = {{"shape", o.shape},
                     {"half_angle_deg", *o.half_angle},
@@ -152,10 +158,12 @@ void RunAnglesOnly(const JenikeOptions& o, tomas::HopperShape shape, double thet
     cli::PrintJson(j);
     return;
   }
-  std::cout << fmt::format("Jenike flow factor: {} hopper, half-angle {:g} deg, phi_e {:g} deg, phi_x {:g} deg\n",
-                           o.shape, *o.half_angle, *o.phi_e, *o.phi_x);
-  if (mass_flow) std::cout << fmt::format("  flow factor ff          {:.4f} ({})\n", *ff,
-                                          o.flow_factor ? "given" : "radial stress field");
+  std::cout << fmt::format(
+      "Jenike flow factor: {} hopper, half-angle {:g} deg, phi_e {:g} deg, phi_x {:g} deg\n",
+      o.shape, *o.half_angle, *o.phi_e, *o.phi_x);
+  if (mass_flow)
+    std::cout << fmt::format("  flow factor ff          {:.4f} ({})\n", *ff,
+                             o.flow_factor ? "given" : "radial stress field");
   if (mass_flow) std::cout << fmt::format("  Enstad ff (cross-check) {:.4f}\n", enstad);
   std::cout << fmt::format("  mass-flow limit         {}\n",
                            limit.bounded ? fmt::format("{:.3f} deg", RadToDeg(limit.half_angle))
@@ -183,7 +191,8 @@ JenikeInputs ReadMaterial(const JenikeOptions& o) {
   jk::MaterialModel& material = in.material;
   const std::optional<jk::ShearTestEvaluation>& ev = in.ev;
   if (!o.flow_function_file.empty()) {
-    in.fits = jk::FitFlowFunction(ReadFlowFunctionCsv(o.flow_function_file, o.unit), eo.flow_function);
+    in.fits =
+        jk::FitFlowFunction(ReadFlowFunctionCsv(o.flow_function_file, o.unit), eo.flow_function);
     material.flow_function = in.fits.chosen;
     material.sigma_1_min = in.fits.sigma_1_min;
     material.sigma_1_max = in.fits.sigma_1_max;
@@ -194,8 +203,9 @@ JenikeInputs ReadMaterial(const JenikeOptions& o) {
     }
   } else if (ev) {
     if (!ev->flow_function)
-      throw InputError(InputLocation{o.sheartest, 0}, "level", std::to_string(ev->levels.size()),
-                       "a flow function needs at least 2 consolidation levels (or give --flow-function)");
+      throw InputError(
+          InputLocation{o.sheartest, 0}, "level", std::to_string(ev->levels.size()),
+          "a flow function needs at least 2 consolidation levels (or give --flow-function)");
     material = jk::MaterialFromShearTest(*ev, o.sheartest);
     in.fits = *ev->flow_function;
   } else {
@@ -269,8 +279,9 @@ std::vector<std::string> WriteCsvOutputs(const JenikeOptions& o, const JenikeInp
   return written;
 }
 
-void PrintJenikeJson(const JenikeOptions& o, const JenikeInputs& in, const jk::CriticalOutletResult& r,
-               const jk::CriticalOutletOptions& co, tomas::HopperShape shape, const std::vector<std::string>& written) {
+void PrintJenikeJson(const JenikeOptions& o, const JenikeInputs& in,
+                     const jk::CriticalOutletResult& r, const jk::CriticalOutletOptions& co,
+                     tomas::HopperShape shape, const std::vector<std::string>& written) {
   const jk::FlowFunctionFits* fits = &in.fits;
   const std::optional<jk::ShearTestEvaluation>& ev = in.ev;
   const std::optional<jk::ShearTest>& test = in.test;
@@ -314,36 +325,36 @@ void PrintJenikeJson(const JenikeOptions& o, const JenikeInputs& in, const jk::C
     ffj["power_law"] = {{"coefficient", fits->power_law->coefficient},
                         {"exponent", fits->power_law->exponent},
                         {"rms_residual", fits->power_law->rms_residual}};
-  json j = {
-      {"shape", o.shape},
-      {"half_angle_deg", *o.half_angle},
-      {"verdict", jk::VerdictName(r.verdict)},
-      {"explanation", r.explanation},
-      {"flow_factor", Optional(r.flow_factor)},
-      {"flow_factor_source", r.flow_factor_given ? "given" : "radial stress field"},
-      {"enstad_flow_factor", Optional(r.enstad_flow_factor)},
-      {"mass_flow_limit_deg", Optional(r.mass_flow_limit, 180 / kPi)},
-      {"mass_flow_limit_bounded", r.mass_flow_limit_bounded},
-      {"mass_flow_limit_closed_form_deg", Optional(r.mass_flow_limit_closed_form, 180 / kPi)},
-      {"sigma_1_crit", Optional(r.sigma_1_crit)},
-      {"sigma_c_crit", Optional(r.sigma_c_crit)},
-      {"phi_e_deg", Optional(r.phi_e, 180 / kPi)},
-      {"phi_x_deg", Optional(r.phi_x, 180 / kPi)},
-      {"bulk_density", r.bulk_density > 0 ? json(r.bulk_density) : json(nullptr)},
-      {"arch_factor", Optional(r.arch_factor)},
-      {"arch_factor_choice", jk::ArchFactorName(co.arch_factor)},
-      {"arch_factor_formula", h_formula},
-      {"b_min", Optional(r.b_min)},
-      {"iterations", r.iterations},
-      {"extrapolated", r.extrapolated},
-      {"flow_function", ffj},
-      {"levels", levels},
-      {"files", written}};
+  json j = {{"shape", o.shape},
+            {"half_angle_deg", *o.half_angle},
+            {"verdict", jk::VerdictName(r.verdict)},
+            {"explanation", r.explanation},
+            {"flow_factor", Optional(r.flow_factor)},
+            {"flow_factor_source", r.flow_factor_given ? "given" : "radial stress field"},
+            {"enstad_flow_factor", Optional(r.enstad_flow_factor)},
+            {"mass_flow_limit_deg", Optional(r.mass_flow_limit, 180 / kPi)},
+            {"mass_flow_limit_bounded", r.mass_flow_limit_bounded},
+            {"mass_flow_limit_closed_form_deg", Optional(r.mass_flow_limit_closed_form, 180 / kPi)},
+            {"sigma_1_crit", Optional(r.sigma_1_crit)},
+            {"sigma_c_crit", Optional(r.sigma_c_crit)},
+            {"phi_e_deg", Optional(r.phi_e, 180 / kPi)},
+            {"phi_x_deg", Optional(r.phi_x, 180 / kPi)},
+            {"bulk_density", r.bulk_density > 0 ? json(r.bulk_density) : json(nullptr)},
+            {"arch_factor", Optional(r.arch_factor)},
+            {"arch_factor_choice", jk::ArchFactorName(co.arch_factor)},
+            {"arch_factor_formula", h_formula},
+            {"b_min", Optional(r.b_min)},
+            {"iterations", r.iterations},
+            {"extrapolated", r.extrapolated},
+            {"flow_function", ffj},
+            {"levels", levels},
+            {"files", written}};
   cli::PrintJson(j);
 }
 
 void PrintTable(const JenikeOptions& o, const JenikeInputs& in, const jk::CriticalOutletResult& r,
-                const jk::CriticalOutletOptions& co, tomas::HopperShape shape, const std::vector<std::string>& written) {
+                const jk::CriticalOutletOptions& co, tomas::HopperShape shape,
+                const std::vector<std::string>& written) {
   const jk::FlowFunctionFits* fits = &in.fits;
   const std::optional<jk::ShearTestEvaluation>& ev = in.ev;
   const std::optional<jk::ShearTest>& test = in.test;

@@ -30,7 +30,8 @@ const std::vector<NumericFlag>& NumericFlags() {
        &OutflowParameters::particle_diameter},
       {"particle_density", "particle (solid) density rho_s [kg/m^3] (default 1190)",
        &OutflowParameters::particle_density},
-      {"porosity", "bulk porosity at the outlet eps [-] (default 0.40)", &OutflowParameters::porosity},
+      {"porosity", "bulk porosity at the outlet eps [-] (default 0.40)",
+       &OutflowParameters::porosity},
       {"fluid_viscosity", "fluid dynamic viscosity eta_f [Pa s] (default 17.1e-6, air)",
        &OutflowParameters::fluid_viscosity},
       {"fluid_density", "fluid density rho_f [kg/m^3] (default 1.29, air)",
@@ -38,9 +39,11 @@ const std::vector<NumericFlag>& NumericFlags() {
       {"pressure_gradient",
        "applied air-pressure gradient against the outflow dp/dH [Pa/m] (default 0)",
        &OutflowParameters::pressure_gradient},
-      {"gravity", "gravitational acceleration g [m/s^2] (default 9.81)", &OutflowParameters::gravity},
+      {"gravity", "gravitational acceleration g [m/s^2] (default 9.81)",
+       &OutflowParameters::gravity},
       {"drag_scale", "multiplier on the drag term [-] (default 1)", &OutflowParameters::drag_scale},
-      {"ergun_linear", "Ergun viscous coefficient [-] (default 150)", &OutflowParameters::ergun_linear},
+      {"ergun_linear", "Ergun viscous coefficient [-] (default 150)",
+       &OutflowParameters::ergun_linear},
       {"ergun_quadratic", "Ergun inertial coefficient [-] (default 1.75)",
        &OutflowParameters::ergun_quadratic},
   };
@@ -62,10 +65,12 @@ void AddOutflowFlags(CLI::App* cmd, const std::shared_ptr<OutflowFlags>& flags, 
     cmd->add_option_function<double>(
         FlagOf(key), [flags, key](const double& v) { flags->numbers[key] = v; }, f.help);
   }
-  cmd->add_option("--shape", flags->shape, "hopper shape: cone (m = 1) or wedge (m = 0, plane flow)")
+  cmd->add_option("--shape", flags->shape,
+                  "hopper shape: cone (m = 1) or wedge (m = 0, plane flow)")
       ->check(CLI::IsMember({"cone", "wedge"}));
-  cmd->add_option("--drag", flags->drag,
-                  "gas drag: laminar (paper, default), kaskas (Eqs. 7-9, CVODES), ergun (bed), none")
+  cmd->add_option(
+         "--drag", flags->drag,
+         "gas drag: laminar (paper, default), kaskas (Eqs. 7-9, CVODES), ergun (bed), none")
       ->check(CLI::IsMember({"none", "laminar", "kaskas", "ergun"}));
   cmd->add_option("--swarm-function", flags->swarm,
                   "swarm function B(eps) of the laminar drag: inverse_porosity (default), unity, "
@@ -84,8 +89,10 @@ OutflowParameters BuildOutflowParameters(const OutflowFlags& o, const OutflowPar
   for (const NumericFlag& f : NumericFlags()) {
     const auto given = o.numbers.find(f.key);
     if (given == o.numbers.end()) continue;
-    if (f.field == nullptr) p.hopper_half_angle = DegToRad(given->second);  // half_angle [deg]
-    else p.*(f.field) = given->second;
+    if (f.field == nullptr)
+      p.hopper_half_angle = DegToRad(given->second);  // half_angle [deg]
+    else
+      p.*(f.field) = given->second;
   }
   if (!o.shape.empty()) p.shape = *tomas::ParseHopperShape(o.shape);
   if (!o.drag.empty()) p.drag = *tomas::ParseDragLaw(o.drag);
@@ -98,7 +105,8 @@ OutflowParameters BuildOutflowParameters(const OutflowFlags& o, const OutflowPar
     const auto given = o.numbers.find(key);
     if (given != o.numbers.end())
       throw InputError(InputLocation{}, FlagOf(key), fmt::format("{}", given->second), rule);
-    if (key == "t76" && o.t76) throw InputError(InputLocation{}, "--t76", fmt::format("{}", *o.t76), rule);
+    if (key == "t76" && o.t76)
+      throw InputError(InputLocation{}, "--t76", fmt::format("{}", *o.t76), rule);
     throw InputError(InputLocation{o.file, 0}, key, "", rule);
   }
   return p;

@@ -19,8 +19,10 @@ struct ReportOptions {
 
 void Run(const ReportOptions& o) {
   const std::string out = o.out.empty() ? o.run_dir + "/report.html" : o.out;
-  if (std::filesystem::exists(o.run_dir + "/study.json")) reports::WriteStudyReport(o.run_dir, out);
-  else reports::WriteRunReport(o.run_dir, out);
+  if (std::filesystem::exists(o.run_dir + "/study.json"))
+    reports::WriteStudyReport(o.run_dir, out);
+  else
+    reports::WriteRunReport(o.run_dir, out);
   std::cout << out << "\n";
 }
 
@@ -40,7 +42,8 @@ void RegisterReportCommand(CLI::App& app) {
       "and\n"
       "the run metadata. Every number comes from the folder's files, and the report names them;\n"
       "what is missing (e.g. no fit for an arched run) is said in words. Prints the report's "
-      "path.\nFor a `silo study` folder (with study.json): the study report (all cases side by side, "
+      "path.\nFor a `silo study` folder (with study.json): the study report (all cases side by "
+      "side, "
       "Table 2,\nforce-displacement curves) and a run report in each case's run folder.");
   cmd->add_option("DIR", o->run_dir,
                   "run folder written by silo dem run --out DIR (with summary.json, "

@@ -1,6 +1,7 @@
 // silo tomas: the TOMAS outflow model for one hopper (closed form, or CVODES for Kaskas drag).
-#include <cmath>
 #include <fmt/format.h>
+
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -80,17 +81,19 @@ void Run(const TomasOptions& o) {
     PrintJson(j);
     return;
   }
-  std::cout << fmt::format("TOMAS outflow, {} hopper, b = {:.4g} m, half-angle {:.3g} deg, drag {}\n",
-                           tomas::ToString(params.shape), params.outlet_width,
-                           RadToDeg(params.hopper_half_angle), tomas::ToString(params.drag));
+  std::cout << fmt::format(
+      "TOMAS outflow, {} hopper, b = {:.4g} m, half-angle {:.3g} deg, drag {}\n",
+      tomas::ToString(params.shape), params.outlet_width, RadToDeg(params.hopper_half_angle),
+      tomas::ToString(params.drag));
   std::cout << fmt::format("  verdict                 {}\n", pred.verdict);
   std::cout << fmt::format("  b_min/b                 {:.4g}\n", pred.b_min_over_b);
   if (pred.discharges) {
     std::cout << fmt::format("  v_st                    {:.4g} m/s  (drag-free {:.4g} m/s)\n",
                              pred.v_st, pred.v_st_drag_free);
     std::cout << fmt::format("  t76                     {:.4g} s\n", *pred.t76);
-    std::cout << fmt::format("  mass flow (stationary)  {:.4g} kg/s{}\n", pred.mass_flow_st,
-                             params.shape == tomas::HopperShape::kWedge ? " (per slot_length)" : "");
+    std::cout << fmt::format(
+        "  mass flow (stationary)  {:.4g} kg/s{}\n", pred.mass_flow_st,
+        params.shape == tomas::HopperShape::kWedge ? " (per slot_length)" : "");
   }
   std::cout << fmt::format("  A = {:.5g} m/s^2, K = {:.5g} 1/s, C = {:.5g} 1/m, Q = {:.5g} 1/m\n",
                            eq.A, eq.K, eq.C_geometric, eq.Q);
@@ -114,8 +117,9 @@ void RegisterTomasCommand(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--points", opts->points, "number of points of the CSV curve (default 201)")
       ->check(CLI::Range(2, 10000000));
-  cmd->add_option("--csv", opts->csv, "write v(t) to this CSV file (columns t [s], v [m/s], "
-                                      "v_over_v_st [-], h [m], mass_flow [kg/s])");
+  cmd->add_option("--csv", opts->csv,
+                  "write v(t) to this CSV file (columns t [s], v [m/s], "
+                  "v_over_v_st [-], h [m], mass_flow [kg/s])");
   cmd->add_option("--solver", opts->solver,
                   "curve solver: auto (closed form where it exists), cvodes (always the ODE)")
       ->check(CLI::IsMember({"auto", "cvodes"}));

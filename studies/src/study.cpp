@@ -11,21 +11,21 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 
+#include "silo/calibration/discharge_rate.hpp"
+#include "silo/calibration/tomas_fit.hpp"
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/csv.hpp"
-#include "silo/dem/contact_curve.hpp"
 #include "silo/core/error.hpp"
 #include "silo/core/input_table.hpp"
 #include "silo/core/units.hpp"
-#include "silo/hopper/scene_variants.hpp"
+#include "silo/dem/contact_curve.hpp"
 #include "silo/hopper/run_cache.hpp"
 #include "silo/hopper/run_fit.hpp"
 #include "silo/hopper/run_pool.hpp"
 #include "silo/hopper/run_record.hpp"
-#include "silo/calibration/discharge_rate.hpp"
-#include "silo/calibration/tomas_fit.hpp"
-#include "silo/tomas/outflow_prediction.hpp"
 #include "silo/hopper/scene_io.hpp"
+#include "silo/hopper/scene_variants.hpp"
+#include "silo/tomas/outflow_prediction.hpp"
 
 namespace silo::studies {
 
@@ -35,7 +35,8 @@ namespace fs = std::filesystem;
 
 namespace {
 const StudyCase& CaseNamed(const Study& study, const std::string& name) {
-  return *std::find_if(study.cases.begin(), study.cases.end(), [&](const StudyCase& x) { return x.name == name; });
+  return *std::find_if(study.cases.begin(), study.cases.end(),
+                       [&](const StudyCase& x) { return x.name == name; });
 }
 }  // namespace
 
@@ -50,23 +51,30 @@ Study ReadStudy(const std::string& path) {
   s.threads = static_cast<int>(t.GetInt("threads", 1, 1, 1024));  // OpenMP threads per DEM run
   s.jobs = static_cast<int>(t.GetInt("jobs", 1, 1, 64));          // DEM runs at once
   s.engine.name = t.GetChoice("engine", {"silo", "liggghts"}, "silo");  // docs/liggghts.md
-  s.engine.processes = static_cast<int>(t.GetInt("processes", 1, 1, 100000));  // MPI processes (liggghts)
+  s.engine.processes =
+      static_cast<int>(t.GetInt("processes", 1, 1, 100000));   // MPI processes (liggghts)
   s.engine.allow_missing = t.GetStringArray("allow_missing");  // liggghts: "drag" may be dropped
   for (const auto& m : s.engine.allow_missing)
-    if (m != "drag") t.Fail("allow_missing", "\"" + m + "\": only \"drag\" may be dropped (docs/liggghts.md)");
+    if (m != "drag")
+      t.Fail("allow_missing", "\"" + m + "\": only \"drag\" may be dropped (docs/liggghts.md)");
   for (const InputTable& c : t.TableArray("case")) {
     StudyCase sc;
     sc.name = c.RequireString("name");
     for (const auto& other : s.cases)
       if (other.name == sc.name) c.Fail("name", "case defined twice");
-    sc.cohesion_energy_density = ReadOptionalQuantity(c, "cohesion_energy_density", Dimension::kEnergyDensity);
-    if (sc.cohesion_energy_density && *sc.cohesion_energy_density < 0) c.Fail("cohesion_energy_density", "must be >= 0");
+    sc.cohesion_energy_density =
+        ReadOptionalQuantity(c, "cohesion_energy_density", Dimension::kEnergyDensity);
+    if (sc.cohesion_energy_density && *sc.cohesion_energy_density < 0)
+      c.Fail("cohesion_energy_density", "must be >= 0");
     sc.outlet_diameter = ReadOptionalQuantity(c, "outlet_diameter", Dimension::kLength);
-    if (sc.outlet_diameter && !(*sc.outlet_diameter > 0)) c.Fail("outlet_diameter", "must be > 0 [m]");
+    if (sc.outlet_diameter && !(*sc.outlet_diameter > 0))
+      c.Fail("outlet_diameter", "must be > 0 [m]");
     sc.youngs_modulus = ReadOptionalQuantity(c, "youngs_modulus", Dimension::kPressure);
-    if (sc.youngs_modulus && !(*sc.youngs_modulus > 0)) c.Fail("youngs_modulus", "must be > 0 [Pa]");
+    if (sc.youngs_modulus && !(*sc.youngs_modulus > 0))
+      c.Fail("youngs_modulus", "must be > 0 [Pa]");
     sc.rescale_cohesion = c.GetBool("rescale_cohesion", false);
-    if (sc.rescale_cohesion && !sc.youngs_modulus) c.Fail("rescale_cohesion", "only with youngs_modulus");
+    if (sc.rescale_cohesion && !sc.youngs_modulus)
+      c.Fail("rescale_cohesion", "only with youngs_modulus");
     if (const auto f = c.OptionalDouble("step_fraction")) {
       if (!(*f > 0 && *f <= 1)) c.Fail("step_fraction", "must be in (0, 1]");
       sc.step_fraction = *f;
@@ -121,10 +129,12 @@ Study ReadStudy(const std::string& path) {
   if (s.bmin && s.bmin->seed_from_previous) {  // the seeding relies on b_min growing with k
     double previous = -1;
     for (const auto& name : s.bmin->cases) {
-      const double k = ApplyCase(s.base, CaseNamed(s, name)).particle_particle.cohesion_energy_density;
+      const double k =
+          ApplyCase(s.base, CaseNamed(s, name)).particle_particle.cohesion_energy_density;
       if (k < previous)
         throw InputError(InputLocation{path, 0}, "bmin.cases", name,
-                         "with seed_from_previous the cases must be in order of increasing cohesion energy density");
+                         "with seed_from_previous the cases must be in order of increasing "
+                         "cohesion energy density");
       previous = k;
     }
   }
@@ -171,7 +181,8 @@ CaseResult ReadCaseResult(const StudyCase& c, const HopperScene& scene, const st
   cr.t76_measured = record.t76_measured;
   cr.wall_time_s = record.wall_time_s;
   cr.particle_steps_per_second = record.particle_steps_per_second;
-  const calibration::DischargeCurve curve = calibration::ReadDischargeCurve(dir + "/timeseries.csv");
+  const calibration::DischargeCurve curve =
+      calibration::ReadDischargeCurve(dir + "/timeseries.csv");
   if (!curve.mass.empty() && curve.mass.back() > 0) {
     try {
       const calibration::BulkRate rate = calibration::BulkMassFlow(curve);
@@ -219,23 +230,38 @@ void PredictWithoutFit(CaseResult& cr, const HopperScene& scene, const BminResul
 }
 
 json CaseJson(const StudyCase& c, const HopperScene& scene, const CaseResult& cr) {
-  json j = {{"name", cr.name}, {"run_dir", cr.run_dir}, {"arched", cr.arched},
-            {"cohesion_energy_density", scene.particle_particle.cohesion_energy_density},
-            {"outlet_diameter", scene.geometry.outlet_diameter},
-            {"v_outlet_steady", cr.v_outlet_steady}, {"mass_flow_steady", cr.mass_flow_steady},
-            {"outlet_porosity", cr.outlet_porosity}, {"t76_measured", cr.t76_measured},
-            {"mass_flow_bulk", cr.mass_flow_bulk}, {"v_outlet_bulk", cr.v_outlet_bulk},
-            {"tomas_fit", cr.fitted ? json{{"t76", cr.t76}, {"t76_stderr", cr.t76_stderr},
-                                           {"b_min", cr.b_min}, {"b_min_stderr", cr.b_min_stderr},
-                                           {"b_min_over_b", cr.b_min / scene.geometry.outlet_diameter},
-                                           {"v_st", cr.v_st_fit}, {"rms", cr.rms}, {"r2", cr.r2}}
-                                    : json{{"note", cr.fit_note}}},
-            {"wall_time_s", cr.wall_time_s}, {"particle_steps_per_second", cr.particle_steps_per_second},
-            {"label", c.label}, {"group", c.group}};
+  json j = {
+      {"name", cr.name},
+      {"run_dir", cr.run_dir},
+      {"arched", cr.arched},
+      {"cohesion_energy_density", scene.particle_particle.cohesion_energy_density},
+      {"outlet_diameter", scene.geometry.outlet_diameter},
+      {"v_outlet_steady", cr.v_outlet_steady},
+      {"mass_flow_steady", cr.mass_flow_steady},
+      {"outlet_porosity", cr.outlet_porosity},
+      {"t76_measured", cr.t76_measured},
+      {"mass_flow_bulk", cr.mass_flow_bulk},
+      {"v_outlet_bulk", cr.v_outlet_bulk},
+      {"tomas_fit", cr.fitted ? json{{"t76", cr.t76},
+                                     {"t76_stderr", cr.t76_stderr},
+                                     {"b_min", cr.b_min},
+                                     {"b_min_stderr", cr.b_min_stderr},
+                                     {"b_min_over_b", cr.b_min / scene.geometry.outlet_diameter},
+                                     {"v_st", cr.v_st_fit},
+                                     {"rms", cr.rms},
+                                     {"r2", cr.r2}}
+                              : json{{"note", cr.fit_note}}},
+      {"wall_time_s", cr.wall_time_s},
+      {"particle_steps_per_second", cr.particle_steps_per_second},
+      {"label", c.label},
+      {"group", c.group}};
   if (c.paper_b_min_over_b) j["paper_b_min_over_b"] = *c.paper_b_min_over_b;
-  if (c.paper_cohesion_energy_density) j["paper_cohesion_energy_density"] = *c.paper_cohesion_energy_density;
+  if (c.paper_cohesion_energy_density)
+    j["paper_cohesion_energy_density"] = *c.paper_cohesion_energy_density;
   if (cr.predicted)
-    j["tomas_predicted"] = {{"b_min", cr.b_min_reduction}, {"v_st", cr.v_st_predicted}, {"t76", cr.t76_predicted},
+    j["tomas_predicted"] = {{"b_min", cr.b_min_reduction},
+                            {"v_st", cr.v_st_predicted},
+                            {"t76", cr.t76_predicted},
                             {"mass_flow", cr.mass_flow_predicted},
                             {"porosity", std::clamp(cr.outlet_porosity, 0.3, 0.95)},
                             {"dem_over_predicted_v_st", cr.v_outlet_steady / cr.v_st_predicted}};
@@ -255,25 +281,35 @@ void WriteContactCurves(const Study& study, const std::string& out_dir) {
   o.cohesion.clear();
   for (const StudyCase& c : study.cases) {
     const double k = ApplyCase(study.base, c).particle_particle.cohesion_energy_density;
-    if (std::find(o.cohesion.begin(), o.cohesion.end(), k) == o.cohesion.end()) o.cohesion.push_back(k);
+    if (std::find(o.cohesion.begin(), o.cohesion.end(), k) == o.cohesion.end())
+      o.cohesion.push_back(k);
   }
-  CsvWriter csv({"cohesion", "branch", "overlap", "normal_force", "elastic_force", "damping_force", "cohesion_force"});
+  CsvWriter csv({"cohesion", "branch", "overlap", "normal_force", "elastic_force", "damping_force",
+                 "cohesion_force"});
   for (const auto& pt : dem::ComputeContactCurve(o))
-    csv.AddRow({pt.cohesion, double(pt.branch), pt.overlap, pt.normal_force, pt.elastic_force, pt.damping_force,
-                pt.cohesion_force});
+    csv.AddRow({pt.cohesion, double(pt.branch), pt.overlap, pt.normal_force, pt.elastic_force,
+                pt.damping_force, pt.cohesion_force});
   csv.Write(out_dir + "/contact_curve.csv");
 }
 
 json BminJson(const BminResult& br, const StudyCase& c, const BminSpec& spec, double k) {
   json runs = json::array();
   for (const auto& [b, a] : br.runs) runs.push_back({{"outlet_diameter", b}, {"arched", a}});
-  json j = {{"name", br.name}, {"outlet_diameter", br.outlet_diameter}, {"b_min_over_b", br.b_min_over_b},
-            {"bracket", {br.bracket_low, br.bracket_high}}, {"note", br.note}, {"runs", runs},
-            {"non_monotone", br.non_monotone}, {"cohesion_energy_density", k},
-            {"fill_height_factor", spec.fill_height_factor}, {"scale", spec.log_scale ? "log" : "linear"},
-            {"label", c.label}, {"group", c.group}};
+  json j = {{"name", br.name},
+            {"outlet_diameter", br.outlet_diameter},
+            {"b_min_over_b", br.b_min_over_b},
+            {"bracket", {br.bracket_low, br.bracket_high}},
+            {"note", br.note},
+            {"runs", runs},
+            {"non_monotone", br.non_monotone},
+            {"cohesion_energy_density", k},
+            {"fill_height_factor", spec.fill_height_factor},
+            {"scale", spec.log_scale ? "log" : "linear"},
+            {"label", c.label},
+            {"group", c.group}};
   if (c.paper_b_min_over_b) j["paper_b_min_over_b"] = *c.paper_b_min_over_b;
-  if (c.paper_cohesion_energy_density) j["paper_cohesion_energy_density"] = *c.paper_cohesion_energy_density;
+  if (c.paper_cohesion_energy_density)
+    j["paper_cohesion_energy_density"] = *c.paper_cohesion_energy_density;
   return j;
 }
 
@@ -284,7 +320,8 @@ namespace {
 // What the steps of one study share: the study, its run pool and slots (the discharges, the
 // outlet reduction and the shear tests never run more than `jobs` things at once), the counts.
 struct StudyRun {
-  StudyRun(const Study& s, const std::string& dir, bool show) : study(s), out_dir(dir), progress(show), slots(s.jobs) {
+  StudyRun(const Study& s, const std::string& dir, bool show)
+      : study(s), out_dir(dir), progress(show), slots(s.jobs) {
     pool.runs_dir = out_dir + "/runs";
     pool.jobs = study.jobs;
     pool.threads = study.threads;
@@ -324,14 +361,16 @@ Discharges StartDischarges(StudyRun& run) {
       d.scenes.push_back(ApplyCase(run.study.base, c));
     }
   if (run.progress)
-    std::cerr << fmt::format("study {}: {} discharges and the outlet reduction, {} DEM runs at a time\n",
-                             run.study.name, d.scenes.size(), run.study.jobs);
+    std::cerr << fmt::format(
+        "study {}: {} discharges and the outlet reduction, {} DEM runs at a time\n", run.study.name,
+        d.scenes.size(), run.study.jobs);
   std::vector<std::size_t> order(d.scenes.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   const std::vector<HopperScene>& scenes = d.scenes;
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     const auto key = [&](std::size_t i) {
-      return std::make_pair(scenes[i].discharge.max_time, scenes[i].particle_particle.cohesion_energy_density);
+      return std::make_pair(scenes[i].discharge.max_time,
+                            scenes[i].particle_particle.cohesion_energy_density);
     };
     return key(a) > key(b);
   });
@@ -340,7 +379,8 @@ Discharges StartDischarges(StudyRun& run) {
              for (std::size_t i : order) ordered.push_back(scenes[i]);
              const std::vector<CachedRun> ordered_runs = run.RunAll(ordered);
              std::vector<CachedRun> in_case_order(scenes.size());
-             for (std::size_t i = 0; i < order.size(); ++i) in_case_order[order[i]] = ordered_runs[i];
+             for (std::size_t i = 0; i < order.size(); ++i)
+               in_case_order[order[i]] = ordered_runs[i];
              return in_case_order;
            }).share();
   return d;
@@ -353,10 +393,11 @@ std::future<std::vector<ShearTestCaseResult>> StartShearTests(StudyRun& run) {
   for (const std::string& name : run.study.shear_test->cases)
     tested.emplace_back(name, ApplyCase(run.study.base, CaseNamed(run.study, name)));
   if (run.progress)
-    std::cerr << fmt::format("study {}: shear tests of {} cases x {} seeds\n", run.study.name, tested.size(),
-                             run.study.shear_test->seeds.size());
+    std::cerr << fmt::format("study {}: shear tests of {} cases x {} seeds\n", run.study.name,
+                             tested.size(), run.study.shear_test->seeds.size());
   return std::async(std::launch::async, [&run, tested] {
-    return RunShearTestStep(*run.study.shear_test, tested, run.out_dir, &run.slots, run.study.threads, run.progress);
+    return RunShearTestStep(*run.study.shear_test, tested, run.out_dir, &run.slots,
+                            run.study.threads, run.progress);
   });
 }
 
@@ -385,16 +426,21 @@ json RunOutletReduction(StudyRun& run, const Discharges& discharges) {
       for (std::size_t i = 0; i < discharged.size(); ++i) {
         if (scenes[i].geometry.outlet_diameter != b0) continue;
         const bool arched = ArchedInRun(runs[i].dir);
-        if (discharged[i]->name == name) return std::make_pair(arched, std::string("its discharge run"));
+        if (discharged[i]->name == name)
+          return std::make_pair(arched, std::string("its discharge run"));
         if (!arched && scenes[i].particle_particle.cohesion_energy_density >= k && !known)
-          known = std::make_pair(false, "case " + discharged[i]->name + " (k >= this k) flows there");
+          known =
+              std::make_pair(false, "case " + discharged[i]->name + " (k >= this k) flows there");
       }
       return known;
     };
     reduced.push_back(rc);
   }
-  const int points = spec.points_per_round > 0 ? spec.points_per_round : (spec.seed_from_previous ? study.jobs : 1);
-  if (progress) std::cerr << fmt::format("study {}: b_min by outlet reduction of {} cases\n", study.name, reduced.size());
+  const int points = spec.points_per_round > 0 ? spec.points_per_round
+                                               : (spec.seed_from_previous ? study.jobs : 1);
+  if (progress)
+    std::cerr << fmt::format("study {}: b_min by outlet reduction of {} cases\n", study.name,
+                             reduced.size());
   result.bmin = ReduceOutlets(reduced, spec, points, [&](const std::vector<HopperScene>& batch) {
     std::vector<bool> arched;
     for (const CachedRun& r : run_all(batch)) arched.push_back(ArchedInRun(r.dir));
@@ -402,12 +448,14 @@ json RunOutletReduction(StudyRun& run, const Discharges& discharges) {
   });
   for (std::size_t i = 0; i < result.bmin.size(); ++i) {
     const StudyCase& c = CaseNamed(study, spec.cases[i]);
-    bmin.push_back(BminJson(result.bmin[i], c, spec, reduced[i].scene.particle_particle.cohesion_energy_density));
+    bmin.push_back(BminJson(result.bmin[i], c, spec,
+                            reduced[i].scene.particle_particle.cohesion_energy_density));
   }
   return bmin;
 }
 
-// The short-fill rule measured: every outlet a checked case's reduction evaluated, with the full fill.
+// The short-fill rule measured: every outlet a checked case's reduction evaluated, with the full
+// fill.
 json RunFillChecks(StudyRun& run) {
   json fill_checks = json::array();
   const Study& study = run.study;
@@ -425,16 +473,18 @@ json RunFillChecks(StudyRun& run) {
   for (const std::string& name : study.fill_check_cases) {
     std::size_t i = 0;
     while (i < result.bmin.size() && result.bmin[i].name != name) ++i;
-    if (i == result.bmin.size()) throw InputError(InputLocation{study.source, 0}, "--check-fill", name,
-                                                  "names no case of [bmin]");
+    if (i == result.bmin.size())
+      throw InputError(InputLocation{study.source, 0}, "--check-fill", name,
+                       "names no case of [bmin]");
     const HopperScene scene = ApplyCase(study.base, CaseNamed(study, name));
     std::vector<HopperScene> short_runs, full_runs;
     for (const auto& [b, arched] : result.bmin[i].runs) {
       short_runs.push_back(OutletReductionScene(scene, b, *study.bmin));
       full_runs.push_back(OutletReductionScene(scene, b, full));
     }
-    if (progress) std::cerr << fmt::format("study {}: fill check of {} ({} full-fill runs)\n", study.name, name,
-                                          full_runs.size());
+    if (progress)
+      std::cerr << fmt::format("study {}: fill check of {} ({} full-fill runs)\n", study.name, name,
+                               full_runs.size());
     const std::vector<CachedRun> s = run_all(short_runs), f = run_all(full_runs);
     FillCheck check;
     check.name = name;
@@ -446,11 +496,14 @@ json RunFillChecks(StudyRun& run) {
       work(s[k].dir, &check.particles_short, &check.particle_steps_short);
       work(f[k].dir, &check.particles_full, &check.particle_steps_full);
       check.points.push_back(p);
-      points.push_back({{"outlet_diameter", p.outlet}, {"arched_short_fill", p.arched_short},
+      points.push_back({{"outlet_diameter", p.outlet},
+                        {"arched_short_fill", p.arched_short},
                         {"arched_full_fill", p.arched_full}});
     }
-    fill_checks.push_back({{"name", name}, {"fill_height_factor", study.bmin->fill_height_factor},
-                           {"same_bracket", check.same_bracket}, {"points", points},
+    fill_checks.push_back({{"name", name},
+                           {"fill_height_factor", study.bmin->fill_height_factor},
+                           {"same_bracket", check.same_bracket},
+                           {"points", points},
                            {"particles_short_fill", check.particles_short},
                            {"particles_full_fill", check.particles_full},
                            {"particle_steps_short_fill", check.particle_steps_short},
@@ -466,7 +519,8 @@ json SpeedVsError(const Study& study, StudyResult& result) {
   const auto& spec = *study.speed_vs_error;
   const auto ref_it = std::find_if(result.cases.begin(), result.cases.end(),
                                    [&](const CaseResult& c) { return c.name == spec.reference; });
-  if (ref_it == result.cases.end()) throw Error("speed_vs_error: the reference case has discharge = false");
+  if (ref_it == result.cases.end())
+    throw Error("speed_vs_error: the reference case has discharge = false");
   const CaseResult& ref = *ref_it;
   const double b = study.base.geometry.outlet_diameter;
   auto rel = [](double v, double r) { return r != 0 ? std::abs(v - r) / std::abs(r) : 0.0; };
@@ -482,25 +536,36 @@ json SpeedVsError(const Study& study, StudyResult& result) {
       row.error_v_outlet = rel(c.v_outlet_steady, ref.v_outlet_steady);
       row.error_t76 = rel(c.t76, ref.t76);
       row.error_b_min = std::abs(c.b_min - ref.b_min) / b;
-      row.worst = std::max({row.error_mass_flow, row.error_v_outlet, row.error_t76, row.error_b_min});
+      row.worst =
+          std::max({row.error_mass_flow, row.error_v_outlet, row.error_t76, row.error_b_min});
     }
     result.speed_vs_error.push_back(row);
   }
   for (const SpeedVsErrorRow& row : result.speed_vs_error)
-    if (row.comparable && row.worst <= spec.tolerance && (best == nullptr || row.wall_time_s < best->wall_time_s))
+    if (row.comparable && row.worst <= spec.tolerance &&
+        (best == nullptr || row.wall_time_s < best->wall_time_s))
       best = &row;
-  result.recommendation =
-      best == nullptr ? "no case is within the tolerance"
-                      : fmt::format("{}: the cheapest case within {:.0f} % of the reference ({:.3g} s against {:.3g} s, "
-                                    "worst error {:.1f} %)", best->name, 100 * spec.tolerance, best->wall_time_s,
-                                    ref.wall_time_s, 100 * best->worst);
+  result.recommendation = best == nullptr ? "no case is within the tolerance"
+                                          : fmt::format(
+                                                "{}: the cheapest case within {:.0f} % of the "
+                                                "reference ({:.3g} s against {:.3g} s, "
+                                                "worst error {:.1f} %)",
+                                                best->name, 100 * spec.tolerance, best->wall_time_s,
+                                                ref.wall_time_s, 100 * best->worst);
   for (const SpeedVsErrorRow& row : result.speed_vs_error)
-    speed.push_back({{"name", row.name}, {"wall_time_s", row.wall_time_s}, {"particle_steps", row.particle_steps},
-                     {"comparable", row.comparable}, {"error_mass_flow", row.error_mass_flow},
-                     {"error_v_outlet", row.error_v_outlet}, {"error_t76", row.error_t76},
-                     {"error_b_min_over_b", row.error_b_min}, {"worst_error", row.worst}});
-  return {{"reference", study.speed_vs_error->reference}, {"tolerance", study.speed_vs_error->tolerance},
-          {"rows", speed}, {"recommendation", result.recommendation}};
+    speed.push_back({{"name", row.name},
+                     {"wall_time_s", row.wall_time_s},
+                     {"particle_steps", row.particle_steps},
+                     {"comparable", row.comparable},
+                     {"error_mass_flow", row.error_mass_flow},
+                     {"error_v_outlet", row.error_v_outlet},
+                     {"error_t76", row.error_t76},
+                     {"error_b_min_over_b", row.error_b_min},
+                     {"worst_error", row.worst}});
+  return {{"reference", study.speed_vs_error->reference},
+          {"tolerance", study.speed_vs_error->tolerance},
+          {"rows", speed},
+          {"recommendation", result.recommendation}};
 }
 
 // The DEM work of every run this study uses (cached or not), from each run's summary.
@@ -508,7 +573,8 @@ double ParticleStepsIn(const std::string& runs_dir) {
   double particle_steps = 0;
   if (!fs::exists(runs_dir)) return 0;  // a study of shear tests only has no DEM runs
   for (const auto& e : fs::directory_iterator(runs_dir))
-    if (fs::exists(e.path() / "summary.json")) particle_steps += ReadRunRecordIn(e.path().string()).particle_steps;
+    if (fs::exists(e.path() / "summary.json"))
+      particle_steps += ReadRunRecordIn(e.path().string()).particle_steps;
   return particle_steps;
 }
 
@@ -539,14 +605,23 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
   json shear = json::array();
   if (shear_tests.valid()) {
     result.shear_tests = shear_tests.get();
-    for (const ShearTestCaseResult& r : result.shear_tests) shear.push_back(json::parse(ShearTestCaseJson(r)));
+    for (const ShearTestCaseResult& r : result.shear_tests)
+      shear.push_back(json::parse(ShearTestCaseJson(r)));
   }
   result.particle_steps = ParticleStepsIn(run.pool.runs_dir);
-  result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  json out = {{"study", study.name}, {"study_file", study.source}, {"scene", study.scene_path},
-              {"cases", cases}, {"bmin", bmin}, {"dem_runs", result.dem_runs},
-              {"cached_runs", result.cached_runs}, {"wall_time_s", result.wall_time_s},
-              {"jobs", study.jobs}, {"threads", study.threads}, {"engine", study.engine.name},
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  json out = {{"study", study.name},
+              {"study_file", study.source},
+              {"scene", study.scene_path},
+              {"cases", cases},
+              {"bmin", bmin},
+              {"dem_runs", result.dem_runs},
+              {"cached_runs", result.cached_runs},
+              {"wall_time_s", result.wall_time_s},
+              {"jobs", study.jobs},
+              {"threads", study.threads},
+              {"engine", study.engine.name},
               {"particle_steps_in_run_folder", result.particle_steps},
               {"contact_curve", "contact_curve.csv"}};
   if (!fill_checks.empty()) out["fill_checks"] = fill_checks;

@@ -33,19 +33,22 @@ ShearTestSpec ReadShearTestSpec(const InputTable& t, const std::string& study_di
   if (t.Has("seeds")) {
     spec.seeds.clear();
     for (double s : t.GetDoubleArray("seeds")) {
-      if (!(s >= 1 && s <= 1e9 && s == std::floor(s))) t.Fail("seeds", fmt::format("{} is not an integer in [1, 1e9]", s));
+      if (!(s >= 1 && s <= 1e9 && s == std::floor(s)))
+        t.Fail("seeds", fmt::format("{} is not an integer in [1, 1e9]", s));
       spec.seeds.push_back(static_cast<std::uint64_t>(s));
     }
     if (spec.seeds.empty()) t.Fail("seeds", "give at least one seed");
   }
-  spec.arch_factor =
-      tomas::jenike::ParseArchFactorChoice(t.GetChoice("arch_factor", {"jenike", "leung", "tomas"}, "jenike"));
+  spec.arch_factor = tomas::jenike::ParseArchFactorChoice(
+      t.GetChoice("arch_factor", {"jenike", "leung", "tomas"}, "jenike"));
   t.RejectUnknownKeys();
-  const ShearCellScene cell_scene = ReadShearCellScene(spec.scene_path);  // its errors name its file
+  const ShearCellScene cell_scene =
+      ReadShearCellScene(spec.scene_path);  // its errors name its file
   spec.cell = cell_scene.cell;
   spec.procedure = cell_scene.procedure;
   if (spec.procedure.wall_stresses.empty())
-    t.Fail("scene", spec.scene_path + " has no [wall_test]: the flow factor needs phi_x of the hopper wall");
+    t.Fail("scene",
+           spec.scene_path + " has no [wall_test]: the flow factor needs phi_x of the hopper wall");
   if (spec.procedure.pre_shear_stresses.size() < 2)
     t.Fail("scene", spec.scene_path + " has fewer than 2 consolidation levels: no flow function");
   return spec;
@@ -66,10 +69,12 @@ void ReadTesterRecord(ShearTestCaseResult& r) {
     s.sigma_pre = level.at("pre_shear").at("sigma").get<double>();
     s.tau_pre = level.at("pre_shear").at("tau").get<double>();
     s.bulk_density = level.at("pre_shear").at("bulk_density").get<double>();
-    for (const json& q : level.at("shear")) s.failure.emplace_back(q.at("sigma").get<double>(), q.at("tau").get<double>());
+    for (const json& q : level.at("shear"))
+      s.failure.emplace_back(q.at("sigma").get<double>(), q.at("tau").get<double>());
     r.levels.push_back(s);
   }
-  for (const json& w : summary.at("wall_test")) r.wall.emplace_back(w.at("sigma").get<double>(), w.at("tau").get<double>());
+  for (const json& w : summary.at("wall_test"))
+    r.wall.emplace_back(w.at("sigma").get<double>(), w.at("tau").get<double>());
 }
 
 // The yield locus and Mohr circles of each level, and the Jenike chain's answer for the hopper.
@@ -78,9 +83,11 @@ void Evaluate(ShearTestCaseResult& r, const ShearTestSpec& spec) {
   const std::string file = r.dir + "/shear_test.toml";
   jk::CriticalOutletOptions options;
   options.arch_factor = spec.arch_factor;
-  options.compute_mass_flow_limit = false;  // the hopper's half-angle is checked, the limit is not needed
+  options.compute_mass_flow_limit =
+      false;  // the hopper's half-angle is checked, the limit is not needed
   try {
-    const jk::ShearTestOutlet o = jk::EvaluateShearTestFile(file, tomas::HopperShape::kCone, r.half_angle, options);
+    const jk::ShearTestOutlet o =
+        jk::EvaluateShearTestFile(file, tomas::HopperShape::kCone, r.half_angle, options);
     for (std::size_t i = 0; i < o.test.levels.size() && i < r.levels.size(); ++i) {
       const auto& c = o.evaluation.levels[i].circles;
       ShearLevelSummary& s = r.levels[i];
@@ -107,13 +114,15 @@ void Evaluate(ShearTestCaseResult& r, const ShearTestSpec& spec) {
     r.b_min = out.b_min;
     r.bulk_density_crit = out.bulk_density;
     r.extrapolated = out.extrapolated;
-  } catch (const Error& e) {  // the chain refuses these points (e.g. a pre-shear point above the locus)
+  } catch (
+      const Error& e) {  // the chain refuses these points (e.g. a pre-shear point above the locus)
     r.error = e.what();
   }
 }
 
-ShearTestCaseResult RunOne(const ShearTestSpec& spec, const std::string& name, const HopperScene& scene,
-                           std::uint64_t seed, const std::string& tests_dir, int threads, bool progress) {
+ShearTestCaseResult RunOne(const ShearTestSpec& spec, const std::string& name,
+                           const HopperScene& scene, std::uint64_t seed,
+                           const std::string& tests_dir, int threads, bool progress) {
   ShearCellGeometry cell = spec.cell;
   cell.seed = seed;
   ShearCellScene s = MakeShearCellScene(scene, cell, spec.procedure);
@@ -142,21 +151,23 @@ ShearTestCaseResult RunOne(const ShearTestSpec& spec, const std::string& name, c
     const ShearTestResult result = RunShearTests(s, ro);
     WriteShearTestFile(result, r.dir + "/shear_test.toml");
     WriteShearCurves(result, r.dir + "/curves");
-    WriteFileAtomically(r.dir + "/summary.json", ShearSummaryJson(s, result));  // last: marks it complete
+    WriteFileAtomically(r.dir + "/summary.json",
+                        ShearSummaryJson(s, result));  // last: marks it complete
   }
   ReadTesterRecord(r);
   Evaluate(r, spec);
   return r;
 }
 
-json Optional(const std::optional<double>& v, double scale = 1) { return v ? json(*v * scale) : json(nullptr); }
+json Optional(const std::optional<double>& v, double scale = 1) {
+  return v ? json(*v * scale) : json(nullptr);
+}
 
 }  // namespace
 
-std::vector<ShearTestCaseResult> RunShearTestStep(const ShearTestSpec& spec,
-                                                  const std::vector<std::pair<std::string, HopperScene>>& scenes,
-                                                  const std::string& out_dir, RunSlots* slots, int threads,
-                                                  bool progress) {
+std::vector<ShearTestCaseResult> RunShearTestStep(
+    const ShearTestSpec& spec, const std::vector<std::pair<std::string, HopperScene>>& scenes,
+    const std::string& out_dir, RunSlots* slots, int threads, bool progress) {
   const std::string tests_dir = out_dir + "/shear_tests";
   std::vector<std::future<ShearTestCaseResult>> futures;
   for (const auto& [name, scene] : scenes)
@@ -192,7 +203,9 @@ std::string ShearTestCaseJson(const ShearTestCaseResult& r) {
   for (const auto& l : r.levels) {
     json failure = json::array();
     for (const auto& [s, t] : l.failure) failure.push_back({s, t});
-    json lj = {{"sigma_pre", l.sigma_pre}, {"tau_pre", l.tau_pre}, {"failure", failure},
+    json lj = {{"sigma_pre", l.sigma_pre},
+               {"tau_pre", l.tau_pre},
+               {"failure", failure},
                {"bulk_density", l.bulk_density}};
     if (l.evaluated) {  // the yield locus and Mohr circles, where the chain accepted the points
       lj["phi_lin_deg"] = l.phi_lin * kDeg;
@@ -225,7 +238,8 @@ std::string ShearTestCaseJson(const ShearTestCaseResult& r) {
   j["verdict"] = r.verdict;
   j["explanation"] = r.explanation;
   j["flow_function"] = r.flow_function;
-  j["flow_function_linear"] = {{"intercept", r.flow_function_intercept}, {"slope", r.flow_function_slope}};
+  j["flow_function_linear"] = {{"intercept", r.flow_function_intercept},
+                               {"slope", r.flow_function_slope}};
   j["flow_factor"] = Optional(r.flow_factor);
   j["sigma_1_crit"] = Optional(r.sigma_1_crit);
   j["sigma_c_crit"] = Optional(r.sigma_c_crit);

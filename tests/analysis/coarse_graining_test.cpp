@@ -88,7 +88,8 @@ TEST(CoarseGraining, MassIsConservedOnTheGrid) {
   const double dr = g.r_max / g.r_bins, dz = (g.z_max - g.z_min) / g.z_bins;
   double mass = 0;
   for (int k = 0; k < g.r_bins; ++k)
-    for (int j = 0; j < g.z_bins; ++j) mass += f.density[f.Index(k, j)] * 2 * std::numbers::pi * g.R(k) * dr * dz;
+    for (int j = 0; j < g.z_bins; ++j)
+      mass += f.density[f.Index(k, j)] * 2 * std::numbers::pi * g.R(k) * dr * dz;
   EXPECT_NEAR(mass, 1.0, 1e-4);
 }
 

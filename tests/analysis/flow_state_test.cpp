@@ -47,9 +47,9 @@ TEST(StationaryWindow, ReportsACurveThatNeverSettles) {
 TEST(NoFlowDetector, PaperCriterionNeedsTheFullHoldTime) {
   NoFlowDetector d(1e-3, 10.0);
   for (int i = 0; i <= 50; ++i) EXPECT_FALSE(d.Update(i * 0.1, 0.2));  // flowing
-  EXPECT_FALSE(d.Update(6.0, 5e-4));                                  // drops below
+  EXPECT_FALSE(d.Update(6.0, 5e-4));                                   // drops below
   EXPECT_FALSE(d.Update(10.0, 5e-4));
-  EXPECT_FALSE(d.Update(12.0, 0.1));                                  // a burst resets it
+  EXPECT_FALSE(d.Update(12.0, 0.1));  // a burst resets it
   EXPECT_FALSE(d.Update(13.0, 1e-4));
   EXPECT_FALSE(d.Update(22.9, 1e-4));
   EXPECT_TRUE(d.Update(23.0, 1e-4));

@@ -20,17 +20,18 @@ TEST(OutletMeter, SphereSliceVolumesAreExact) {
   EXPECT_NEAR(SphereVolumeBetweenPlanes(0.0, R, 0.0, 1.0), V / 2, 1e-22);
   EXPECT_NEAR(SphereVolumeBetweenPlanes(0.0, R, 2 * R, 3 * R), 0.0, 1e-30);
   // A cap of height R/2: pi h^2 (3R - h)/3.
-  EXPECT_NEAR(SphereVolumeBetweenPlanes(0.0, R, R / 2, 5 * R), std::numbers::pi * R * R / 4 * 2.5 * R / 3, 1e-22);
+  EXPECT_NEAR(SphereVolumeBetweenPlanes(0.0, R, R / 2, 5 * R),
+              std::numbers::pi * R * R / 4 * 2.5 * R / 3, 1e-22);
 }
 
 TEST(OutletMeter, ZoneVelocityAndSolidFraction) {
   OutletZone zone{0.0, 0.01, 1e-3};
   ParticleArrays p;
   const double r = 0.25e-3;
-  p.Add(0.0, 0.0, 0.5e-3, 0, 0, -0.4, r, 1.0);     // in zone, fully inside the slab
-  p.Add(0.005, 0.0, 0.5e-3, 0, 0, -0.2, r, 1.0);   // in zone
-  p.Add(0.02, 0.0, 0.5e-3, 0, 0, -5.0, r, 1.0);    // outside the outlet radius: ignored
-  p.Add(0.0, 0.005, 5e-3, 0, 0, -9.0, r, 1.0);     // above the zone: ignored
+  p.Add(0.0, 0.0, 0.5e-3, 0, 0, -0.4, r, 1.0);    // in zone, fully inside the slab
+  p.Add(0.005, 0.0, 0.5e-3, 0, 0, -0.2, r, 1.0);  // in zone
+  p.Add(0.02, 0.0, 0.5e-3, 0, 0, -5.0, r, 1.0);   // outside the outlet radius: ignored
+  p.Add(0.0, 0.005, 5e-3, 0, 0, -9.0, r, 1.0);    // above the zone: ignored
   const OutletSample s = MeasureOutletZone(p.View(), zone);
   EXPECT_EQ(s.particles_in_zone, 2u);
   EXPECT_NEAR(s.v_outlet, 0.3, 1e-15);  // positive for outflow

@@ -1,13 +1,12 @@
 // Plane-flow (x-z) coarse-grained fields of the slot hopper, on a known lattice and on rigid
 // motions, as the axisymmetric fields are tested (coarse_graining_test.cpp).
-#include "silo/analysis/coarse_graining.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
 #include "particle_arrays.hpp"
+#include "silo/analysis/coarse_graining.hpp"
 #include "silo/core/error.hpp"
 
 namespace silo::analysis {

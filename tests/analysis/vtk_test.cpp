@@ -4,9 +4,9 @@
 #include <fstream>
 
 #include "particle_arrays.hpp"
+#include "silo/analysis/vtk_writer.hpp"
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/error.hpp"
-#include "silo/analysis/vtk_writer.hpp"
 
 namespace silo::analysis {
 namespace {
@@ -35,8 +35,10 @@ TEST(Vtk, WritesParticlesSurfaceAndSeries) {
 
   // A slot hopper: two walls of 3 points each, extruded over the depth: 2 x 6 points, 2 x 2 quads.
   const std::string slot = TempPath("slot.vtp");
-  WriteExtrudedProfilesVtp(slot, {{{-4e-3, 0.0}, {-8e-3, 0.01}, {-8e-3, 0.02}}, {{4e-3, 0.0}, {8e-3, 0.01}, {8e-3, 0.02}}},
-                           0.0, 6e-3);
+  WriteExtrudedProfilesVtp(
+      slot,
+      {{{-4e-3, 0.0}, {-8e-3, 0.01}, {-8e-3, 0.02}}, {{4e-3, 0.0}, {8e-3, 0.01}, {8e-3, 0.02}}},
+      0.0, 6e-3);
   const std::string walls = ReadFile(slot);
   EXPECT_NE(walls.find("NumberOfPoints=\"12\" NumberOfPolys=\"4\""), std::string::npos);
   EXPECT_NE(walls.find("0 1 4 3"), std::string::npos);   // first quad of the first wall

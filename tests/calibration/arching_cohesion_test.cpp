@@ -49,7 +49,8 @@ TEST(ArchingCohesion, RecoversTheKOfTheTargetWithinItsInterval) {
   EXPECT_LT(r.k_high, 1.2 * hopper.KFor(0.76));
   EXPECT_FALSE(r.interval_reaches_range_end);
   EXPECT_EQ(r.dem_runs, hopper.runs);
-  EXPECT_EQ(r.dem_runs, 6 + 3 * 6);  // both ends at three outlets, then one point per threshold and round
+  EXPECT_EQ(r.dem_runs,
+            6 + 3 * 6);  // both ends at three outlets, then one point per threshold and round
   EXPECT_EQ(r.non_monotone, 0);
 }
 
@@ -59,7 +60,8 @@ TEST(ArchingCohesion, WithoutHalfwidthOnlyTheTargetOutletIsSearched) {
   o.k_min = 1e4;
   o.k_max = 1e6;
   o.search.rounds = 4;
-  const ArchingCohesionResult r = CalibrateCohesionToArching(ArchingTarget{0.5, 0.0}, o, std::ref(hopper));
+  const ArchingCohesionResult r =
+      CalibrateCohesionToArching(ArchingTarget{0.5, 0.0}, o, std::ref(hopper));
   ASSERT_EQ(r.thresholds.size(), 1u);
   EXPECT_LE(r.k_low, hopper.KFor(0.5));
   EXPECT_GE(r.k_high, hopper.KFor(0.5));
@@ -83,10 +85,13 @@ TEST(ArchingCohesion, ATargetBelowTheGeometricFloorIsNotIdentifiable) {
 TEST(ArchingCohesion, RejectsInvalidTargetsAndRanges) {
   ModelHopper hopper;
   ArchingCohesionOptions o;
-  EXPECT_THROW(CalibrateCohesionToArching(ArchingTarget{1.2, 0.0}, o, std::ref(hopper)), CalibrationError);
-  EXPECT_THROW(CalibrateCohesionToArching(ArchingTarget{0.73, 0.3}, o, std::ref(hopper)), CalibrationError);
+  EXPECT_THROW(CalibrateCohesionToArching(ArchingTarget{1.2, 0.0}, o, std::ref(hopper)),
+               CalibrationError);
+  EXPECT_THROW(CalibrateCohesionToArching(ArchingTarget{0.73, 0.3}, o, std::ref(hopper)),
+               CalibrationError);
   o.k_max = o.k_min;
-  EXPECT_THROW(CalibrateCohesionToArching(ArchingTarget{0.73, 0.0}, o, std::ref(hopper)), CalibrationError);
+  EXPECT_THROW(CalibrateCohesionToArching(ArchingTarget{0.73, 0.0}, o, std::ref(hopper)),
+               CalibrationError);
   EXPECT_TRUE(ArchingCohesionOptions{}.IsValid(nullptr));
   EXPECT_TRUE(ArchingTarget{}.IsValid(nullptr));
 }

@@ -36,7 +36,10 @@ CohesionTarget TargetAt(double k_true) {
 
 TEST(CohesionFit, SurrogateRecoversKnownK) {
   int calls = 0;
-  CohesionRunner runner = [&](double k) { ++calls; return StandIn(k); };
+  CohesionRunner runner = [&](double k) {
+    ++calls;
+    return StandIn(k);
+  };
   const CohesionFitResult r = FitCohesionSurrogate(runner, TargetAt(1.7e6));
   // The quadratic surrogate in log k is not exact for the stand-in; the check run and refits
   // bring k within 3 % (the target's sigmas correspond to ~2 % in k).
@@ -45,13 +48,16 @@ TEST(CohesionFit, SurrogateRecoversKnownK) {
   EXPECT_TRUE(r.within_budget);
   EXPECT_EQ(r.dem_runs, calls);
   EXPECT_LE(r.dem_runs, 12);
-  std::cout << "[ runs   ] surrogate: " << r.dem_runs << " DEM runs, k = " << r.k
-            << ", mismatch " << r.mismatch << "\n";
+  std::cout << "[ runs   ] surrogate: " << r.dem_runs << " DEM runs, k = " << r.k << ", mismatch "
+            << r.mismatch << "\n";
 }
 
 TEST(CohesionFit, DirectSearchRecoversKnownK) {
   int calls = 0;
-  CohesionRunner runner = [&](double k) { ++calls; return StandIn(k); };
+  CohesionRunner runner = [&](double k) {
+    ++calls;
+    return StandIn(k);
+  };
   CohesionFitOptions o;
   o.max_runs = 20;
   const CohesionFitResult r = FitCohesionDirect(runner, TargetAt(1.7e6), o);
@@ -64,7 +70,10 @@ TEST(CohesionFit, DirectSearchRecoversKnownK) {
 
 TEST(CohesionFit, BudgetIsHardAndRunsAreCached) {
   int calls = 0;
-  CohesionRunner runner = [&](double k) { ++calls; return StandIn(k); };
+  CohesionRunner runner = [&](double k) {
+    ++calls;
+    return StandIn(k);
+  };
   CohesionFitOptions o;
   o.max_runs = 5;
   const CohesionFitResult r = FitCohesionDirect(runner, TargetAt(1.7e6), o);
@@ -124,10 +133,12 @@ TEST(CohesionFit, CachePoolsReplicateScatterAndTargetWidensByIt) {
     return r;
   };
   CachedCohesionRunner cached(runner, 5);
-  EXPECT_NEAR(cached.Run(1e4).mass_flow_bulk_stderr, 1e-4 / std::sqrt(3.0), 1e-18);  // one evaluation: itself
+  EXPECT_NEAR(cached.Run(1e4).mass_flow_bulk_stderr, 1e-4 / std::sqrt(3.0),
+              1e-18);  // one evaluation: itself
   cached.Run(2e4);
   const double pooled = std::sqrt(0.5 * (1e-8 + 9e-8));
-  for (const auto& r : cached.History()) EXPECT_NEAR(r.mass_flow_bulk_stderr, pooled / std::sqrt(3.0), 1e-15);
+  for (const auto& r : cached.History())
+    EXPECT_NEAR(r.mass_flow_bulk_stderr, pooled / std::sqrt(3.0), 1e-15);
   CachedCohesionRunner unpooled(runner, 5, false);
   unpooled.Run(1e4);
   EXPECT_NEAR(unpooled.Run(2e4).mass_flow_bulk_stderr, 3e-4 / std::sqrt(3.0), 1e-18);
@@ -137,7 +148,8 @@ TEST(CohesionFit, CachePoolsReplicateScatterAndTargetWidensByIt) {
   target.mass_flow_bulk_sigma = 1e-5;  // two or three curves can agree by chance
   EXPECT_EQ(target.WidenedBy(cached.History()).mass_flow_bulk_sigma, 1e-5);  // curves = 0: as given
   target.curves = 3;
-  EXPECT_NEAR(target.WidenedBy(cached.History()).mass_flow_bulk_sigma, pooled / std::sqrt(3.0), 1e-15);
+  EXPECT_NEAR(target.WidenedBy(cached.History()).mass_flow_bulk_sigma, pooled / std::sqrt(3.0),
+              1e-15);
   target.mass_flow_bulk_sigma = 1e-3;
   EXPECT_EQ(target.WidenedBy(cached.History()).mass_flow_bulk_sigma, 1e-3);  // never narrowed
 }
@@ -214,8 +226,9 @@ void ExpectCoverage(bool pool, bool widen, int* one_out, int* two_out) {
     two += r.k_interval_2sigma[0] <= k_true && k_true <= r.k_interval_2sigma[1] ? 1 : 0;
     mean_sigma += r.log_k_stderr / trials;
   }
-  std::cout << "[ cover  ] pool " << pool << " widen " << widen << ": within 1 sigma " << one << ", 2 sigma "
-            << two << " of " << trials << "; mean sigma(ln k) " << mean_sigma << "\n";
+  std::cout << "[ cover  ] pool " << pool << " widen " << widen << ": within 1 sigma " << one
+            << ", 2 sigma " << two << " of " << trials << "; mean sigma(ln k) " << mean_sigma
+            << "\n";
   *one_out = one;
   *two_out = two;
 }

@@ -64,7 +64,8 @@ TEST(DischargeRate, StandardErrorCoversTheTrueRate) {
 }
 
 TEST(DischargeRate, ReadsTimeseriesColumnsAndUnits) {
-  const std::string path = Write("silo_discharge_a.csv", "t,discharged_mass\nms,g\n0,0\n10,0.05\n20,0.1\n");
+  const std::string path =
+      Write("silo_discharge_a.csv", "t,discharged_mass\nms,g\n0,0\n10,0.05\n20,0.1\n");
   const DischargeCurve c = ReadDischargeCurve(path);
   ASSERT_EQ(c.t.size(), 3u);
   EXPECT_DOUBLE_EQ(c.t[2], 0.02);
@@ -72,7 +73,8 @@ TEST(DischargeRate, ReadsTimeseriesColumnsAndUnits) {
 }
 
 TEST(DischargeRate, RejectsBadFilesAndDegenerateCurves) {
-  const std::string decreasing = Write("silo_discharge_b.csv", "t,discharged_mass\n0,0\n0.1,2e-4\n0.2,1e-4\n");
+  const std::string decreasing =
+      Write("silo_discharge_b.csv", "t,discharged_mass\n0,0\n0.1,2e-4\n0.2,1e-4\n");
   try {
     ReadDischargeCurve(decreasing);
     FAIL() << "a decreasing cumulative mass was accepted";
@@ -88,7 +90,7 @@ TEST(DischargeRate, RejectsBadFilesAndDegenerateCurves) {
   DischargeCurve nothing{"flat", {0, 0.1, 0.2, 0.3, 0.4}, {0, 0, 0, 0, 0}};
   EXPECT_THROW(BulkMassFlow(nothing), CalibrationError);  // arched from the start: no rate
   DischargeCurve coarse{"coarse", {0, 0.1, 0.2}, {0, 5e-4, 1e-3}};
-  EXPECT_THROW(BulkMassFlow(coarse), CalibrationError);   // one sample in the window
+  EXPECT_THROW(BulkMassFlow(coarse), CalibrationError);  // one sample in the window
   EXPECT_THROW(BulkMassFlow(Ramp(0, 1), 0.7, 0.2), InvalidParameters);
 }
 

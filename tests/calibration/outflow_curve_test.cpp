@@ -15,7 +15,8 @@ namespace {
 using testing::Write;
 
 TEST(OutflowCurve, ReadsDemTimeseriesColumnsAndWindow) {
-  const std::string path = Write("silo_curve_a.csv", "t,v_outlet,mass_flow\n0,0,0\n0.1,0.2,1\n0.2,0.3,1\n");
+  const std::string path =
+      Write("silo_curve_a.csv", "t,v_outlet,mass_flow\n0,0,0\n0.1,0.2,1\n0.2,0.3,1\n");
   CurveColumns c;
   c.t_max = 0.15;
   const OutflowCurveData d = ReadOutflowCurve(path, c);
@@ -37,8 +38,10 @@ TEST(OutflowCurve, RejectsUnknownUnitsNaNMissingColumnsAndDisorder) {
   CurveColumns c;
   c.time_column = "time";
   c.velocity_column = "vel";
-  EXPECT_THROW(ReadOutflowCurve(Write("silo_curve_c.csv", "time,vel\nh,m/s\n1,2\n"), c), InputError);
-  EXPECT_THROW(ReadOutflowCurve(Write("silo_curve_d.csv", "time,vel\n0,1\n1,nan\n"), c), InputError);
+  EXPECT_THROW(ReadOutflowCurve(Write("silo_curve_c.csv", "time,vel\nh,m/s\n1,2\n"), c),
+               InputError);
+  EXPECT_THROW(ReadOutflowCurve(Write("silo_curve_d.csv", "time,vel\n0,1\n1,nan\n"), c),
+               InputError);
   EXPECT_THROW(ReadOutflowCurve(Write("silo_curve_e.csv", "t,v\n0,1\n"), c), InputError);
   try {
     ReadOutflowCurve(Write("silo_curve_f.csv", "time,vel\n0,1\n0.2,1\n0.1,1\n"), c);

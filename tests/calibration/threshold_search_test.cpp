@@ -126,7 +126,9 @@ TEST(ThresholdSearch, RejectsBadInput) {
   EXPECT_TRUE(ThresholdSearchOptions{}.IsValid(nullptr));
   std::vector<ThresholdBracket> ok{{0.0, 1.0, true, {}, 0}};
   o.points_per_round = 1;
-  auto short_batch = [](const std::vector<std::pair<std::size_t, double>>&) { return std::vector<bool>{}; };
+  auto short_batch = [](const std::vector<std::pair<std::size_t, double>>&) {
+    return std::vector<bool>{};
+  };
   EXPECT_THROW(RefineThresholds(ok, o, short_batch), CalibrationError);
 }
 

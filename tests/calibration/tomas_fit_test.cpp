@@ -75,8 +75,8 @@ TEST(TomasFit, StandardErrorsHaveNominalCoverage) {
     t76_in += std::abs(fit.t76 - 0.06) <= fit.t76_stderr;
     bmin_in += std::abs(fit.b_min - 0.003) <= fit.b_min_stderr;
   }
-  std::cout << "[ cover  ] within one standard error: t76 " << t76_in << "/" << replicates << ", b_min "
-            << bmin_in << "/" << replicates << "\n";
+  std::cout << "[ cover  ] within one standard error: t76 " << t76_in << "/" << replicates
+            << ", b_min " << bmin_in << "/" << replicates << "\n";
   EXPECT_GE(t76_in, 0.58 * replicates);
   EXPECT_LE(t76_in, 0.78 * replicates);
   EXPECT_GE(bmin_in, 0.58 * replicates);
@@ -136,8 +136,8 @@ TEST(TomasFit, FitsTheDragRateToo) {
   const TomasFitResult fit = FitTomas(data, base, options);
   ASSERT_EQ(fit.names.size(), 3u);
   EXPECT_NEAR(fit.drag_scale, 3.0, 2.5 * fit.drag_scale_stderr);
-  EXPECT_NEAR(fit.drag_rate_K, 3.0 * tomas::BuildRateEquation(base).K, 2.5 * fit.drag_scale_stderr *
-                                                                         tomas::BuildRateEquation(base).K);
+  EXPECT_NEAR(fit.drag_rate_K, 3.0 * tomas::BuildRateEquation(base).K,
+              2.5 * fit.drag_scale_stderr * tomas::BuildRateEquation(base).K);
 }
 
 TEST(TomasFit, CostFunctionGradientsMatchNumericalDerivatives) {
@@ -147,20 +147,23 @@ TEST(TomasFit, CostFunctionGradientsMatchNumericalDerivatives) {
   detail::ModelConstants c;
   c.t76_scale = 0.05;
   c.unit_drag_K = 3.2;
-  std::unique_ptr<ceres::CostFunction> closed(detail::ClosedFormResidual::Create(c, 0.07, 0.3, 0.01));
+  std::unique_ptr<ceres::CostFunction> closed(
+      detail::ClosedFormResidual::Create(c, 0.07, 0.3, 0.01));
   double x_t76 = 1.2, x_bmin = 0.1, x_drag = 1.3;
   std::vector<double*> params = {&x_t76, &x_bmin, &x_drag};
   ceres::NumericDiffOptions nd;
   nd.ridders_relative_initial_step_size = 1e-3;  // Ridders widens this 32x: stay in b_min >= 0
   ceres::GradientChecker::ProbeResults results;
   const std::vector<const ceres::Manifold*>* kNoManifolds = nullptr;
-  EXPECT_TRUE(ceres::GradientChecker(closed.get(), kNoManifolds, nd).Probe(params.data(), 1e-6, &results))
+  EXPECT_TRUE(
+      ceres::GradientChecker(closed.get(), kNoManifolds, nd).Probe(params.data(), 1e-6, &results))
       << results.error_log;
 
   OutflowParameters base;
   base.drag = DragLaw::kKaskas;
   c.unit_drag_K = tomas::BuildRateEquation(base).K;
-  auto cache = std::make_shared<detail::OdeCurveCache>(base, std::vector<double>{0.02, 0.07, 0.3}, c);
+  auto cache =
+      std::make_shared<detail::OdeCurveCache>(base, std::vector<double>{0.02, 0.07, 0.3}, c);
   for (std::size_t i = 0; i < 3; ++i) {
     detail::OdeResidual ode(cache, i, 0.3, 0.01);
     EXPECT_TRUE(ceres::GradientChecker(&ode, kNoManifolds, nd).Probe(params.data(), 1e-4, &results))

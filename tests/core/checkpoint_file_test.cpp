@@ -18,7 +18,8 @@ std::string TempPath(const std::string& name) {
 
 TEST(Checkpoint, RoundTripsBitForBit) {
   CheckpointFile f;
-  const std::vector<double> x = {0.1, -0.0, 1e-300, std::numeric_limits<double>::denorm_min(), 3.141592653589793};
+  const std::vector<double> x = {0.1, -0.0, 1e-300, std::numeric_limits<double>::denorm_min(),
+                                 3.141592653589793};
   const std::vector<std::uint32_t> ids = {7, 3, 99};
   f.PutDoubles("x", x);
   f.PutU32("id", ids);
@@ -30,7 +31,8 @@ TEST(Checkpoint, RoundTripsBitForBit) {
   const CheckpointFile g = CheckpointFile::Read(path);
   const auto y = g.Doubles("x");
   ASSERT_EQ(y.size(), x.size());
-  for (std::size_t i = 0; i < x.size(); ++i) EXPECT_EQ(std::memcmp(&x[i], &y[i], sizeof(double)), 0);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    EXPECT_EQ(std::memcmp(&x[i], &y[i], sizeof(double)), 0);
   EXPECT_EQ(g.U32("id"), ids);
   EXPECT_EQ(g.U64("step")[0], 123456789012ULL);
   EXPECT_EQ(g.String("scene"), "outlet = 0.02\n");

@@ -34,14 +34,16 @@ TEST(Csv, RejectsNanRaggedRowsAndMissingColumn) {
 }
 
 TEST(Csv, WriterRoundTripsFullPrecisionAtomically) {
-  const std::string path = (std::filesystem::temp_directory_path() / "silo_csv_test/x.csv").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "silo_csv_test/x.csv").string();
   CsvWriter w({"a", "b"});
   w.AddRow({0.1234567890123, -2e-300});
   w.Write(path);
   const auto t = CsvTable::Read(path);
   EXPECT_NEAR(t.rows[0][0], 0.1234567890123, 1e-10);
   EXPECT_THROW(w.AddRow({1.0}), Error);
-  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(path).parent_path()))
+  for (const auto& e :
+       std::filesystem::directory_iterator(std::filesystem::path(path).parent_path()))
     EXPECT_EQ(e.path().filename(), "x.csv") << "temporary file left behind";
 }
 

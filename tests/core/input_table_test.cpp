@@ -6,8 +6,8 @@ namespace silo {
 namespace {
 
 TEST(InputTable, ReadsValuesAndRejectsUnknownKeyWithLine) {
-  const auto t = InputTable::ParseString("a = 1.5\nb = 2\n[sub]\nname = \"x\"\ncohesion_energy_densty = 3\n",
-                                         "scene.toml");
+  const auto t = InputTable::ParseString(
+      "a = 1.5\nb = 2\n[sub]\nname = \"x\"\ncohesion_energy_densty = 3\n", "scene.toml");
   EXPECT_DOUBLE_EQ(t.GetDouble("a", 0), 1.5);
   EXPECT_DOUBLE_EQ(t.GetDouble("b", 0), 2.0);  // integers are accepted as numbers
   const auto sub = t.RequireTable("sub");
@@ -72,7 +72,8 @@ namespace {
 
 TEST(Units, ParsesQuantitiesAndRejectsWrongDimensions) {
   const auto t = InputTable::ParseString(
-      "b = \"20 mm\"\nE = \"3 GPa\"\neta = \"17.1 uPa s\"\nplain = 0.5\nbad = \"20 kg\"\n", "s.toml");
+      "b = \"20 mm\"\nE = \"3 GPa\"\neta = \"17.1 uPa s\"\nplain = 0.5\nbad = \"20 kg\"\n",
+      "s.toml");
   EXPECT_DOUBLE_EQ(ReadQuantity(t, "b", Dimension::kLength, 0), 0.02);
   EXPECT_DOUBLE_EQ(ReadQuantity(t, "E", Dimension::kPressure, 0), 3e9);
   EXPECT_NEAR(ReadQuantity(t, "eta", Dimension::kViscosity, 0), 17.1e-6, 1e-18);

@@ -27,11 +27,12 @@ TEST(ArchingCalibration, KnownKGivesABracketWhoseCalibrationRecoversIt) {
   std::filesystem::remove_all(root);
   std::filesystem::create_directories(root);
   const std::string study_path = (root / "tiny.toml").string();
-  std::ofstream(study_path) << "name = \"tiny\"\nscene = \"" << kScene << "\"\njobs = 2\n"
-                            << "[[case]]\nname = \"known\"\ncohesion_energy_density = " << k_true
-                            << "\ndischarge = false\n[bmin]\ncases = [\"known\"]\nlower_fraction = 0.5\n"
-                            << "iterations = 2\nscale = \"log\"\nfill_height_factor = 1.5\n"
-                            << "no_flow_hold = 0.03\nmax_time = 0.08\n";
+  std::ofstream(study_path)
+      << "name = \"tiny\"\nscene = \"" << kScene << "\"\njobs = 2\n"
+      << "[[case]]\nname = \"known\"\ncohesion_energy_density = " << k_true
+      << "\ndischarge = false\n[bmin]\ncases = [\"known\"]\nlower_fraction = 0.5\n"
+      << "iterations = 2\nscale = \"log\"\nfill_height_factor = 1.5\n"
+      << "no_flow_hold = 0.03\nmax_time = 0.08\n";
   const Study study = ReadStudy(study_path);
   const std::string out = (root / "study").string();
   const StudyResult reduction = RunStudy(study, out, false);

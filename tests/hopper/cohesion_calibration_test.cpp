@@ -22,7 +22,8 @@ std::string Write(const std::string& text) {
   const fs::path dir = fs::temp_directory_path() / "silo_cohesion_calibration_test";
   fs::create_directories(dir);
   const fs::path path = dir / "study.toml";
-  std::ofstream(path) << "scene = \"" << kSource << "/studies/scenes/small_free_flowing.toml\"\n" << text;
+  std::ofstream(path) << "scene = \"" << kSource << "/studies/scenes/small_free_flowing.toml\"\n"
+                      << text;
   return path.string();
 }
 
@@ -49,7 +50,8 @@ TEST(CohesionCalibrationStudy, ShippedStudyAndItsKeys) {
 TEST(CohesionCalibrationStudy, BadFilesNameTheKeyAndTheRule) {
   const std::string unknown = ErrorOf("match = \"t76,speed\"\n");
   EXPECT_NE(unknown.find("match"), std::string::npos) << unknown;
-  EXPECT_NE(unknown.find("mass_flow_bulk"), std::string::npos) << unknown;  // the names come from the one list
+  EXPECT_NE(unknown.find("mass_flow_bulk"), std::string::npos)
+      << unknown;  // the names come from the one list
   EXPECT_NE(ErrorOf("max_runs = 6\nreplicates = 2\n").find("max_runs"), std::string::npos);
   EXPECT_NE(ErrorOf("target_porosity = 1.2\n").find("target_porosity"), std::string::npos);
   EXPECT_NE(ErrorOf("bulk_lower = 0.8\n").find("bulk_lower"), std::string::npos);
@@ -81,7 +83,8 @@ TEST(CohesionCalibrationStudy, TargetFromACurveAndGivenValues) {
     EXPECT_NE(std::string(e.what()).find("--target-mass-flow"), std::string::npos) << e.what();
   }
   std::string json;
-  const calibration::CohesionTarget t = BuildCohesionTarget(s, scene, {curve}, 0.05, std::nullopt, &json);
+  const calibration::CohesionTarget t =
+      BuildCohesionTarget(s, scene, {curve}, 0.05, std::nullopt, &json);
   ASSERT_TRUE(t.t76.has_value());
   EXPECT_GT(*t.t76, 0.0);
   EXPECT_GE(t.t76_sigma, 0.02 * *t.t76);  // the relative floor

@@ -21,7 +21,8 @@ long CachedRuns(const std::filesystem::path& cache) {
 }
 
 TEST(CohesionRunner, ReplicatesUseDistinctSeedsAndAverage) {
-  HopperScene scene = ReadScene(std::string(SILO_SOURCE_DIR) + "/studies/scenes/small_free_flowing.toml");
+  HopperScene scene =
+      ReadScene(std::string(SILO_SOURCE_DIR) + "/studies/scenes/small_free_flowing.toml");
   scene.fill.count = 600;  // a short discharge: ~2 s of wall time per run here
   const auto cache = std::filesystem::temp_directory_path() / "silo_cohesion_runner_test";
   std::filesystem::remove_all(cache);
@@ -44,7 +45,8 @@ TEST(CohesionRunner, ReplicatesUseDistinctSeedsAndAverage) {
   EXPECT_EQ(again.mass_flow_bulk, r.mass_flow_bulk);
   EXPECT_EQ(again.mass_flow_bulk_stderr, r.mass_flow_bulk_stderr);
   EXPECT_EQ(CachedRuns(cache), 2);
-  EXPECT_THROW(MakeDemCohesionRunner(scene, CohesionRunnerOptions{.replicates = 0}), InvalidParameters);
+  EXPECT_THROW(MakeDemCohesionRunner(scene, CohesionRunnerOptions{.replicates = 0}),
+               InvalidParameters);
 }
 
 }  // namespace

@@ -66,12 +66,16 @@ std::string With(const std::string& section, const std::string& key, const std::
   const std::size_t at = text.find("\n[" + section + "]");
   const std::size_t end = text.find("\n[", at + 1);
   std::string body = text.substr(at, end == std::string::npos ? std::string::npos : end - at);
-  if (std::regex_search(body, line)) body = std::regex_replace(body, line, "\n" + key + " = " + value);
-  else body += "\n" + key + " = " + value;
+  if (std::regex_search(body, line))
+    body = std::regex_replace(body, line, "\n" + key + " = " + value);
+  else
+    body += "\n" + key + " = " + value;
   return text.substr(0, at) + body + (end == std::string::npos ? "" : text.substr(end));
 }
 
-HopperScene Parse(const std::string& text) { return ReadScene(InputTable::ParseString(text, "tiny.toml")); }
+HopperScene Parse(const std::string& text) {
+  return ReadScene(InputTable::ParseString(text, "tiny.toml"));
+}
 
 // The scene is refused while read, naming `key` and a rule containing `rule`.
 void ExpectRefused(const std::string& text, const std::string& key, const std::string& rule) {
@@ -92,18 +96,22 @@ TEST(Hardening, ScenesThatNeverEndAreRefusedWithTheirReason) {
   ExpectRefused(With("output", "checkpoint_interval", "1e-20"), "checkpoint_interval", ">= 1e-6 s");
   ExpectRefused(With("particles", "diameter", "1e-308"), "diameter", ">= 1e-6 m");
   std::string slot = With("hopper", "shape", "\"slot\"");
-  slot = std::regex_replace(slot, std::regex("outlet_diameter = [^\n]*"), "outlet_width = \"6 mm\"\ndepth = \"4 mm\"");
+  slot = std::regex_replace(slot, std::regex("outlet_diameter = [^\n]*"),
+                            "outlet_width = \"6 mm\"\ndepth = \"4 mm\"");
   EXPECT_NO_THROW(Parse(slot));
-  ExpectRefused(std::regex_replace(slot, std::regex("diameter = \"1 mm\""), "diameter = 1e-308"), "diameter",
-                ">= 1e-6 m");
-  ExpectRefused(std::regex_replace(slot, std::regex("outlet_width = \"6 mm\""), "outlet_width = 1e308"),
-                "outlet_width", "<= 1000 m");
+  ExpectRefused(std::regex_replace(slot, std::regex("diameter = \"1 mm\""), "diameter = 1e-308"),
+                "diameter", ">= 1e-6 m");
+  ExpectRefused(
+      std::regex_replace(slot, std::regex("outlet_width = \"6 mm\""), "outlet_width = 1e308"),
+      "outlet_width", "<= 1000 m");
   ExpectRefused(With("hopper", "cone_height", "1e19"), "cone_height", "<= 1000 m");
   ExpectRefused(With("hopper", "cylinder_height", "1e308"), "cylinder_height", "<= 1000 m");
-  ExpectRefused(With("hopper", "cylinder_height", "\"20 m\""), "cylinder_height", "1e4 particle diameters");
+  ExpectRefused(With("hopper", "cylinder_height", "\"20 m\""), "cylinder_height",
+                "1e4 particle diameters");
   ExpectRefused(With("time", "step_fraction", "1e-308"), "step_fraction", ">= 1e-4");
   ExpectRefused(With("output", "timeseries_interval", "1e20"), "timeseries_interval", "max_time");
-  ExpectRefused(With("output", "snapshot_interval", "1e-20"), "snapshot_interval", ">= timeseries_interval");
+  ExpectRefused(With("output", "snapshot_interval", "1e-20"), "snapshot_interval",
+                ">= timeseries_interval");
 }
 
 TEST(Hardening, NumbersOutOfRangeAreRefusedBeforeNarrowing) {
@@ -111,16 +119,19 @@ TEST(Hardening, NumbersOutOfRangeAreRefusedBeforeNarrowing) {
   ExpectRefused(With("fill", "count", "4294967296"), "count", "[1, 1000000000]");
   ExpectRefused(With("fill", "seed", "-1"), "seed", "[0, ");
   // Overflow in SI units says "not finite", not "must be > 0".
-  ExpectRefused(std::regex_replace(kTiny, std::regex("youngs_modulus = \"10 MPa\""), "youngs_modulus = \"1e300 GPa\""),
+  ExpectRefused(std::regex_replace(kTiny, std::regex("youngs_modulus = \"10 MPa\""),
+                                   "youngs_modulus = \"1e300 GPa\""),
                 "youngs_modulus", "not finite");
   ExpectRefused(With("discharge", "max_time", "inf"), "max_time", "not finite");
   ExpectRefused(With("discharge", "max_time", "nan"), "max_time", "not finite");
   // A 2 MB value gives a short message.
-  ExpectRefused(With("hopper", "wall_material", "\"" + std::string(2'000'000, 'w') + "\""), "wall_material", "names no");
+  ExpectRefused(With("hopper", "wall_material", "\"" + std::string(2'000'000, 'w') + "\""),
+                "wall_material", "names no");
 }
 
 TEST(Hardening, ACostBeyondTheLimitIsRefusedBeforeTheFill) {
-  const HopperScene scene = Parse(std::regex_replace(kTiny, std::regex("step_fraction = 0.15"), "step = 1e-14"));
+  const HopperScene scene =
+      Parse(std::regex_replace(kTiny, std::regex("step_fraction = 0.15"), "step = 1e-14"));
   RunOptions o;
   o.out_dir = testing::OutDir("cost");
   o.progress = false;
@@ -132,7 +143,8 @@ TEST(Hardening, ACostBeyondTheLimitIsRefusedBeforeTheFill) {
     EXPECT_NE(std::string(e.what()).find("--force"), std::string::npos) << e.what();
   }
   // With force the limit is lifted (the model is built; not run here).
-  EXPECT_NO_THROW(BuildHopper(scene, 1, "", BuildLimits{std::numeric_limits<double>::infinity(), nullptr}));
+  EXPECT_NO_THROW(
+      BuildHopper(scene, 1, "", BuildLimits{std::numeric_limits<double>::infinity(), nullptr}));
 }
 
 TEST(Hardening, AStopDuringTheFillEndsCleanly) {
@@ -142,9 +154,11 @@ TEST(Hardening, AStopDuringTheFillEndsCleanly) {
 }
 
 TEST(Hardening, WallValuesApplyWhenTheWallsShareTheParticleMaterial) {
-  std::string text = std::regex_replace(kTiny, std::regex("wall_material = \"wall\""), "wall_material = \"particle\"");
-  text = std::regex_replace(text, std::regex("cohesion_model = \"none\""),
-                            "cohesion_model = \"none\"\n[contact.wall]\nfriction = 0.1\nrestitution = 0.3");
+  std::string text = std::regex_replace(kTiny, std::regex("wall_material = \"wall\""),
+                                        "wall_material = \"particle\"");
+  text = std::regex_replace(
+      text, std::regex("cohesion_model = \"none\""),
+      "cohesion_model = \"none\"\n[contact.wall]\nfriction = 0.1\nrestitution = 0.3");
   const HopperScene scene = Parse(text);
   const HopperModel model = BuildHopper(scene, 1);
   const dem::Simulation& sim = *model.simulation;
@@ -200,10 +214,10 @@ std::string* RunCheckpoint::dir_ = nullptr;
 CheckpointFile* RunCheckpoint::good_ = nullptr;
 
 // The run's scalar fields in the order of the old positional "run.scalars" array.
-const char* const kScalarNames[] = {"phase",         "settled",        "settle_time",     "settle_steps",
-                                    "t_open",        "initial_mass",   "removed_before",  "next_checkpoint",
-                                    "next_field",    "next_snapshot",  "snapshot_index",  "wall_time_before",
-                                    "particle_steps", "pending_steps"};
+const char* const kScalarNames[] = {
+    "phase",          "settled",          "settle_time",     "settle_steps", "t_open",
+    "initial_mass",   "removed_before",   "next_checkpoint", "next_field",   "next_snapshot",
+    "snapshot_index", "wall_time_before", "particle_steps",  "pending_steps"};
 
 // The good checkpoint as an older build wrote it: the scalars in one positional array.
 void ToPositionalScalars(CheckpointFile& f, std::size_t count = std::size(kScalarNames)) {
@@ -219,12 +233,13 @@ void ToPositionalScalars(CheckpointFile& f, std::size_t count = std::size(kScala
 TEST_F(RunCheckpoint, WrongContentIsRefusedNamingTheSection) {
   ASSERT_GT(good_->Doubles("run.ts").size(), 2u);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  ExpectRefused("run.phase", [](auto& f) { f.PutDouble("run.phase", 7); });                // unknown phase
-  ExpectRefused("run.t_open", [&](auto& f) { f.PutDouble("run.t_open", nan); });           // NaN t_open
+  ExpectRefused("run.phase", [](auto& f) { f.PutDouble("run.phase", 7); });       // unknown phase
+  ExpectRefused("run.t_open", [&](auto& f) { f.PutDouble("run.t_open", nan); });  // NaN t_open
   ExpectRefused("run.next_checkpoint", [](auto& f) { f.PutDouble("run.next_checkpoint", -1); });
-  ExpectRefused("run.next_field", [](auto& f) { f.PutDouble("run.next_field", 1e9); });    // past field_times
+  ExpectRefused("run.next_field",
+                [](auto& f) { f.PutDouble("run.next_field", 1e9); });  // past field_times
   ExpectRefused("run.pending_steps", [](auto& f) { f.PutDouble("run.pending_steps", 1e12); });
-  ExpectRefused("run.settled", [](auto& f) { f.Remove("run.settled"); });                   // missing field
+  ExpectRefused("run.settled", [](auto& f) { f.Remove("run.settled"); });  // missing field
   // The positional array of older checkpoints: checked the same way, naming it.
   ExpectRefused("run.scalars", [](auto& f) {
     ToPositionalScalars(f);
@@ -243,10 +258,14 @@ TEST_F(RunCheckpoint, WrongContentIsRefusedNamingTheSection) {
     v.pop_back();
     f.PutDoubles("run.v_out", v);
   });
-  ExpectRefused("run.profile_sum", [](auto& f) { f.PutDoubles("run.profile_sum", std::vector<double>{1.0}); });
-  ExpectRefused("run.crossed", [](auto& f) { f.PutU32("run.crossed", std::vector<std::uint32_t>{1000000}); });
+  ExpectRefused("run.profile_sum",
+                [](auto& f) { f.PutDoubles("run.profile_sum", std::vector<double>{1.0}); });
+  ExpectRefused("run.crossed",
+                [](auto& f) { f.PutU32("run.crossed", std::vector<std::uint32_t>{1000000}); });
   ExpectRefused("run.pvd_files", [](auto& f) { f.PutString("run.pvd_files", "a.vtu\nb.vtu\n"); });
-  ExpectRefused("run.no_flow", [](auto& f) { f.PutDoubles("run.no_flow", std::vector<double>{2, 0, 0}); });
+  ExpectRefused("run.no_flow", [](auto& f) {
+    f.PutDoubles("run.no_flow", std::vector<double>{2, 0, 0});
+  });
   ExpectRefused("dem.particles.id", [](auto& f) {
     auto v = f.U32("dem.particles.id");
     v.at(0) = 1000000;
@@ -278,7 +297,8 @@ TEST_F(RunCheckpoint, ACorruptPackingIsRefused) {
   for (const auto& e : std::filesystem::directory_iterator(packings)) packing = e.path();
   ASSERT_FALSE(packing.empty());
   CheckpointFile f = CheckpointFile::Read(packing.string());
-  f.PutDoubles("packing.scalars", std::vector<double>{1, std::numeric_limits<double>::quiet_NaN(), 10});
+  f.PutDoubles("packing.scalars",
+               std::vector<double>{1, std::numeric_limits<double>::quiet_NaN(), 10});
   f.Write(packing.string());
   RunOptions o;
   o.out_dir = (std::filesystem::path(*dir_).parent_path() / "second").string();

@@ -19,7 +19,6 @@ namespace {
 using testing::kScenes;
 using testing::OutDir;
 
-
 TEST(HopperRun, FreeFlowingHopperDischargesInsideTheBeverlooBand) {
   const HopperScene scene = ReadScene(kScenes + "small_free_flowing.toml");
   RunOptions options;
@@ -51,16 +50,19 @@ TEST(HopperRun, FreeFlowingHopperDischargesInsideTheBeverlooBand) {
   // Mass is conserved to the particle: inserted = left in the domain + removed by the sink, and
   // everything that left crossed the outlet plane once.
   const auto j = nlohmann::json::parse(ReadFile(options.out_dir + "/summary.json"));
-  EXPECT_NEAR(j["initial_mass"].get<double>(), j["removed_mass"].get<double>() + j["remaining_mass"].get<double>(),
+  EXPECT_NEAR(j["initial_mass"].get<double>(),
+              j["removed_mass"].get<double>() + j["remaining_mass"].get<double>(),
               1e-12 * j["initial_mass"].get<double>());
   EXPECT_GE(j["discharged_mass"].get<double>(), j["removed_mass"].get<double>() - 1e-15);
-  for (const char* key : {"mass_flow_steady", "v_outlet_steady", "outlet_porosity", "t76_measured", "arched",
-                          "particles", "steps", "wall_time_s", "particle_steps_per_second"})
+  for (const char* key :
+       {"mass_flow_steady", "v_outlet_steady", "outlet_porosity", "t76_measured", "arched",
+        "particles", "steps", "wall_time_s", "particle_steps_per_second"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_GT(j["derived"]["rayleigh_time"].get<double>(), 0);
 
   const CsvTable ts = CsvTable::Read(options.out_dir + "/timeseries.csv");
-  for (const char* c : {"t", "v_outlet", "mass_flow", "discharged_mass", "particles_left", "outlet_solid_fraction"})
+  for (const char* c :
+       {"t", "v_outlet", "mass_flow", "discharged_mass", "particles_left", "outlet_solid_fraction"})
     EXPECT_NO_THROW(ts.Column(c)) << c;
   const auto left = ts.ColumnValues("particles_left");
   const auto discharged = ts.ColumnValues("discharged_mass");
@@ -95,7 +97,8 @@ TEST(HopperRun, SettledPackingIsReusedByARunWithTheSameFill) {
   EXPECT_FALSE(a["packing_reused"].get<bool>());
   EXPECT_TRUE(b["packing_reused"].get<bool>());
   EXPECT_EQ(a["settle_steps"], b["settle_steps"]);
-  EXPECT_EQ(ReadFile(first.out_dir + "/timeseries.csv"), ReadFile(second.out_dir + "/timeseries.csv"));
+  EXPECT_EQ(ReadFile(first.out_dir + "/timeseries.csv"),
+            ReadFile(second.out_dir + "/timeseries.csv"));
 }
 
 TEST(HopperRun, StronglyCohesiveHopperArches) {

@@ -64,7 +64,8 @@ TEST(OutletReduction, ShortFillRunsFillTwoOutletWidthsAndStopOnceHalfHasLeft) {
   BminSpec full = Spec();
   full.fill_height_factor = 0;
   const HopperScene f = OutletReductionScene(base, 0.012, full);
-  EXPECT_NEAR(f.fill.height - base.fill.height, f.geometry.cone_height - base.geometry.cone_height, 1e-15);
+  EXPECT_NEAR(f.fill.height - base.fill.height, f.geometry.cone_height - base.geometry.cone_height,
+              1e-15);
   EXPECT_EQ(f.discharge.end, DischargeEnd::kStationary);
 }
 
@@ -79,7 +80,8 @@ TEST(OutletReduction, JointBisectionBracketsEveryCase) {
     EXPECT_LE(r[i].arches_at, truth) << r[i].note;
     EXPECT_GE(r[i].flows_at, truth) << r[i].note;
     EXPECT_NEAR(std::log(r[i].flows_at / r[i].arches_at), std::log(5.0) / 32.0, 1e-9);
-    EXPECT_EQ(r[i].runs.size(), 1u + 5u);  // the smallest outlet, then one per round (not the full one)
+    EXPECT_EQ(r[i].runs.size(),
+              1u + 5u);  // the smallest outlet, then one per round (not the full one)
   }
   EXPECT_EQ(hopper.batches, 1 + 5);  // the end checks of both cases, then one batch per round
 }

@@ -17,7 +17,8 @@ using testing::kScenes;
 TEST(SceneIo, ShippedScenesParseAndValidate) {
   for (const auto& entry : std::filesystem::directory_iterator(kScenes)) {
     if (entry.path().extension() != ".toml") continue;
-    // Shear-cell scenes (shear_*.toml) are their own format, read by shear_cell_io (tests/hopper/shear_cell).
+    // Shear-cell scenes (shear_*.toml) are their own format, read by shear_cell_io
+    // (tests/hopper/shear_cell).
     if (entry.path().filename().string().rfind("shear_", 0) == 0) continue;
     EXPECT_NO_THROW(ReadScene(entry.path().string())) << entry.path();
   }
@@ -81,7 +82,8 @@ TEST(SceneIo, MinimalSceneAndShearModulus) {
 }
 
 TEST(SceneIo, UnknownKeyIsRejectedWithItsLine) {
-  const InputError e = ErrorOf(Replace(kMinimal, "[fill]\n", "[fill]\ncohesion_energy_densty = 1e6\n"));
+  const InputError e =
+      ErrorOf(Replace(kMinimal, "[fill]\n", "[fill]\ncohesion_energy_densty = 1e6\n"));
   EXPECT_EQ(e.key(), "fill.cohesion_energy_densty");
   EXPECT_EQ(e.where().line, 20);
   EXPECT_NE(std::string(e.what()).find("bad.toml:20"), std::string::npos) << e.what();
@@ -104,7 +106,8 @@ TEST(SceneIo, NegativeAngleAndOtherRangesAreRejected) {
   InputError e = ErrorOf(Replace(kMinimal, "half_angle = 10", "half_angle = -5"));
   EXPECT_EQ(e.key(), "hopper.half_angle");
   EXPECT_NE(e.rule().find("(0, 90)"), std::string::npos);
-  e = ErrorOf(Replace(kMinimal, "youngs_modulus = 3e9\npoisson_ratio = 0.3", "youngs_modulus = 3e9\npoisson_ratio = 0.5"));
+  e = ErrorOf(Replace(kMinimal, "youngs_modulus = 3e9\npoisson_ratio = 0.3",
+                      "youngs_modulus = 3e9\npoisson_ratio = 0.5"));
   EXPECT_EQ(e.key(), "material[1].poisson_ratio");
   e = ErrorOf(Replace(kMinimal, "count = 100", "count = -3"));
   EXPECT_EQ(e.key(), "fill.count");
@@ -118,32 +121,37 @@ TEST(SceneIo, NegativeAngleAndOtherRangesAreRejected) {
 // periodic box (3.75 largest diameters); a cone takes neither depth nor outlet_width. Each error
 // names the file, the line and the key, and says the rule.
 TEST(SceneIo, SlotSceneAndItsErrors) {
-  const std::string slot = Replace(kMinimal, "[hopper]\noutlet_diameter = \"20 mm\"\n",
-                                   "[hopper]\nshape = \"slot\"\noutlet_width = \"20 mm\"\ndepth = \"3 mm\"\n");
+  const std::string slot =
+      Replace(kMinimal, "[hopper]\noutlet_diameter = \"20 mm\"\n",
+              "[hopper]\nshape = \"slot\"\noutlet_width = \"20 mm\"\ndepth = \"3 mm\"\n");
   const HopperScene s = ReadScene(InputTable::ParseString(slot, "slot.toml"));
   EXPECT_TRUE(s.geometry.IsSlot());
   EXPECT_DOUBLE_EQ(s.geometry.outlet_diameter, 0.02);
   EXPECT_DOUBLE_EQ(s.geometry.depth, 0.003);
   EXPECT_NE(DescribeScene(s).find("depth = 0.003"), std::string::npos);
   // outlet_diameter is accepted as the slot width too.
-  EXPECT_DOUBLE_EQ(ReadScene(InputTable::ParseString(Replace(slot, "outlet_width", "outlet_diameter"), "s.toml"))
-                       .geometry.outlet_diameter,
-                   0.02);
+  EXPECT_DOUBLE_EQ(
+      ReadScene(InputTable::ParseString(Replace(slot, "outlet_width", "outlet_diameter"), "s.toml"))
+          .geometry.outlet_diameter,
+      0.02);
 
-  InputError e = ErrorOf(Replace(kMinimal, "cone_height = 0.03", "cone_height = 0.03\ndepth = \"6 mm\""));
+  InputError e =
+      ErrorOf(Replace(kMinimal, "cone_height = 0.03", "cone_height = 0.03\ndepth = \"6 mm\""));
   EXPECT_EQ(e.key(), "hopper.depth");
   EXPECT_EQ(e.where().line, 6);
   EXPECT_NE(e.rule().find("only for shape = \"slot\""), std::string::npos) << e.what();
   EXPECT_NE(std::string(e.what()).find("bad.toml:6"), std::string::npos) << e.what();
 
-  e = ErrorOf(Replace(slot, "depth = \"3 mm\"", "depth = \"1.5 mm\""));  // d = 0.5 mm: needs 1.875 mm
+  e = ErrorOf(
+      Replace(slot, "depth = \"3 mm\"", "depth = \"1.5 mm\""));  // d = 0.5 mm: needs 1.875 mm
   EXPECT_EQ(e.key(), "hopper.depth");
   EXPECT_EQ(e.where().line, 5);
   EXPECT_NE(e.rule().find("too small"), std::string::npos) << e.what();
   EXPECT_NE(e.rule().find("3.75"), std::string::npos) << e.what();
   EXPECT_NE(e.rule().find("0.001875"), std::string::npos) << e.what();
 
-  e = ErrorOf(Replace(slot, "outlet_width = \"20 mm\"", "outlet_width = \"20 mm\"\noutlet_diameter = \"20 mm\""));
+  e = ErrorOf(Replace(slot, "outlet_width = \"20 mm\"",
+                      "outlet_width = \"20 mm\"\noutlet_diameter = \"20 mm\""));
   EXPECT_EQ(e.key(), "hopper.outlet_width");
   EXPECT_NE(e.rule().find("not both"), std::string::npos) << e.what();
 

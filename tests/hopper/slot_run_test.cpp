@@ -10,9 +10,9 @@
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/constants.hpp"
 #include "silo/core/csv.hpp"
-#include "silo/hopper/scene_variants.hpp"
 #include "silo/hopper/hopper_run.hpp"
 #include "silo/hopper/scene_io.hpp"
+#include "silo/hopper/scene_variants.hpp"
 #include "test_paths.hpp"
 
 namespace silo::hopper {
@@ -20,7 +20,6 @@ namespace {
 
 using testing::kScenes;
 using testing::OutDir;
-
 
 // Plane-flow Beverloo: W / L = C rho_b sqrt(g) (b - k d)^(3/2) [kg/(m s)] for a slot of width b
 // and length L (here the periodic depth: a slice of an infinitely long slot, no end walls).
@@ -37,7 +36,8 @@ TEST(SlotRun, SlotHopperDischargesInsideThePlaneFlowBeverlooBand) {
   const RunSummary s = RunHopper(scene, options);
   ASSERT_TRUE(s.completed) << s.end_reason;
   EXPECT_FALSE(s.arched);
-  ASSERT_TRUE(s.stationary_found);  // a steady stretch of >= 10 samples and a fifth of the discharge
+  ASSERT_TRUE(
+      s.stationary_found);  // a steady stretch of >= 10 samples and a fifth of the discharge
 
   // Band. The slot form of Beverloo's correlation has the exponent 3/2 and C ~ 1.0 for a
   // flat-bottomed slot (Nedderman, Statics and Kinematics of Granular Materials, 1992, ch. 10,
@@ -52,13 +52,15 @@ TEST(SlotRun, SlotHopperDischargesInsideThePlaneFlowBeverlooBand) {
   // A 7 d slot is at the small end of the correlation's range, hence the wide band (x 2.2).
   const double b = scene.geometry.outlet_diameter, d = scene.particles.diameter_min;
   const double rho_p = scene.materials[scene.MaterialIndex(scene.particles.material)].density;
-  const double hopper_factor = std::pow(std::tan(scene.geometry.half_angle) * std::tan(45.0 * M_PI / 180.0), -0.35);
+  const double hopper_factor =
+      std::pow(std::tan(scene.geometry.half_angle) * std::tan(45.0 * M_PI / 180.0), -0.35);
   const double low = PlaneBeverloo(0.95, 2.0, 0.58 * rho_p, b, d);
   const double high = PlaneBeverloo(1.03 * hopper_factor, 1.0, 0.62 * rho_p, b, d);
   const auto j = nlohmann::json::parse(ReadFile(options.out_dir + "/summary.json"));
   const double per_depth = j["mass_flow_per_depth"].get<double>();
-  std::printf("[oracle] slot mass flow per depth %.4g kg/(m s), plane-flow Beverloo band [%.4g, %.4g]\n",
-              per_depth, low, high);
+  std::printf(
+      "[oracle] slot mass flow per depth %.4g kg/(m s), plane-flow Beverloo band [%.4g, %.4g]\n",
+      per_depth, low, high);
   EXPECT_GT(per_depth, low);
   EXPECT_LT(per_depth, high);
   EXPECT_NEAR(per_depth, s.mass_flow_steady / scene.geometry.depth, 1e-12 * per_depth);
@@ -67,7 +69,8 @@ TEST(SlotRun, SlotHopperDischargesInsideThePlaneFlowBeverlooBand) {
 
   // Mass is conserved to the particle: inserted = left in the domain + removed by the sink
   // (periodic along y: nothing leaves sideways), and whatever left crossed the outlet plane.
-  EXPECT_NEAR(j["initial_mass"].get<double>(), j["removed_mass"].get<double>() + j["remaining_mass"].get<double>(),
+  EXPECT_NEAR(j["initial_mass"].get<double>(),
+              j["removed_mass"].get<double>() + j["remaining_mass"].get<double>(),
               1e-12 * j["initial_mass"].get<double>());
   EXPECT_GE(j["discharged_mass"].get<double>(), j["removed_mass"].get<double>() - 1e-15);
   const double particle_mass = rho_p * M_PI / 6.0 * d * d * d;
@@ -75,8 +78,8 @@ TEST(SlotRun, SlotHopperDischargesInsideThePlaneFlowBeverlooBand) {
 
   // The time series has the cone's columns; particles only ever leave.
   const CsvTable ts = CsvTable::Read(options.out_dir + "/timeseries.csv");
-  for (const char* c : {"t", "v_outlet", "mass_flow", "discharged_mass", "particles_left", "outlet_solid_fraction",
-                        "v_mean_axial", "particles_in_zone"})
+  for (const char* c : {"t", "v_outlet", "mass_flow", "discharged_mass", "particles_left",
+                        "outlet_solid_fraction", "v_mean_axial", "particles_in_zone"})
     EXPECT_NO_THROW(ts.Column(c)) << c;
   const auto left = ts.ColumnValues("particles_left");
   for (std::size_t i = 1; i < left.size(); ++i) EXPECT_LE(left[i], left[i - 1]);
@@ -104,7 +107,8 @@ TEST(SlotRun, SceneMapsToTheTomasWedge) {
   EXPECT_DOUBLE_EQ(p.outlet_width, 7e-3);
   EXPECT_DOUBLE_EQ(p.slot_length, 6e-3);
   EXPECT_DOUBLE_EQ(p.hopper_half_angle, 20.0 * M_PI / 180.0);
-  const tomas::OutflowParameters cone = TomasParametersOf(ReadScene(kScenes + "small_free_flowing.toml"), 0.4);
+  const tomas::OutflowParameters cone =
+      TomasParametersOf(ReadScene(kScenes + "small_free_flowing.toml"), 0.4);
   EXPECT_EQ(cone.shape, tomas::HopperShape::kCone);
 }
 

@@ -25,10 +25,12 @@ inline const std::string& ChromiumFlags() {
 /// Chromium calls succeeded. `scratch` is a folder for the profiles and logs.
 inline int RenderInChromium(const std::string& html, const std::string& dom, const std::string& png,
                             const std::string& scratch, int height) {
-  const int a = Shell("timeout 60 chromium " + ChromiumFlags() + scratch + "/profile_dom --dump-dom file://" + html +
-                      " > " + dom + " 2> " + scratch + "/chromium_dom.err");
-  const int b = Shell("timeout 60 chromium " + ChromiumFlags() + scratch + "/profile_png --screenshot=" + png +
-                      " --window-size=1200," + std::to_string(height) + " --hide-scrollbars file://" + html +
+  const int a =
+      Shell("timeout 60 chromium " + ChromiumFlags() + scratch + "/profile_dom --dump-dom file://" +
+            html + " > " + dom + " 2> " + scratch + "/chromium_dom.err");
+  const int b = Shell("timeout 60 chromium " + ChromiumFlags() + scratch +
+                      "/profile_png --screenshot=" + png + " --window-size=1200," +
+                      std::to_string(height) + " --hide-scrollbars file://" + html +
                       " > /dev/null 2> " + scratch + "/chromium_png.err");
   return a != 0 ? a : b;
 }

@@ -208,8 +208,10 @@ TEST(RunReport, RealRunAsAPersonWouldSeeItInChromium) {
 
 TEST(RunReport, SlotRunShowsTheProfileAcrossTheSlotAndPlaneFields) {
   TempDir dir("silo-report-slot");
-  std::string scene_text = ReadFile(std::string(SILO_SOURCE_DIR) + "/studies/scenes/small_slot.toml");
-  scene_text = std::regex_replace(scene_text, std::regex(R"(\nmax_time = [^\n]*)"), "\nmax_time = 0.08");
+  std::string scene_text =
+      ReadFile(std::string(SILO_SOURCE_DIR) + "/studies/scenes/small_slot.toml");
+  scene_text =
+      std::regex_replace(scene_text, std::regex(R"(\nmax_time = [^\n]*)"), "\nmax_time = 0.08");
   ASSERT_NE(scene_text.find("\nmax_time = 0.08"), std::string::npos);
   const std::string scene_path = dir / "small_slot_0.08s.toml";
   WriteFileAtomically(scene_path, scene_text);

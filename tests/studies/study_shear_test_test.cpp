@@ -27,7 +27,8 @@ std::string WriteStudy(const std::string& dir, const std::string& text) {
 }
 
 std::string StudyText(const std::string& shear_section) {
-  return "name = \"shear_step\"\nscene = \"" + kData + "tiny_cohesive.toml\"\n"
+  return "name = \"shear_step\"\nscene = \"" + kData +
+         "tiny_cohesive.toml\"\n"
          "[[case]]\nname = \"sticky\"\ncohesion_energy_density = 2e4\ndischarge = false\n"
          "[[case]]\nname = \"free\"\ncohesion_energy_density = 0\ndischarge = false\n" +
          shear_section;
@@ -36,8 +37,9 @@ std::string StudyText(const std::string& shear_section) {
 TEST(StudyShearTest, RunsOnTheCaseMaterialAndIsCached) {
   const std::string dir = (fs::temp_directory_path() / "silo_study_shear_test").string();
   fs::remove_all(dir);
-  const std::string path = WriteStudy(dir, StudyText("[shear_test]\nscene = \"" + kData +
-                                                     "tiny_shear.toml\"\ncases = [\"sticky\", \"free\"]\n"));
+  const std::string path =
+      WriteStudy(dir, StudyText("[shear_test]\nscene = \"" + kData +
+                                "tiny_shear.toml\"\ncases = [\"sticky\", \"free\"]\n"));
   const Study study = ReadStudy(path);
   ASSERT_TRUE(study.shear_test.has_value());
   const StudyResult first = RunStudy(study, dir + "/out", false);
@@ -67,7 +69,8 @@ TEST(StudyShearTest, RunsOnTheCaseMaterialAndIsCached) {
   ASSERT_TRUE(j.contains("shear_tests"));
   ASSERT_EQ(j.at("shear_tests").size(), 2u);
   EXPECT_EQ(j.at("shear_tests")[0].at("name"), "sticky");
-  EXPECT_TRUE(j.at("shear_tests")[0].contains("b_min_over_b") || j.at("shear_tests")[0].contains("jenike_error"));
+  EXPECT_TRUE(j.at("shear_tests")[0].contains("b_min_over_b") ||
+              j.at("shear_tests")[0].contains("jenike_error"));
 
   const StudyResult second = RunStudy(study, dir + "/out", false);  // served from the cache
   ASSERT_EQ(second.shear_tests.size(), 2u);
@@ -88,12 +91,16 @@ TEST(StudyShearTest, BadSectionsNameTheKey) {
     return std::string("accepted");
   };
   const std::string scene = "scene = \"" + kData + "tiny_shear.toml\"\n";
-  EXPECT_NE(message("[shear_test]\n" + scene + "cases = [\"nope\"]\n").find("nope"), std::string::npos);
-  EXPECT_NE(message("[shear_test]\n" + scene + "cases = [\"free\"]\nseeds = [0]\n").find("seeds"), std::string::npos);
-  EXPECT_NE(message("[shear_test]\n" + scene + "cases = [\"free\"]\narch_factr = \"jenike\"\n").find("arch_factr"),
+  EXPECT_NE(message("[shear_test]\n" + scene + "cases = [\"nope\"]\n").find("nope"),
             std::string::npos);
-  EXPECT_NE(message("[shear_test]\nscene = \"missing.toml\"\ncases = [\"free\"]\n").find("no such file"),
+  EXPECT_NE(message("[shear_test]\n" + scene + "cases = [\"free\"]\nseeds = [0]\n").find("seeds"),
             std::string::npos);
+  EXPECT_NE(message("[shear_test]\n" + scene + "cases = [\"free\"]\narch_factr = \"jenike\"\n")
+                .find("arch_factr"),
+            std::string::npos);
+  EXPECT_NE(
+      message("[shear_test]\nscene = \"missing.toml\"\ncases = [\"free\"]\n").find("no such file"),
+      std::string::npos);
   EXPECT_NE(message("[shear_test]\n" + scene + "cases = []\n").find("cases"), std::string::npos);
 }
 

@@ -3,12 +3,12 @@
 #include "silo/studies/study.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <unistd.h>
 
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/error.hpp"
@@ -23,7 +23,8 @@ const std::string kStudies = std::string(SILO_SOURCE_DIR) + "/studies/";
 
 std::string WriteStudy(const std::string& name, const std::string& text) {
   // One folder per process: worktrees that run the suite at the same time do not share it.
-  const auto dir = std::filesystem::temp_directory_path() / ("silo_study_test_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("silo_study_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto path = dir / name;
   std::ofstream(path) << text;
@@ -61,7 +62,8 @@ TEST(Study, ShippedStudiesParse) {
               v.base.particle_particle.cohesion_energy_density * std::cbrt(100.0), 1e-9);
   // "soft_no_rescale": the soft modulus with the reference's k.
   EXPECT_NEAR(ApplyCase(v.base, v.cases[3]).particle_particle.cohesion_energy_density,
-              ref.particle_particle.cohesion_energy_density, 1e-3 * ref.particle_particle.cohesion_energy_density);
+              ref.particle_particle.cohesion_energy_density,
+              1e-3 * ref.particle_particle.cohesion_energy_density);
   EXPECT_FALSE(ApplyCase(v.base, v.cases[4]).drag);
 }
 
@@ -71,12 +73,15 @@ TEST(Study, OutletReductionKeepsTheConeTopAndAngle) {
   EXPECT_DOUBLE_EQ(s.geometry.outlet_diameter, 0.005);
   EXPECT_DOUBLE_EQ(s.geometry.half_angle, base.geometry.half_angle);
   EXPECT_NEAR(s.geometry.TopRadius(), base.geometry.TopRadius(), 1e-15);
-  EXPECT_NEAR(s.fill.height - base.fill.height, s.geometry.cone_height - base.geometry.cone_height, 1e-15);
+  EXPECT_NEAR(s.fill.height - base.fill.height, s.geometry.cone_height - base.geometry.cone_height,
+              1e-15);
 }
 
 TEST(Study, BadStudiesNameTheKey) {
   const std::string scene = "scene = \"" + kStudies + "scenes/small_free_flowing.toml\"\n";
-  EXPECT_THROW(ReadStudy(WriteStudy("none.toml", "scene = \"nowhere.toml\"\n[[case]]\nname = \"a\"\n")), InputError);
+  EXPECT_THROW(
+      ReadStudy(WriteStudy("none.toml", "scene = \"nowhere.toml\"\n[[case]]\nname = \"a\"\n")),
+      InputError);
   try {
     ReadStudy(WriteStudy("bmin.toml", scene + "[[case]]\nname = \"a\"\n[bmin]\ncases = [\"b\"]\n"));
     FAIL();
@@ -91,25 +96,31 @@ TEST(Study, BadStudiesNameTheKey) {
     EXPECT_EQ(e.key(), "case[0].cohesion");
   }
   try {  // seeding from the previous case needs cases in order of increasing k
-    ReadStudy(WriteStudy("order.toml", scene + "[[case]]\nname = \"a\"\ncohesion_energy_density = 2e4\n"
-                                               "[[case]]\nname = \"b\"\ncohesion_energy_density = 1e4\n"
-                                               "[bmin]\ncases = [\"a\", \"b\"]\nseed_from_previous = true\n"));
+    ReadStudy(WriteStudy("order.toml",
+                         scene + "[[case]]\nname = \"a\"\ncohesion_energy_density = 2e4\n"
+                                 "[[case]]\nname = \"b\"\ncohesion_energy_density = 1e4\n"
+                                 "[bmin]\ncases = [\"a\", \"b\"]\nseed_from_previous = true\n"));
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(e.rule().find("increasing cohesion energy density"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(ReadStudy(WriteStudy("jobs.toml", scene + "jobs = 0\n[[case]]\nname = \"a\"\n")), InputError);
+  EXPECT_THROW(ReadStudy(WriteStudy("jobs.toml", scene + "jobs = 0\n[[case]]\nname = \"a\"\n")),
+               InputError);
 }
 
 TEST(Study, TinyBisectionStudyAndItsCachedRerun) {
   // small_free_flowing discharges through its 8 mm outlet; 2.2 mm (2.2 d) cannot pass a steady
   // flow: the bisection brackets b_min between them. The rerun finds every run in the cache.
-  const std::string path = WriteStudy(
-      "tiny.toml", "name = \"tiny\"\nscene = \"" + kStudies + "scenes/small_free_flowing.toml\"\n"
-                   "[[case]]\nname = \"dry\"\n[bmin]\ncases = [\"dry\"]\nlower_fraction = 0.27\n"
-                   "iterations = 1\nno_flow_hold = 0.03\nmax_time = 0.08\n");
+  const std::string path =
+      WriteStudy("tiny.toml",
+                 "name = \"tiny\"\nscene = \"" + kStudies +
+                     "scenes/small_free_flowing.toml\"\n"
+                     "[[case]]\nname = \"dry\"\n[bmin]\ncases = [\"dry\"]\nlower_fraction = 0.27\n"
+                     "iterations = 1\nno_flow_hold = 0.03\nmax_time = 0.08\n");
   const Study study = ReadStudy(path);
-  const std::string out = (std::filesystem::temp_directory_path() / ("silo_study_test_" + std::to_string(::getpid())) / "tiny_out").string();
+  const std::string out = (std::filesystem::temp_directory_path() /
+                           ("silo_study_test_" + std::to_string(::getpid())) / "tiny_out")
+                              .string();
   std::filesystem::remove_all(out);
   const StudyResult first = RunStudy(study, out, false);
   ASSERT_EQ(first.bmin.size(), 1u);

@@ -1,12 +1,11 @@
 // Closed-form TOMAS outflow (paper Eq. 1) against the oracles of models.md section 1.
-#include "silo/tomas/closed_form_outflow.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "silo/core/constants.hpp"
 #include "silo/core/error.hpp"
+#include "silo/tomas/closed_form_outflow.hpp"
 #include "silo/tomas/outflow_prediction.hpp"
 
 namespace silo::tomas {

@@ -1,7 +1,5 @@
 // CVODES solution of the TOMAS outflow equation against the closed form, an independent RK4
 // integration (Kaskas drag, no closed form), and finite differences for the sensitivities.
-#include "silo/tomas/outflow_ode.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +7,7 @@
 
 #include "silo/core/error.hpp"
 #include "silo/tomas/closed_form_outflow.hpp"
+#include "silo/tomas/outflow_ode.hpp"
 #include "silo/tomas/outflow_prediction.hpp"
 
 namespace silo::tomas {
@@ -82,8 +81,9 @@ TEST(OutflowOde, MatchesClosedFormTo1e8OverThePhysicalRange) {
     EXPECT_LT(worst_h, 1e-8) << c.name;
     EXPECT_LT(sol.statistics.steps, 20000) << c.name;
     std::cout << "[ steps  ] " << c.name << ": K = " << eq.K << " 1/s, t76 = " << cf.t76()
-              << " s, CVODE steps " << sol.statistics.steps << ", rhs " << sol.statistics.rhs_evaluations
-              << ", worst rel. error v " << worst_v << ", h " << worst_h << "\n";
+              << " s, CVODE steps " << sol.statistics.steps << ", rhs "
+              << sol.statistics.rhs_evaluations << ", worst rel. error v " << worst_v << ", h "
+              << worst_h << "\n";
   }
 }
 
@@ -235,7 +235,8 @@ TEST(OutflowOde, PrescribedT76SensitivityMatchesClosedFormDerivative) {
   for (std::size_t i = 0; i < sol.t.size(); ++i) {
     const double h = 1e-6 * 0.05;
     const double fd = (TomasVelocity(sol.t[i], A, K, 1 / (0.05 + h)) -
-                       TomasVelocity(sol.t[i], A, K, 1 / (0.05 - h))) / (2 * h);
+                       TomasVelocity(sol.t[i], A, K, 1 / (0.05 - h))) /
+                      (2 * h);
     EXPECT_NEAR(sol.dv_dp[0][i], fd, 1e-7 * std::abs(fd));
   }
 }

@@ -1,7 +1,5 @@
 // Validation of TOMAS parameters and of their input files: every bad value is named with its
 // value and rule; unknown keys are rejected with the file and line.
-#include "silo/tomas/outflow_parameters.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,6 +9,7 @@
 
 #include "silo/core/error.hpp"
 #include "silo/core/input_table.hpp"
+#include "silo/tomas/outflow_parameters.hpp"
 #include "silo/tomas/outflow_parameters_io.hpp"
 
 namespace silo::tomas {

@@ -18,7 +18,8 @@ bool BeverlooParameters::IsValid(std::string* error) const {
          Check(error, bulk_density > 0, "bulk_density", bulk_density, "must be > 0 [kg/m^3]") &&
          Check(error, discharge_coefficient > 0, "discharge_coefficient", discharge_coefficient,
                "must be > 0") &&
-         Check(error, shape_coefficient >= 0, "shape_coefficient", shape_coefficient, "must be >= 0") &&
+         Check(error, shape_coefficient >= 0, "shape_coefficient", shape_coefficient,
+               "must be >= 0") &&
          Check(error, gravity > 0, "gravity", gravity, "must be > 0 [m/s^2]") &&
          Check(error, hopper_half_angle >= 0 && hopper_half_angle < half_pi, "hopper_half_angle",
                hopper_half_angle, "must be in [0, pi/2) rad") &&

@@ -9,7 +9,8 @@ namespace silo::tomas {
 ClosedFormOutflow::ClosedFormOutflow(double A, double K, double Q) : A_(A), K_(K), Q_(Q) {
   if (!(K >= 0) || !(Q >= 0) || (K == 0 && Q == 0) || !std::isfinite(A))
     throw Error("ClosedFormOutflow: need finite A, K >= 0, Q >= 0, not both zero (A = " +
-                std::to_string(A) + ", K = " + std::to_string(K) + ", Q = " + std::to_string(Q) + ")");
+                std::to_string(A) + ", K = " + std::to_string(K) + ", Q = " + std::to_string(Q) +
+                ")");
   w_ = A > 0 ? std::sqrt(K * K + Q * A) : K;
 }
 
@@ -44,7 +45,8 @@ double ClosedFormOutflow::Path(double t) const {
 double ClosedFormOutflow::TimeToFraction(double fraction) const {
   if (!(fraction > 0 && fraction < 1))
     throw Error("TimeToFraction: fraction = " + std::to_string(fraction) + " must be in (0, 1)");
-  if (A_ <= 0) throw Error("TimeToFraction: no discharge (A <= 0), v never reaches a fraction of v_st");
+  if (A_ <= 0)
+    throw Error("TimeToFraction: no discharge (A <= 0), v never reaches a fraction of v_st");
   // v/v_st = (K + w) tanh/(K tanh + w) = f  =>  tanh(w t) = f w / (K + w - f K)
   const double y = fraction * w_ / (K_ + w_ - fraction * K_);
   return std::atanh(y) / w_;

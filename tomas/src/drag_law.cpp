@@ -6,9 +6,12 @@ namespace silo::tomas {
 
 double SwarmFunctionValue(SwarmFunction swarm, double porosity) {
   switch (swarm) {
-    case SwarmFunction::kInversePorosity: return 1.0 / porosity;
-    case SwarmFunction::kUnity: return 1.0;
-    case SwarmFunction::kRichardsonZaki: return std::pow(porosity, -3.65);
+    case SwarmFunction::kInversePorosity:
+      return 1.0 / porosity;
+    case SwarmFunction::kUnity:
+      return 1.0;
+    case SwarmFunction::kRichardsonZaki:
+      return std::pow(porosity, -3.65);
   }
   return 1.0;
 }

@@ -35,8 +35,7 @@ double DRateDParameter(const UserData& d, Sensitivity which, double v) {
       return 2.0 * w * w * w * a * v / eq.A;                  // -dQ/dt76 * |v| v
     }
     case Sensitivity::kDragScale: {
-      const double dQ_ds =
-          d.t76_prescribed ? -2.0 * eq.K * d.unit_drag.K / eq.A : d.unit_drag.c2;
+      const double dQ_ds = d.t76_prescribed ? -2.0 * eq.K * d.unit_drag.K / eq.A : d.unit_drag.c2;
       return -2.0 * d.unit_drag.K * v - d.unit_drag.c15 * std::sqrt(a) * v - dQ_ds * a * v;
     }
   }
@@ -51,8 +50,8 @@ int Rhs(double /*t*/, N_Vector y, N_Vector ydot, void* user) {
   return std::isfinite(NV_Ith_S(ydot, 0)) ? 0 : 1;  // recoverable: CVODE retries smaller
 }
 
-int Jacobian(double /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix J, void* user, N_Vector,
-             N_Vector, N_Vector) {
+int Jacobian(double /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix J, void* user, N_Vector, N_Vector,
+             N_Vector) {
   const auto& d = *static_cast<const UserData*>(user);
   SM_ELEMENT_D(J, 0, 0) = d.eq.RateDerivative(NV_Ith_S(y, 0));
   SM_ELEMENT_D(J, 0, 1) = 0.0;
@@ -85,9 +84,12 @@ void ErrorHandler(int /*code*/, const char* module, const char* function, char* 
 
 const char* Name(Sensitivity s) {
   switch (s) {
-    case Sensitivity::kT76: return "t76";
-    case Sensitivity::kBMin: return "b_min";
-    case Sensitivity::kDragScale: return "drag_scale";
+    case Sensitivity::kT76:
+      return "t76";
+    case Sensitivity::kBMin:
+      return "b_min";
+    case Sensitivity::kDragScale:
+      return "drag_scale";
   }
   return "?";
 }
@@ -126,9 +128,15 @@ class Integrator {
       // Parameter magnitudes scale the sensitivity error test (b_min may be 0: use b).
       for (Sensitivity s : data_.sensitivities) {
         switch (s) {
-          case Sensitivity::kT76: pbar_.push_back(*params.t76); break;
-          case Sensitivity::kBMin: pbar_.push_back(params.outlet_width); break;
-          case Sensitivity::kDragScale: pbar_.push_back(std::max(params.drag_scale, 1.0)); break;
+          case Sensitivity::kT76:
+            pbar_.push_back(*params.t76);
+            break;
+          case Sensitivity::kBMin:
+            pbar_.push_back(params.outlet_width);
+            break;
+          case Sensitivity::kDragScale:
+            pbar_.push_back(std::max(params.drag_scale, 1.0));
+            break;
         }
       }
       Check(CVodeSetSensParams(mem, nullptr, pbar_.data(), nullptr), "CVodeSetSensParams");
@@ -246,7 +254,8 @@ OdeSolution OutflowOde::Solve(const std::vector<double>& times, const OdeOptions
     out.v[i] = NV_Ith_S(integrator.y(), 0);
     out.h[i] = NV_Ith_S(integrator.y(), 1);
     if (!std::isfinite(out.v[i]) || !std::isfinite(out.h[i]))
-      throw NumericalError("OutflowOde::Solve: non-finite state at t = " + std::to_string(times[i]));
+      throw NumericalError("OutflowOde::Solve: non-finite state at t = " +
+                           std::to_string(times[i]));
     if (options.sensitivities) {
       for (std::size_t j = 0; j < data.sensitivities.size(); ++j) {
         out.dv_dp[j][i] = NV_Ith_S((*integrator.sensitivities())[static_cast<int>(j)], 0);

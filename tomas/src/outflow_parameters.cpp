@@ -34,13 +34,16 @@ bool OutflowParameters::IsValid(std::string* error) const {
          Check(error, !t76 || *t76 > 0, "t76", t76.value_or(0.0), "must be > 0 [s] when given") &&
          // Upper bounds far beyond any hopper keep every derived number finite (v_st ~ sqrt(g b),
          // mass flow ~ rho b^2.5): above them the closed form overflows into inf or NaN outputs.
-         Check(error, outlet_width <= 1e3, "outlet_width", outlet_width, "must be <= 1000 m (no hopper is larger)") &&
+         Check(error, outlet_width <= 1e3, "outlet_width", outlet_width,
+               "must be <= 1000 m (no hopper is larger)") &&
          Check(error, b_min <= 1e3, "b_min", b_min, "must be <= 1000 m (no hopper is larger)") &&
          Check(error, slot_length <= 1e4, "slot_length", slot_length, "must be <= 1e4 m") &&
-         Check(error, particle_diameter <= 1.0, "particle_diameter", particle_diameter, "must be <= 1 m") &&
+         Check(error, particle_diameter <= 1.0, "particle_diameter", particle_diameter,
+               "must be <= 1 m") &&
          Check(error, particle_density <= 1e5, "particle_density", particle_density,
                "must be <= 1e5 kg/m^3 (osmium is 22,600)") &&
-         Check(error, fluid_viscosity <= 1e6, "fluid_viscosity", fluid_viscosity, "must be <= 1e6 Pa s") &&
+         Check(error, fluid_viscosity <= 1e6, "fluid_viscosity", fluid_viscosity,
+               "must be <= 1e6 Pa s") &&
          Check(error, std::abs(pressure_gradient) <= 1e9, "pressure_gradient", pressure_gradient,
                "must satisfy |dp/dH| <= 1e9 Pa/m") &&
          Check(error, gravity <= 1e4, "gravity", gravity, "must be <= 1e4 m/s^2") &&
@@ -53,19 +56,26 @@ std::string ToString(HopperShape shape) { return shape == HopperShape::kCone ? "
 
 std::string ToString(DragLaw drag) {
   switch (drag) {
-    case DragLaw::kNone: return "none";
-    case DragLaw::kLaminar: return "laminar";
-    case DragLaw::kKaskas: return "kaskas";
-    case DragLaw::kErgun: return "ergun";
+    case DragLaw::kNone:
+      return "none";
+    case DragLaw::kLaminar:
+      return "laminar";
+    case DragLaw::kKaskas:
+      return "kaskas";
+    case DragLaw::kErgun:
+      return "ergun";
   }
   return "?";
 }
 
 std::string ToString(SwarmFunction swarm) {
   switch (swarm) {
-    case SwarmFunction::kInversePorosity: return "inverse_porosity";
-    case SwarmFunction::kUnity: return "unity";
-    case SwarmFunction::kRichardsonZaki: return "richardson_zaki";
+    case SwarmFunction::kInversePorosity:
+      return "inverse_porosity";
+    case SwarmFunction::kUnity:
+      return "unity";
+    case SwarmFunction::kRichardsonZaki:
+      return "richardson_zaki";
   }
   return "?";
 }
@@ -83,8 +93,8 @@ std::optional<DragLaw> ParseDragLaw(const std::string& name) {
 }
 
 std::optional<SwarmFunction> ParseSwarmFunction(const std::string& name) {
-  for (SwarmFunction s : {SwarmFunction::kInversePorosity, SwarmFunction::kUnity,
-                          SwarmFunction::kRichardsonZaki})
+  for (SwarmFunction s :
+       {SwarmFunction::kInversePorosity, SwarmFunction::kUnity, SwarmFunction::kRichardsonZaki})
     if (ToString(s) == name) return s;
   return std::nullopt;
 }

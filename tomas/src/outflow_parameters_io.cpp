@@ -23,10 +23,11 @@ void ReadOutflowParameters(const InputTable& t, OutflowParameters* p) {
   p->fluid_density = t.GetDouble("fluid_density", p->fluid_density);
   p->pressure_gradient = t.GetDouble("pressure_gradient", p->pressure_gradient);
   p->gravity = t.GetDouble("gravity", p->gravity);
-  p->drag = *ParseDragLaw(
-      t.GetChoice("drag", {"none", "laminar", "kaskas", "ergun"}, ToString(p->drag)));
-  p->swarm_function = *ParseSwarmFunction(t.GetChoice(
-      "swarm_function", {"inverse_porosity", "unity", "richardson_zaki"}, ToString(p->swarm_function)));
+  p->drag =
+      *ParseDragLaw(t.GetChoice("drag", {"none", "laminar", "kaskas", "ergun"}, ToString(p->drag)));
+  p->swarm_function = *ParseSwarmFunction(
+      t.GetChoice("swarm_function", {"inverse_porosity", "unity", "richardson_zaki"},
+                  ToString(p->swarm_function)));
   p->neglect_fluid_density_in_drag =
       t.GetBool("neglect_fluid_density_in_drag", p->neglect_fluid_density_in_drag);
   p->ergun_linear = t.GetDouble("ergun_linear", p->ergun_linear);

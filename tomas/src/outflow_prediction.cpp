@@ -21,9 +21,10 @@ OutflowPrediction Predict(const OutflowParameters& params) {
   p.outlet_area = OutletArea(params);
   p.discharges = eq.Discharges();
   if (!p.discharges) {
-    p.verdict = params.b_min >= params.outlet_width
-                    ? "no discharge: b_min >= b, the outlet is bridged by a stable cohesive arch"
-                    : "no discharge: the applied counter-pressure gradient exceeds the weight of the bulk";
+    p.verdict =
+        params.b_min >= params.outlet_width
+            ? "no discharge: b_min >= b, the outlet is bridged by a stable cohesive arch"
+            : "no discharge: the applied counter-pressure gradient exceeds the weight of the bulk";
     return p;
   }
   p.verdict = "discharges";

@@ -1,7 +1,7 @@
 #include "silo/tomas/rate_equation.hpp"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <numbers>
 
@@ -23,7 +23,8 @@ RateEquation BuildRateEquation(const OutflowParameters& p) {
   eq.A = p.gravity * (1.0 - p.b_min / p.outlet_width) - p.pressure_gradient / BulkDensity(p);
   eq.K = drag.K;
   eq.c15 = drag.c15;
-  eq.C_geometric = 2.0 * (ShapeExponent(p.shape) + 1) * std::tan(p.hopper_half_angle) / p.outlet_width;
+  eq.C_geometric =
+      2.0 * (ShapeExponent(p.shape) + 1) * std::tan(p.hopper_half_angle) / p.outlet_width;
   if (p.t76 && eq.A > 0) {
     const double w = 1.0 / *p.t76;
     eq.Q = (w * w - eq.K * eq.K) / eq.A;
@@ -55,13 +56,17 @@ double RateEquation::StationaryVelocity() const {
   if (K > 0) hi = std::min(hi, A / (2.0 * K));
   if (Q > 0) hi = std::min(hi, std::sqrt(A / Q));
   if (c15 > 0) hi = std::min(hi, std::cbrt(A * A / (c15 * c15)));
-  if (!std::isfinite(hi)) throw NumericalError("StationaryVelocity: no drag and no convective term");
+  if (!std::isfinite(hi))
+    throw NumericalError("StationaryVelocity: no drag and no convective term");
   // f is concave and decreasing on v > 0: Newton from the upper bracket end converges
   // monotonically; bisection guards against rounding.
   double lo = 0.0, v = hi;
   for (int it = 0; it < 200; ++it) {
     const double f = Rate(v);
-    if (f > 0) lo = v; else hi = v;
+    if (f > 0)
+      lo = v;
+    else
+      hi = v;
     double next = v - f / RateDerivative(v);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
     if (std::abs(next - v) <= 1e-15 * v) return next;

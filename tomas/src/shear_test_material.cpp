@@ -4,7 +4,8 @@
 
 namespace silo::tomas::jenike {
 
-MaterialModel MaterialFromShearTest(const ShearTestEvaluation& evaluation, const std::string& source) {
+MaterialModel MaterialFromShearTest(const ShearTestEvaluation& evaluation,
+                                    const std::string& source) {
   if (!evaluation.flow_function)
     throw InputError(InputLocation{source, 0}, "level", std::to_string(evaluation.levels.size()),
                      "a flow function needs at least 2 consolidation levels");
@@ -28,7 +29,8 @@ ShearTestOutlet EvaluateShearTestFile(const std::string& path, HopperShape shape
     throw InputError(InputLocation{path, 0}, "bulk_density", "",
                      "every level needs a bulk density for b_min = H sigma_c / (rho_b g)");
   if (r.material.phi_x.empty())
-    throw InputError(InputLocation{path, 0}, "wall", "", "wall points are needed for phi_x (the flow factor)");
+    throw InputError(InputLocation{path, 0}, "wall", "",
+                     "wall points are needed for phi_x (the flow factor)");
   r.outlet = ComputeCriticalOutlet(shape, half_angle, r.material, options);
   return r;
 }

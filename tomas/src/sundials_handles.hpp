@@ -26,15 +26,26 @@ inline void CheckFlag(int flag, const char* function, const std::string& last_me
 /// Throws NumericalError if a SUNDIALS constructor returned null.
 template <class T>
 T CheckCreated(T ptr, const char* function) {
-  if (ptr == nullptr) throw NumericalError(std::string(function) + " returned NULL (out of memory?)");
+  if (ptr == nullptr)
+    throw NumericalError(std::string(function) + " returned NULL (out of memory?)");
   return ptr;
 }
 
-struct ContextDeleter { void operator()(SUNContext c) const { SUNContext_Free(&c); } };
-struct VectorDeleter { void operator()(_generic_N_Vector* v) const { N_VDestroy(v); } };
-struct MatrixDeleter { void operator()(_generic_SUNMatrix* m) const { SUNMatDestroy(m); } };
-struct SolverDeleter { void operator()(_generic_SUNLinearSolver* s) const { SUNLinSolFree(s); } };
-struct CvodeDeleter { void operator()(void* mem) const { CVodeFree(&mem); } };
+struct ContextDeleter {
+  void operator()(SUNContext c) const { SUNContext_Free(&c); }
+};
+struct VectorDeleter {
+  void operator()(_generic_N_Vector* v) const { N_VDestroy(v); }
+};
+struct MatrixDeleter {
+  void operator()(_generic_SUNMatrix* m) const { SUNMatDestroy(m); }
+};
+struct SolverDeleter {
+  void operator()(_generic_SUNLinearSolver* s) const { SUNLinSolFree(s); }
+};
+struct CvodeDeleter {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
 
 using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
 using VectorPtr = std::unique_ptr<_generic_N_Vector, VectorDeleter>;

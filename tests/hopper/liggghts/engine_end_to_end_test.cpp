@@ -10,11 +10,11 @@
 //    difference within 3 combined standard errors of the stationary-window means);
 //  - small_cohesive.toml arches on both.
 // Cost: 123 s in all on the shared 2-core development machine (numbers in docs/liggghts.md).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "silo/core/atomic_file.hpp"
@@ -58,7 +58,8 @@ RunSummary RunLiggghts(const HopperScene& scene, const std::string& dir, int pro
 // blocks of 5 samples (neighbouring samples of a granular flow are correlated).
 std::pair<double, double> WindowMeanAndError(const std::string& dir) {
   const auto j = nlohmann::json::parse(ReadFile(dir + "/summary.json"));
-  const double t0 = j["stationary_window"]["t_start"].get<double>(), t1 = j["stationary_window"]["t_end"].get<double>();
+  const double t0 = j["stationary_window"]["t_start"].get<double>(),
+               t1 = j["stationary_window"]["t_end"].get<double>();
   const CsvTable ts = CsvTable::Read(dir + "/timeseries.csv");
   std::vector<double> blocks, block;
   for (const auto& row : ts.rows) {
@@ -79,7 +80,8 @@ std::pair<double, double> WindowMeanAndError(const std::string& dir) {
   return {mean, std::sqrt(var / double(blocks.size()))};
 }
 
-std::pair<double, double> BeverlooBand(const HopperScene& scene) {  // as tests/hopper/hopper_run_test.cpp
+std::pair<double, double> BeverlooBand(
+    const HopperScene& scene) {  // as tests/hopper/hopper_run_test.cpp
   tomas::BeverlooParameters low;
   low.outlet_diameter = scene.geometry.outlet_diameter;
   low.particle_diameter = scene.particles.diameter_min;
@@ -117,11 +119,14 @@ TEST(LiggghtsEngine, FreeFlowingSameFlowOnBothEnginesAndProcessCounts) {
     }
     silo_sum += s.mass_flow_steady;
     lig_sum += l.mass_flow_steady;
-    record[fmt::format("seed{}", seed)] = {{"silo_mass_flow", s.mass_flow_steady}, {"silo_wall_s", s.wall_time_s},
-                                           {"liggghts_mass_flow", l.mass_flow_steady}, {"liggghts_wall_s", l.wall_time_s}};
+    record[fmt::format("seed{}", seed)] = {{"silo_mass_flow", s.mass_flow_steady},
+                                           {"silo_wall_s", s.wall_time_s},
+                                           {"liggghts_mass_flow", l.mass_flow_steady},
+                                           {"liggghts_wall_s", l.wall_time_s}};
   }
-  EXPECT_NEAR(lig_sum / silo_sum, 1.0, 0.05) << "seed-averaged steady mass flow: silo " << silo_sum / 2
-                                               << " kg/s, LIGGGHTS " << lig_sum / 2 << " kg/s";
+  EXPECT_NEAR(lig_sum / silo_sum, 1.0, 0.05)
+      << "seed-averaged steady mass flow: silo " << silo_sum / 2 << " kg/s, LIGGGHTS "
+      << lig_sum / 2 << " kg/s";
 
   // One and two MPI processes on seed 1: statistically the same flow.
   HopperScene scene = base;
@@ -131,9 +136,13 @@ TEST(LiggghtsEngine, FreeFlowingSameFlowOnBothEnginesAndProcessCounts) {
   const auto [m1, e1] = WindowMeanAndError(root + "/liggghts_seed1");
   const auto [m2, e2] = WindowMeanAndError(root + "/liggghts_seed1_np2");
   EXPECT_LT(std::abs(m1 - m2), 3.0 * std::hypot(e1, e2))
-      << "1 process " << m1 << " +- " << e1 << " kg/s, 2 processes " << m2 << " +- " << e2 << " kg/s";
-  record["seed1_np2"] = {{"liggghts_mass_flow", two.mass_flow_steady}, {"liggghts_wall_s", two.wall_time_s},
-                         {"window_mean_np1", m1}, {"window_error_np1", e1}, {"window_mean_np2", m2},
+      << "1 process " << m1 << " +- " << e1 << " kg/s, 2 processes " << m2 << " +- " << e2
+      << " kg/s";
+  record["seed1_np2"] = {{"liggghts_mass_flow", two.mass_flow_steady},
+                         {"liggghts_wall_s", two.wall_time_s},
+                         {"window_mean_np1", m1},
+                         {"window_error_np1", e1},
+                         {"window_mean_np2", m2},
                          {"window_error_np2", e2}};
   record["beverloo_band"] = {low, high};
   WriteFileAtomically(root + "/comparison.json", record.dump(2) + "\n");
@@ -147,9 +156,10 @@ TEST(LiggghtsEngine, CohesiveSceneArchesOnBoth) {
   const RunSummary l = RunLiggghts(scene, root + "/liggghts", 1);
   EXPECT_TRUE(s.arched) << "silo: " << s.end_reason;
   EXPECT_TRUE(l.arched) << "liggghts: " << l.end_reason;
-  std::cout << fmt::format("silo: {} (discharged {:.4g} kg, {:.1f} s); liggghts: {} (discharged {:.4g} kg, {:.1f} s)\n",
-                           s.end_reason, s.discharged_mass, s.wall_time_s, l.end_reason, l.discharged_mass,
-                           l.wall_time_s);
+  std::cout << fmt::format(
+      "silo: {} (discharged {:.4g} kg, {:.1f} s); liggghts: {} (discharged {:.4g} kg, {:.1f} s)\n",
+      s.end_reason, s.discharged_mass, s.wall_time_s, l.end_reason, l.discharged_mass,
+      l.wall_time_s);
 }
 
 }  // namespace

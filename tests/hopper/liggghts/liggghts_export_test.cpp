@@ -4,6 +4,8 @@
 //   SILO_UPDATE_GOLDEN=1 build/bin/test_liggghts --gtest_filter='*Golden*'
 // then review `git diff tests/data/liggghts` (the deck also changes when silo's fill or the
 // time-step bound changes: the particle count, insertion top and dt are in it).
+#include "silo/hopper/liggghts_export.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,7 +14,6 @@
 
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/error.hpp"
-#include "silo/hopper/liggghts_export.hpp"
 #include "silo/hopper/scene_io.hpp"
 
 namespace silo::hopper {
@@ -37,7 +38,8 @@ std::string Relative(std::string text) {
 void ExpectGolden(const std::string& actual, const std::string& golden_file) {
   const std::string path = kData + golden_file;
   if (std::getenv("SILO_UPDATE_GOLDEN")) WriteFileAtomically(path, actual);
-  EXPECT_EQ(actual, ReadFile(path)) << "deck text differs from " << path << " (see the header of this test)";
+  EXPECT_EQ(actual, ReadFile(path))
+      << "deck text differs from " << path << " (see the header of this test)";
 }
 
 TEST(LiggghtsExport, GoldenDeckOfSmallFreeFlowing) {
@@ -81,8 +83,8 @@ TEST(LiggghtsExport, ConeMeshVerticesLieOnTheScenesCone) {
 }
 
 TEST(LiggghtsExport, RingsSplitTheSlantIntoNearSquareCells) {
-  // r from 4 to 8 mm over 10 mm of height, 36 sectors: width at mid-height 2 pi 6 mm / 36 = 1.05 mm,
-  // slant 10.8 mm, so about 10 rings; every vertex on the frustum.
+  // r from 4 to 8 mm over 10 mm of height, 36 sectors: width at mid-height 2 pi 6 mm / 36 = 1.05
+  // mm, slant 10.8 mm, so about 10 rings; every vertex on the frustum.
   const std::string stl = FrustumStl("f", 4e-3, 0.0, 8e-3, 10e-3, 36, 0);
   std::istringstream in(stl);
   int facets = 0;
@@ -94,7 +96,8 @@ TEST(LiggghtsExport, RingsSplitTheSlantIntoNearSquareCells) {
     EXPECT_NEAR(std::hypot(x, y), 4e-3 + 0.4 * z, 1e-12);
   }
   EXPECT_EQ(facets, 2 * 36 * 10);
-  EXPECT_EQ(FrustumStl("f", 4e-3, 0.0, 8e-3, 10e-3, 36, 3), FrustumStl("f", 4e-3, 0.0, 8e-3, 10e-3, 36, 3));
+  EXPECT_EQ(FrustumStl("f", 4e-3, 0.0, 8e-3, 10e-3, 36, 3),
+            FrustumStl("f", 4e-3, 0.0, 8e-3, 10e-3, 36, 3));
 }
 
 TEST(LiggghtsExport, FillFileHoldsSilosParticles) {
@@ -120,7 +123,8 @@ TEST(LiggghtsExport, DragIsRefusedByNameUnlessAllowed) {
   o.allow_missing = {"drag"};
   const LiggghtsDeck deck = ExportLiggghtsDeck(scene, o);
   ASSERT_EQ(deck.missing.size(), 1u);
-  EXPECT_NE(deck.File("in.silo").find("# NOT REPRESENTED (--allow-missing): drag"), std::string::npos);
+  EXPECT_NE(deck.File("in.silo").find("# NOT REPRESENTED (--allow-missing): drag"),
+            std::string::npos);
   o.allow_missing = {"gravity"};
   EXPECT_THROW(ExportLiggghtsDeck(scene, o), InvalidParameters);
 }
@@ -134,25 +138,33 @@ TEST(LiggghtsExport, ModelWordsFollowTheScene) {
   o.contact_area = "projection";
   o.curvature_deg = 5;
   const std::string in = ExportLiggghtsDeck(scene, o).File("in.silo");
-  EXPECT_NE(in.find("pair_style gran model hertz tangential history cohesion sjkr2 rolling_friction cdt\n"),
-            std::string::npos);
+  EXPECT_NE(
+      in.find(
+          "pair_style gran model hertz tangential history cohesion sjkr2 rolling_friction cdt\n"),
+      std::string::npos);
   EXPECT_NE(in.find("coefficientRollingFriction peratomtypepair 2 0.1 0 0 0"), std::string::npos);
-  EXPECT_NE(in.find("mesh n_meshes 3 meshes cone cylinder plug contact_area projection"), std::string::npos);
-  EXPECT_NE(in.find("fix cone all mesh/surface file cone.stl type 2 curvature 5"), std::string::npos);
+  EXPECT_NE(in.find("mesh n_meshes 3 meshes cone cylinder plug contact_area projection"),
+            std::string::npos);
+  EXPECT_NE(in.find("fix cone all mesh/surface file cone.stl type 2 curvature 5"),
+            std::string::npos);
   EXPECT_EQ(in.find("hard_particles"), std::string::npos);  // E = 10 MPa
-  for (auto& m : scene.materials) m.youngs_modulus = 3e12;   // the paper's modulus as printed
-  EXPECT_NE(ExportLiggghtsDeck(scene, {}).File("in.silo").find("hard_particles  yes"), std::string::npos);
+  for (auto& m : scene.materials) m.youngs_modulus = 3e12;  // the paper's modulus as printed
+  EXPECT_NE(ExportLiggghtsDeck(scene, {}).File("in.silo").find("hard_particles  yes"),
+            std::string::npos);
   scene.fill.settle_with_cohesion = false;
   const std::string later = ExportLiggghtsDeck(scene, {}).File("in.silo");
   EXPECT_NE(later.find("cohesionEnergyDensity peratomtypepair 2 0 0 0 0"), std::string::npos);
-  EXPECT_NE(later.find("unfix m5\nfix m5 all property/global cohesionEnergyDensity peratomtypepair 2 300000"),
-            std::string::npos);
+  EXPECT_NE(
+      later.find(
+          "unfix m5\nfix m5 all property/global cohesionEnergyDensity peratomtypepair 2 300000"),
+      std::string::npos);
 }
 
 TEST(LiggghtsExport, SlotHasPeriodicDepthAndStrips) {
   const std::string in = ExportLiggghtsDeck(SmallScene("small_slot.toml"), {}).File("in.silo");
   EXPECT_NE(in.find("boundary        f p f\n"), std::string::npos);
-  EXPECT_NE(in.find("fix walls_slot all mesh/surface file slot_walls.stl type 2"), std::string::npos);
+  EXPECT_NE(in.find("fix walls_slot all mesh/surface file slot_walls.stl type 2"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -1,11 +1,13 @@
 // Reading LIGGGHTS back without LIGGGHTS: a dump fixture read back exactly, malformed dumps
 // refused with file, line and column, and the import of synthetic frames (a column of spheres
 // falling through the outlet at constant speed) into silo's outputs.
+#include "silo/hopper/liggghts_import.hpp"
+
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "silo/core/atomic_file.hpp"
@@ -13,7 +15,6 @@
 #include "silo/core/error.hpp"
 #include "silo/hopper/liggghts_export.hpp"
 #include "silo/hopper/run_record.hpp"
-#include "silo/hopper/liggghts_import.hpp"
 #include "silo/hopper/scene_io.hpp"
 #include "silo/studies/study.hpp"
 
@@ -41,7 +42,8 @@ TEST(LiggghtsDump, FixtureReadsBackExactly) {
   EXPECT_EQ(f.wy, (std::vector<double>{0, 2, -1e-2}));
   EXPECT_EQ(f.wz, (std::vector<double>{3.5, 0, 0.5}));
   EXPECT_EQ(f.radius, (std::vector<double>{0.0005, 0.00055, 0.00045}));
-  EXPECT_EQ(f.mass, (std::vector<double>{6.2308254296197e-07, 8.29323864682383e-07, 4.5422718681928e-07}));
+  EXPECT_EQ(f.mass,
+            (std::vector<double>{6.2308254296197e-07, 8.29323864682383e-07, 4.5422718681928e-07}));
 }
 
 TEST(LiggghtsDump, ColumnsInAnyOrder) {
@@ -57,7 +59,8 @@ TEST(LiggghtsDump, ColumnsInAnyOrder) {
 }
 
 TEST(LiggghtsDump, MalformedDumpsNameLineAndColumn) {
-  const std::string head = "ITEM: TIMESTEP\n5\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n";
+  const std::string head =
+      "ITEM: TIMESTEP\n5\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n";
   const std::string cols = "ITEM: ATOMS id type x y z vx vy vz omegax omegay omegaz radius mass\n";
   auto error_of = [](const std::string& text) -> std::string {
     try {
@@ -67,13 +70,18 @@ TEST(LiggghtsDump, MalformedDumpsNameLineAndColumn) {
     }
     return "no error";
   };
-  EXPECT_NE(error_of(head + cols + "1 1 0 0 0 0 0 0 0 0 0 1e-3 1e-6\n").find("file ends"), std::string::npos);
-  const std::string bad_number = error_of(head + cols + "1 1 0 0 0 0 0 0 0 0 0 1e-3 1e-6\n2 1 0 0 x 0 0 0 0 0 0 1e-3 1e-6\n");
+  EXPECT_NE(error_of(head + cols + "1 1 0 0 0 0 0 0 0 0 0 1e-3 1e-6\n").find("file ends"),
+            std::string::npos);
+  const std::string bad_number =
+      error_of(head + cols + "1 1 0 0 0 0 0 0 0 0 0 1e-3 1e-6\n2 1 0 0 x 0 0 0 0 0 0 1e-3 1e-6\n");
   EXPECT_NE(bad_number.find("f.dump:11"), std::string::npos) << bad_number;
   EXPECT_NE(bad_number.find("'z'"), std::string::npos) << bad_number;
-  EXPECT_NE(error_of(head + "ITEM: ATOMS id type x y z vx vy vz radius mass\n").find("omegax"), std::string::npos);
-  EXPECT_NE(error_of(head + cols + "1 1 0 0 0 0 0 0 0 0 0 1e-3\n").find("12 values"), std::string::npos);
-  EXPECT_NE(error_of(head + cols + "1 1 0 0 nan 0 0 0 0 0 0 1e-3 1e-6\n").find("finite"), std::string::npos);
+  EXPECT_NE(error_of(head + "ITEM: ATOMS id type x y z vx vy vz radius mass\n").find("omegax"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + cols + "1 1 0 0 0 0 0 0 0 0 0 1e-3\n").find("12 values"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + cols + "1 1 0 0 nan 0 0 0 0 0 0 1e-3 1e-6\n").find("finite"),
+            std::string::npos);
 }
 
 // A deck folder as run.sh leaves it, with synthetic frames: spheres on the axis, spaced 2 mm,
@@ -82,7 +90,8 @@ TEST(LiggghtsImport, SyntheticFramesGiveSilosOutputs) {
   const fs::path root = fs::temp_directory_path() / "silo_liggghts_import_test";
   fs::remove_all(root);
   const std::string deck_dir = (root / "deck").string(), run_dir = (root / "run").string();
-  HopperScene scene = ReadScene(std::string(SILO_SOURCE_DIR) + "/studies/scenes/small_free_flowing.toml");
+  HopperScene scene =
+      ReadScene(std::string(SILO_SOURCE_DIR) + "/studies/scenes/small_free_flowing.toml");
   scene.fill.count = 40;
   scene.discharge.end = DischargeEnd::kTime;
   scene.discharge.max_time = 0.1;
@@ -92,7 +101,9 @@ TEST(LiggghtsImport, SyntheticFramesGiveSilosOutputs) {
   const LiggghtsDeck deck = ExportLiggghtsDeck(scene, o);
   WriteLiggghtsDeck(deck, deck_dir);
   std::string toml = ReadFile(deck_dir + "/scene.toml");
-  auto replace = [&](const std::string& a, const std::string& b) { toml.replace(toml.find(a), a.size(), b); };
+  auto replace = [&](const std::string& a, const std::string& b) {
+    toml.replace(toml.find(a), a.size(), b);
+  };
   replace("count = 1500", "count = 40");
   replace("end = \"empty\"", "end = \"time\"");
   replace("max_time = 0.6", "max_time = 0.1");
@@ -104,7 +115,8 @@ TEST(LiggghtsImport, SyntheticFramesGiveSilosOutputs) {
   WriteFileAtomically(deck_dir + "/open_step.txt", fmt::format("{}\n", open));
   WriteFileAtomically(deck_dir + "/settled.txt", "1\n");
   WriteFileAtomically(deck_dir + "/done.txt", "done\n");
-  WriteFileAtomically(deck_dir + "/wall_time.json", "{\"processes\": 2, \"wall_time_s\": 12.5, \"exit_status\": 0}\n");
+  WriteFileAtomically(deck_dir + "/wall_time.json",
+                      "{\"processes\": 2, \"wall_time_s\": 12.5, \"exit_status\": 0}\n");
   const double v = 0.1, r = 5e-4, m = 1190 * 4.0 / 3.0 * M_PI * r * r * r;
   const int n = 20;
   double crossed_mass = 0;
@@ -112,10 +124,13 @@ TEST(LiggghtsImport, SyntheticFramesGiveSilosOutputs) {
     const std::int64_t step = open + k * s;
     const double t = double(k * s) * dt;
     if (k > 60) break;  // frames beyond silo's end are ignored, as after a deck's late stop
-    std::string text = fmt::format("ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n"
-                                   "ITEM: ATOMS id type x y z vx vy vz omegax omegay omegaz radius mass\n", step, n);
+    std::string text = fmt::format(
+        "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n"
+        "ITEM: ATOMS id type x y z vx vy vz omegax omegay omegaz radius mass\n",
+        step, n);
     for (int i = 0; i < n; ++i)
-      text += fmt::format("{} 1 0 0 {:.17g} 0 0 {} 0 0 0 {} {:.17g}\n", i + 1, 1e-3 + 2e-3 * i - v * t, -v, r, m);
+      text += fmt::format("{} 1 0 0 {:.17g} 0 0 {} 0 0 0 {} {:.17g}\n", i + 1,
+                          1e-3 + 2e-3 * i - v * t, -v, r, m);
     WriteFileAtomically(deck_dir + fmt::format("/frames/frame_{}.dump", step), text);
   }
   // silo's end: the first sample at t >= max_time - interval/2.
@@ -129,11 +144,12 @@ TEST(LiggghtsImport, SyntheticFramesGiveSilosOutputs) {
   EXPECT_NEAR(summary.discharged_mass, crossed_mass, 1e-15);
   EXPECT_DOUBLE_EQ(summary.wall_time_s, 12.5);
   const CsvTable ts = CsvTable::Read(run_dir + "/timeseries.csv");
-  EXPECT_EQ(ts.columns, (std::vector<std::string>{"t", "v_outlet", "mass_flow", "discharged_mass", "particles_left",
-                                                  "outlet_solid_fraction", "v_mean_axial", "particles_in_zone"}));
+  EXPECT_EQ(ts.columns, (std::vector<std::string>{"t", "v_outlet", "mass_flow", "discharged_mass",
+                                                  "particles_left", "outlet_solid_fraction",
+                                                  "v_mean_axial", "particles_in_zone"}));
   ASSERT_EQ(ts.rows.size(), samples);
   EXPECT_NEAR(ts.rows.back()[0], t_end, 1e-9);  // CSV keeps 10 digits
-  EXPECT_NEAR(ts.rows[3][1], v, 1e-12);  // every particle in the zone falls at v
+  EXPECT_NEAR(ts.rows[3][1], v, 1e-12);         // every particle in the zone falls at v
   EXPECT_NEAR(ts.rows[3][6], v, 1e-12);
   const nlohmann::json j = nlohmann::json::parse(ReadFile(run_dir + "/summary.json"));
   EXPECT_EQ(j["engine"], "liggghts");
@@ -141,8 +157,8 @@ TEST(LiggghtsImport, SyntheticFramesGiveSilosOutputs) {
   EXPECT_EQ(j["liggghts"]["facets"], 12);
   EXPECT_EQ(j["settle_steps"], open);
   EXPECT_EQ(ReadRunRecordIn(run_dir).engine, "liggghts");  // the one run record reads it
-  for (const char* f : {"radial_profile.csv", "fields_t0.0500.csv", "particles.pvd", "particles_00000.vtu",
-                        "particles_00001.vtu", "hopper.vtp"})
+  for (const char* f : {"radial_profile.csv", "fields_t0.0500.csv", "particles.pvd",
+                        "particles_00000.vtu", "particles_00001.vtu", "hopper.vtp"})
     EXPECT_TRUE(fs::exists(fs::path(run_dir) / f)) << f;
   // A gap in the frames is refused, naming the frame.
   fs::remove(fs::path(deck_dir) / fmt::format("frames/frame_{}.dump", open + 3 * s));
@@ -168,10 +184,13 @@ TEST(LiggghtsStudy, EngineKeysAreReadAndKeyTheCache) {
   const fs::path dir = fs::temp_directory_path() / "silo_liggghts_study";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const std::string scene = std::string(SILO_SOURCE_DIR) + "/studies/scenes/small_free_flowing.toml";
+  const std::string scene =
+      std::string(SILO_SOURCE_DIR) + "/studies/scenes/small_free_flowing.toml";
   auto study = [&](const std::string& extra) {
-    WriteFileAtomically((dir / "s.toml").string(),
-                        fmt::format("scene = \"{}\"\n{}\n[[case]]\nname = \"a\"\ncohesion_energy_density = 0\n", scene, extra));
+    WriteFileAtomically(
+        (dir / "s.toml").string(),
+        fmt::format("scene = \"{}\"\n{}\n[[case]]\nname = \"a\"\ncohesion_energy_density = 0\n",
+                    scene, extra));
     return ReadStudy((dir / "s.toml").string());
   };
   EXPECT_EQ(study("").engine.name, "silo");

@@ -1,6 +1,8 @@
 // The virtual shear tester on a small cell (6 x 6 x 8 diameters, about 330 spheres, E = 10 MPa,
 // d = 1 mm, e = 0.5, mu = 0.5, at 1 kPa): each DEM run takes ~10 s in Release on one core; the
 // runs are shared between tests (computed once).
+#include "silo/hopper/shear_cell.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,11 +11,10 @@
 #include <numbers>
 
 #include "silo/core/error.hpp"
-#include "silo/hopper/shear_cell.hpp"
-#include "small_cell.hpp"
 #include "silo/hopper/shear_cell_io.hpp"
 #include "silo/tomas/shear_test.hpp"
 #include "silo/tomas/shear_test_evaluation.hpp"
+#include "small_cell.hpp"
 
 namespace silo::hopper {
 namespace {
@@ -68,7 +69,8 @@ TEST(ShearCell, ServoHoldsTheNormalStress) {
   const auto& pre = r.levels[0].pre_shear;
   const std::size_t from = pre.curve.size() / 4;
   EXPECT_NEAR(Mean(pre.curve, sigma, from), 1000.0, 30.0);
-  for (std::size_t i = from; i < pre.curve.size(); ++i) EXPECT_NEAR(pre.curve[i].sigma, 1000.0, 150.0) << i;
+  for (std::size_t i = from; i < pre.curve.size(); ++i)
+    EXPECT_NEAR(pre.curve[i].sigma, 1000.0, 150.0) << i;
   for (const auto& q : r.levels[0].shear) {
     EXPECT_NEAR(Mean(q.curve, sigma, 0), q.sigma_target, 0.03 * q.sigma_target) << q.label;
     EXPECT_NEAR(q.sigma, q.sigma_target, 0.05 * q.sigma_target) << q.label;
@@ -84,8 +86,8 @@ TEST(ShearCell, FrictionAngleOfNonCohesiveSpheres) {
   const auto& pre = r.levels[0].pre_shear;
   const double angle = std::atan(pre.tau / pre.sigma) * kDeg;
   RecordProperty("steady_friction_angle_deg", std::to_string(angle));
-  std::printf("steady tau/sigma %.4f (%.2f deg), bulk density %.4g kg/m^3\n", pre.tau / pre.sigma, angle,
-              pre.bulk_density);
+  std::printf("steady tau/sigma %.4f (%.2f deg), bulk density %.4g kg/m^3\n", pre.tau / pre.sigma,
+              angle, pre.bulk_density);
   EXPECT_GT(angle, 19.0);
   EXPECT_LT(angle, 26.0);
   // Bulk density of a sheared random packing of spheres: solid fraction 0.55-0.62.
@@ -122,13 +124,16 @@ TEST(ShearCell, CohesionRaisesTheUnconfinedYieldStrength) {
   // Not asserted: that the steady pre-shear tau rises too. With the Coulomb limit on the repulsive
   // force only (docs/dem.md, as LIGGGHTS), sjkr cohesion holds contacts without adding friction,
   // and the measured steady tau at 1 kPa was 363 Pa with k = 0.2 MJ/m^3 against 387 Pa without.
-  std::printf("sigma_c: k = 0: %.4g Pa (tau_c %.4g), k = 0.2 MJ/m^3: %.4g Pa (tau_c %.4g), sigma_1 %.4g Pa\n",
-              free.sigma_c, free.tau_c, sticky.sigma_c, sticky.tau_c, sticky.sigma_1);
+  std::printf(
+      "sigma_c: k = 0: %.4g Pa (tau_c %.4g), k = 0.2 MJ/m^3: %.4g Pa (tau_c %.4g), sigma_1 %.4g "
+      "Pa\n",
+      free.sigma_c, free.tau_c, sticky.sigma_c, sticky.tau_c, sticky.sigma_1);
 }
 
 TEST(ShearCell, WrittenFileIsReadByTheJenikeReader) {
   const auto& r = Cohesive();
-  const std::string path = (std::filesystem::temp_directory_path() / "silo_shear_cell_test.toml").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "silo_shear_cell_test.toml").string();
   WriteShearTestFile(r, path);
   const auto test = tomas::jenike::ReadShearTestFile(path);
   ASSERT_EQ(test.levels.size(), 1u);
@@ -136,11 +141,13 @@ TEST(ShearCell, WrittenFileIsReadByTheJenikeReader) {
   EXPECT_NEAR(l.pre_shear.sigma, r.levels[0].pre_shear.sigma, 1e-6 * r.levels[0].pre_shear.sigma);
   EXPECT_NEAR(l.pre_shear.tau, r.levels[0].pre_shear.tau, 1e-6 * r.levels[0].pre_shear.tau);
   ASSERT_EQ(l.shear.size(), 3u);
-  for (std::size_t i = 0; i < 3; ++i) EXPECT_NEAR(l.shear[i].tau, r.levels[0].shear[i].tau, 1e-6 * l.shear[i].tau);
+  for (std::size_t i = 0; i < 3; ++i)
+    EXPECT_NEAR(l.shear[i].tau, r.levels[0].shear[i].tau, 1e-6 * l.shear[i].tau);
   ASSERT_TRUE(l.bulk_density.has_value());
   EXPECT_NEAR(*l.bulk_density, r.levels[0].pre_shear.bulk_density, 1e-3);
   EXPECT_NO_THROW(tomas::jenike::EvaluateShearTest(test));
-  const std::string dir = (std::filesystem::temp_directory_path() / "silo_shear_cell_curves").string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "silo_shear_cell_curves").string();
   const auto files = WriteShearCurves(r, dir);
   EXPECT_EQ(files.size(), 4u);  // pre-shear + 3 shears
   std::filesystem::remove(path);
@@ -148,7 +155,8 @@ TEST(ShearCell, WrittenFileIsReadByTheJenikeReader) {
 }
 
 TEST(ShearCell, SceneFile) {
-  const auto s = ReadShearCellScene(std::string(SILO_SOURCE_DIR) + "/studies/scenes/shear_paper_demo.toml");
+  const auto s =
+      ReadShearCellScene(std::string(SILO_SOURCE_DIR) + "/studies/scenes/shear_paper_demo.toml");
   EXPECT_EQ(s.procedure.pre_shear_stresses, (std::vector<double>{50, 150, 450}));
   EXPECT_EQ(s.particle_material.youngs_modulus, 5e6);  // from paper_demo.toml
   EXPECT_EQ(s.procedure.wall_stresses.size(), 3u);
@@ -165,15 +173,17 @@ TEST(ShearCell, SceneFileErrors) {
     std::fclose(f);
     return ReadShearCellScene(path);
   };
-  const std::string ok = "hopper_scene = \"" + hopper + "\"\n[test]\nkind = \"shear_cell\"\n[procedure]\n"
+  const std::string ok = "hopper_scene = \"" + hopper +
+                         "\"\n[test]\nkind = \"shear_cell\"\n[procedure]\n"
                          "pre_shear_stresses = [100, 300]\n";
   EXPECT_NO_THROW(read(ok));
-  EXPECT_THROW(read("hopper_scene = \"" + hopper + "\"\n[test]\nkind = \"hopper\"\n[procedure]\n"
+  EXPECT_THROW(read("hopper_scene = \"" + hopper +
+                    "\"\n[test]\nkind = \"hopper\"\n[procedure]\n"
                     "pre_shear_stresses = [100]\n"),
                InputError);
-  EXPECT_THROW(read(ok + "pre_shear_strian = 0.3\n"), InputError);             // misspelt key
-  EXPECT_THROW(read(ok + "inertial_number = 0.01\n"), InputError);             // not quasi-static
-  EXPECT_THROW(read(ok + "shear_fractions = [0.5, 0.25]\n"), InputError);      // not increasing
+  EXPECT_THROW(read(ok + "pre_shear_strian = 0.3\n"), InputError);         // misspelt key
+  EXPECT_THROW(read(ok + "inertial_number = 0.01\n"), InputError);         // not quasi-static
+  EXPECT_THROW(read(ok + "shear_fractions = [0.5, 0.25]\n"), InputError);  // not increasing
   EXPECT_NO_THROW(read(ok + "inertial_number = 0.01\nallow_fast_shear = true\n"));
 }
 

@@ -1,5 +1,6 @@
 // The small shear cell both shear-cell test files use: 6 x 6 x 8 diameters (about 330 spheres),
-// E = 10 MPa, d = 1 mm, e = 0.5, mu = 0.5, one level at 1 kPa, pre-shear 0.3 and failure 0.08 strain.
+// E = 10 MPa, d = 1 mm, e = 0.5, mu = 0.5, one level at 1 kPa, pre-shear 0.3 and failure 0.08
+// strain.
 #pragma once
 
 #include <cstdint>

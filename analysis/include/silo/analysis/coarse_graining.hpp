@@ -7,8 +7,8 @@
 // `cutoff` widths and renormalised by erf(cutoff/sqrt 2), so mass is conserved. Across (the grid's
 // transverse coordinate s) the grid type decides:
 //  - AxisymmetricGrid (r-z, a cone): the 3D Gaussian's exact azimuthal average, for a particle at
-//    radius r_i: exp(-(r - r_i)^2 / 2w^2) I0s(r r_i / w^2), with I0s the exponentially scaled Bessel
-//    function (GSL), norm (2 pi w^2)^(-3/2); no 1/r singularity on the axis (no annular-bin
+//    radius r_i: exp(-(r - r_i)^2 / 2w^2) I0s(r r_i / w^2), with I0s the exponentially scaled
+//    Bessel function (GSL), norm (2 pi w^2)^(-3/2); no 1/r singularity on the axis (no annular-bin
 //    division). Radial and azimuthal momentum use I1s in the same way. Cut where the weight falls
 //    below 1e-12.
 //  - PlaneGrid (x-z, a slot with periodic depth D along y): a Gaussian in x cut and renormalised
@@ -26,17 +26,19 @@
 namespace silo::analysis {
 
 struct AxisymmetricGrid {
-  double r_max = 0.05;   ///< fields from r = 0 to r_max [m]
+  double r_max = 0.05;  ///< fields from r = 0 to r_max [m]
   int r_bins = 50;
-  double z_min = 0.0;    ///< [m]
-  double z_max = 0.1;    ///< [m]
+  double z_min = 0.0;  ///< [m]
+  double z_max = 0.1;  ///< [m]
   int z_bins = 100;
-  double width = 0.5e-3; ///< Gaussian standard deviation w, ~0.5-1 particle diameter [m]
-  double cutoff = 3.0;   ///< kernel cut in z, in widths [-]
+  double width = 0.5e-3;  ///< Gaussian standard deviation w, ~0.5-1 particle diameter [m]
+  double cutoff = 3.0;    ///< kernel cut in z, in widths [-]
 
   bool IsValid(std::string* error) const;
-  double R(int k) const { return (k + 0.5) * r_max / r_bins; }              ///< node radius [m]
-  double Z(int j) const { return z_min + (j + 0.5) * (z_max - z_min) / z_bins; }  ///< node height [m]
+  double R(int k) const { return (k + 0.5) * r_max / r_bins; }  ///< node radius [m]
+  double Z(int j) const {
+    return z_min + (j + 0.5) * (z_max - z_min) / z_bins;
+  }  ///< node height [m]
 };
 
 struct AxisymmetricFields {
@@ -50,11 +52,11 @@ struct AxisymmetricFields {
 };
 
 struct PlaneGrid {
-  double x_min = -0.05;   ///< [m]
-  double x_max = 0.05;    ///< [m]
+  double x_min = -0.05;  ///< [m]
+  double x_max = 0.05;   ///< [m]
   int x_bins = 100;
-  double z_min = 0.0;     ///< [m]
-  double z_max = 0.1;     ///< [m]
+  double z_min = 0.0;  ///< [m]
+  double z_max = 0.1;  ///< [m]
   int z_bins = 100;
   double depth = 0.01;    ///< periodic extent D along y [m] (> 0)
   double width = 0.5e-3;  ///< Gaussian standard deviation w, ~0.5-1 particle diameter [m]

@@ -14,10 +14,10 @@
 namespace silo::analysis {
 
 struct StationaryWindowOptions {
-  double relative_band = 0.10;     ///< allowed |v_smooth - mean| / mean [-]
-  int smoothing_samples = 5;       ///< centred moving average width [samples], odd
-  double min_duration = 0.0;       ///< shortest acceptable window [s]
-  double flowing_fraction = 0.2;   ///< the flow has ended once v < this * max v [-]
+  double relative_band = 0.10;    ///< allowed |v_smooth - mean| / mean [-]
+  int smoothing_samples = 5;      ///< centred moving average width [samples], odd
+  double min_duration = 0.0;      ///< shortest acceptable window [s]
+  double flowing_fraction = 0.2;  ///< the flow has ended once v < this * max v [-]
 
   bool IsValid(std::string* error) const;
 };

@@ -29,7 +29,7 @@ struct OutletZone {
   double outlet_radius = 0.01;  ///< b/2 [m]: the disc's radius, or half the slot width
   double height = 1e-3;         ///< zone height above the plane, 1-2 particle diameters [m]
   OutletShape shape = OutletShape::kDisc;
-  double depth = 0.0;           ///< slot only: periodic extent along y [m] (> 0)
+  double depth = 0.0;  ///< slot only: periodic extent along y [m] (> 0)
 
   bool IsValid(std::string* error) const;
   /// Whether a centre at (x, y) is over the outlet: inside the disc, or |x| <= b/2 for a slot.
@@ -60,11 +60,11 @@ class OutletCrossingCounter {
   /// crossed since the previous call [kg]. A particle is counted the first time its centre is
   /// below the plane while it was above at the previous call, within the outlet radius.
   double Update(const ParticleView& particles);
-  double total_mass() const { return total_mass_; }    ///< [kg]
+  double total_mass() const { return total_mass_; }  ///< [kg]
   std::size_t total_count() const { return crossed_.size(); }
   /// Restores the state saved by CrossedIds(), AboveIds() and total_mass() (checkpoints).
-  void Restore(const std::vector<std::uint32_t>& crossed_ids, const std::vector<std::uint32_t>& above_ids,
-               double total_mass);
+  void Restore(const std::vector<std::uint32_t>& crossed_ids,
+               const std::vector<std::uint32_t>& above_ids, double total_mass);
   std::vector<std::uint32_t> CrossedIds() const;  ///< sorted
   std::vector<std::uint32_t> AboveIds() const;    ///< sorted
 
@@ -78,8 +78,8 @@ class OutletCrossingCounter {
 /// One sample of the radial profile: per annulus of equal width from r = 0 to the outlet radius,
 /// the sum of -v_z and the number of the zone's particles in it.
 struct RadialSample {
-  std::vector<double> sum;     ///< [m/s] summed over the annulus' particles
-  std::vector<double> count;   ///< particles
+  std::vector<double> sum;    ///< [m/s] summed over the annulus' particles
+  std::vector<double> count;  ///< particles
 };
 RadialSample SampleRadialProfile(const ParticleView& particles, const OutletZone& zone, int bins);
 /// One sample of the profile across a slot: `bins` strips of equal width from x = -b/2 to b/2
@@ -94,7 +94,7 @@ class RadialProfile {
   RadialProfile(OutletZone zone, int bins);
   void Add(const ParticleView& particles);
   int bins() const { return static_cast<int>(sum_.size()); }
-  double BinCentre(int k) const;   ///< [m]
+  double BinCentre(int k) const;     ///< [m]
   double MeanVelocity(int k) const;  ///< [m/s]; 0 for an empty bin
   std::size_t Count(int k) const { return count_[k]; }
 

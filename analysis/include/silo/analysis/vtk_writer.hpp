@@ -22,7 +22,8 @@ void WriteParticlesVtu(const std::string& path, const ParticleView& particles);
 
 /// Writes a .vtp surface of revolution of the profile (r_k, z_k) [m] with `segments` facets.
 void WriteRevolvedSurfaceVtp(const std::string& path,
-                             const std::vector<std::pair<double, double>>& profile, int segments = 64);
+                             const std::vector<std::pair<double, double>>& profile,
+                             int segments = 64);
 
 /// Writes a .vtp of plane walls unbounded along y (plane strips), each polyline (x_k, z_k) [m]
 /// extruded from y_lo to y_hi [m] (the periodic box): one quad per polyline segment.

@@ -27,15 +27,17 @@ struct ArchingTarget {
 };
 
 struct ArchingCohesionOptions {
-  double k_min = 1e3;          ///< search range [J/m^3], 0 < k_min < k_max
+  double k_min = 1e3;  ///< search range [J/m^3], 0 < k_min < k_max
   double k_max = 1e6;
   ThresholdSearchOptions search{4, 1, true};  ///< rounds, points per round, log scale (forced)
   bool IsValid(std::string* error) const;
 };
 
 /// One outcome: does the hopper arch with cohesion k at outlet fraction * b?
-/// Evaluates a batch of (k [J/m^3], outlet fraction [-]) at once (the caller may run them in parallel).
-using ArchingOutcome = std::function<std::vector<bool>(const std::vector<std::pair<double, double>>&)>;
+/// Evaluates a batch of (k [J/m^3], outlet fraction [-]) at once (the caller may run them in
+/// parallel).
+using ArchingOutcome =
+    std::function<std::vector<bool>(const std::vector<std::pair<double, double>>&)>;
 
 struct ArchingThreshold {
   double outlet_fraction = 0;  ///< [-]
@@ -45,18 +47,19 @@ struct ArchingThreshold {
 };
 
 struct ArchingCohesionResult {
-  double k = 0;                          ///< estimate: geometric midpoint at the target outlet [J/m^3]
-  double k_low = 0, k_high = 0;          ///< interval [J/m^3] (see the header comment)
+  double k = 0;                  ///< estimate: geometric midpoint at the target outlet [J/m^3]
+  double k_low = 0, k_high = 0;  ///< interval [J/m^3] (see the header comment)
   bool interval_reaches_range_end = false;
   std::vector<ArchingThreshold> thresholds;  ///< at f - h, f, f + h (one if h = 0)
-  int dem_runs = 0;                      ///< outcomes evaluated
-  int non_monotone = 0;                  ///< outcomes that contradicted monotonicity in k
+  int dem_runs = 0;                          ///< outcomes evaluated
+  int non_monotone = 0;                      ///< outcomes that contradicted monotonicity in k
   std::string note;
 };
 
 /// Finds k for the target. Throws CalibrationError for invalid options or target, or when the
 /// target outlet cannot be bracketed in [k_min, k_max] (the message says on which side).
-ArchingCohesionResult CalibrateCohesionToArching(const ArchingTarget& target, const ArchingCohesionOptions& options,
+ArchingCohesionResult CalibrateCohesionToArching(const ArchingTarget& target,
+                                                 const ArchingCohesionOptions& options,
                                                  const ArchingOutcome& arches);
 
 }  // namespace silo::calibration

@@ -88,12 +88,12 @@ const std::array<CohesionQuantity, 5>& CohesionQuantities();
 CohesionRunResult AverageReplicates(const std::vector<CohesionRunResult>& runs);
 
 struct CohesionFitOptions {
-  double k_min = 0.1e6;          ///< search range [J/m^3], k_min > 0
+  double k_min = 0.1e6;  ///< search range [J/m^3], k_min > 0
   double k_max = 5.0e6;
-  int surrogate_points = 4;      ///< initial k evaluations of the surrogate (>= 2)
-  int max_runs = 12;             ///< hard budget of k evaluations per fit (each may be replicated)
-  double k_tolerance = 0.01;     ///< relative tolerance on k for the direct search [-]
-  double check_mismatch = 1.0;   ///< surrogate: accept when the check run's mismatch is below [-]
+  int surrogate_points = 4;     ///< initial k evaluations of the surrogate (>= 2)
+  int max_runs = 12;            ///< hard budget of k evaluations per fit (each may be replicated)
+  double k_tolerance = 0.01;    ///< relative tolerance on k for the direct search [-]
+  double check_mismatch = 1.0;  ///< surrogate: accept when the check run's mismatch is below [-]
   /// Replace each replicated evaluation's standard error by the per-run scatter pooled over all
   /// evaluations / sqrt(replicates) (CachedCohesionRunner).
   bool pool_replicate_scatter = true;
@@ -101,8 +101,8 @@ struct CohesionFitOptions {
 };
 
 struct CohesionFitResult {
-  std::string strategy;                  ///< "surrogate" or "direct"
-  double k = 0;                          ///< fitted cohesion energy density [J/m^3]
+  std::string strategy;  ///< "surrogate" or "direct"
+  double k = 0;          ///< fitted cohesion energy density [J/m^3]
   /// Uncertainty of k. Surrogate: the inverse-prediction (calibration) interval, the connected set
   /// of k around the estimate where D(k) = sum_q (s_q(k) - q_target)^2 / (sigma_q^2 + var s_q(k))
   /// stays below D(k_hat) + z^2 (z = 1, 2), which accounts for the surrogate's own uncertainty,
@@ -110,16 +110,16 @@ struct CohesionFitResult {
   /// of the best (each mismatch carries its run's noise, so a curvature estimate would be
   /// noise-driven). Intervals lie in [k_min, k_max]; the flag says when one reaches the end of
   /// the range (surrogate) or of the evaluated points (direct): k is not bounded on that side.
-  double log_k_stderr = 0;                       ///< half the width of the 1-sigma interval in ln k
+  double log_k_stderr = 0;  ///< half the width of the 1-sigma interval in ln k
   std::array<double, 2> k_interval_1sigma{0, 0};  ///< [J/m^3]
   std::array<double, 2> k_interval_2sigma{0, 0};  ///< [J/m^3]
   bool interval_reaches_range_end = false;
-  double mismatch = 0;                   ///< of the DEM run at k [-]
-  CohesionRunResult final_run;           ///< the DEM run at the fitted k
-  int dem_runs = 0;                      ///< distinct k evaluations used
-  std::vector<CohesionRunResult> runs;   ///< every evaluation, in the order made
+  double mismatch = 0;                  ///< of the DEM run at k [-]
+  CohesionRunResult final_run;          ///< the DEM run at the fitted k
+  int dem_runs = 0;                     ///< distinct k evaluations used
+  std::vector<CohesionRunResult> runs;  ///< every evaluation, in the order made
   bool within_budget = true;
-  std::string note;                      ///< how the search ended
+  std::string note;  ///< how the search ended
 };
 
 /// Caches runs by k and enforces the budget; throws CalibrationError when the budget is spent.

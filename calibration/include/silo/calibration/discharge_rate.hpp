@@ -13,9 +13,9 @@
 namespace silo::calibration {
 
 struct DischargeCurve {
-  std::string source;             ///< file name, for messages
-  std::vector<double> t;          ///< [s], ascending
-  std::vector<double> mass;       ///< cumulative discharged mass [kg], non-decreasing
+  std::string source;        ///< file name, for messages
+  std::vector<double> t;     ///< [s], ascending
+  std::vector<double> mass;  ///< cumulative discharged mass [kg], non-decreasing
 };
 
 /// Reads `time_column` and `mass_column`; throws silo::InputError naming file, line and column for
@@ -24,11 +24,11 @@ DischargeCurve ReadDischargeCurve(const std::string& path, const std::string& ti
                                   const std::string& mass_column = "discharged_mass");
 
 struct BulkRate {
-  double rate = 0;        ///< slope dm/dt over the window [kg/s]
-  double standard_error = 0;  ///< its regression standard error [kg/s] (within-run noise only)
+  double rate = 0;                ///< slope dm/dt over the window [kg/s]
+  double standard_error = 0;      ///< its regression standard error [kg/s] (within-run noise only)
   double t_begin = 0, t_end = 0;  ///< the window [s]
-  double final_mass = 0;  ///< largest discharged mass of the curve [kg]
-  int points = 0;         ///< samples in the window
+  double final_mass = 0;          ///< largest discharged mass of the curve [kg]
+  int points = 0;                 ///< samples in the window
 };
 
 /// The slope over lower * M <= m <= upper * M (M the final discharged mass), 0 <= lower < upper

@@ -22,10 +22,10 @@ struct CurveColumns {
 };
 
 struct OutflowCurveData {
-  std::string source;        ///< file name, for messages
-  std::vector<double> t;     ///< [s], ascending
-  std::vector<double> v;     ///< [m/s]
-  std::vector<double> sigma; ///< [m/s] per point, or empty (then estimated from the data)
+  std::string source;         ///< file name, for messages
+  std::vector<double> t;      ///< [s], ascending
+  std::vector<double> v;      ///< [m/s]
+  std::vector<double> sigma;  ///< [m/s] per point, or empty (then estimated from the data)
 };
 
 /// Reads a curve; throws silo::InputError naming the file, line and column for bad data

@@ -21,23 +21,24 @@ namespace silo::calibration {
 /// One threshold to refine: the outcome is `true` on the `true_above` side of the threshold, and
 /// the caller has already seen it be false at one end and true at the other.
 struct ThresholdBracket {
-  double low = 0, high = 0;   ///< current bracket, low < high [unit of x]
-  bool true_above = true;     ///< outcome true for x >= threshold (else for x < threshold)
+  double low = 0, high = 0;  ///< current bracket, low < high [unit of x]
+  bool true_above = true;    ///< outcome true for x >= threshold (else for x < threshold)
   std::vector<std::pair<double, bool>> points;  ///< every evaluation (x, outcome), in order made
-  int non_monotone = 0;       ///< evaluations that contradicted a monotone outcome
+  int non_monotone = 0;  ///< evaluations that contradicted a monotone outcome
   /// The estimate: the bracket's midpoint (geometric on a log scale) [unit of x].
   double Estimate(bool log_scale) const;
 };
 
 struct ThresholdSearchOptions {
-  int rounds = 4;             ///< refinement rounds (>= 0)
-  int points_per_round = 1;   ///< interior points per bracket and round (1: bisection)
-  bool log_scale = false;     ///< space points evenly in ln x (x > 0)
+  int rounds = 4;            ///< refinement rounds (>= 0)
+  int points_per_round = 1;  ///< interior points per bracket and round (1: bisection)
+  bool log_scale = false;    ///< space points evenly in ln x (x > 0)
   bool IsValid(std::string* error) const;
 };
 
 /// Evaluates a batch of (bracket index, x) and returns the outcome of each, in the same order.
-using BatchOutcome = std::function<std::vector<bool>(const std::vector<std::pair<std::size_t, double>>&)>;
+using BatchOutcome =
+    std::function<std::vector<bool>(const std::vector<std::pair<std::size_t, double>>&)>;
 
 /// The interior points one round places in [low, high].
 std::vector<double> InteriorPoints(double low, double high, const ThresholdSearchOptions& options);
@@ -45,7 +46,7 @@ std::vector<double> InteriorPoints(double low, double high, const ThresholdSearc
 /// Refines every bracket for options.rounds rounds, evaluating each round as one batch.
 /// Throws CalibrationError for invalid options, an empty or inverted bracket, or a batch of the
 /// wrong size.
-void RefineThresholds(std::vector<ThresholdBracket>& brackets, const ThresholdSearchOptions& options,
-                      const BatchOutcome& evaluate);
+void RefineThresholds(std::vector<ThresholdBracket>& brackets,
+                      const ThresholdSearchOptions& options, const BatchOutcome& evaluate);
 
 }  // namespace silo::calibration

@@ -35,11 +35,11 @@ std::optional<RobustLoss> ParseRobustLoss(const std::string& name);
 struct TomasFitOptions {
   bool fit_t76 = true;
   bool fit_b_min = true;
-  bool fit_drag_scale = false;   ///< fit K through drag_scale
+  bool fit_drag_scale = false;  ///< fit K through drag_scale
   RobustLoss loss = RobustLoss::kNone;
-  double loss_scale = 2.0;       ///< robust loss scale in units of sigma [-]
-  double initial_t76 = 0.0;      ///< [s]; 0: predicted from geometry and drag
-  double initial_b_min = 0.0;    ///< [m]
+  double loss_scale = 2.0;     ///< robust loss scale in units of sigma [-]
+  double initial_t76 = 0.0;    ///< [s]; 0: predicted from geometry and drag
+  double initial_b_min = 0.0;  ///< [m]
   int max_iterations = 200;
   /// Required window length in units of the fitted t76 for the curve to count as stationary [-].
   double min_window_over_t76 = 2.0;
@@ -48,23 +48,23 @@ struct TomasFitOptions {
 };
 
 struct TomasFitResult {
-  std::vector<std::string> names;    ///< fitted parameters: "t76" [s], "b_min" [m], "drag_scale" [-]
-  double t76 = 0, t76_stderr = 0;    ///< [s]
-  double b_min = 0, b_min_stderr = 0;  ///< [m]
+  std::vector<std::string> names;  ///< fitted parameters: "t76" [s], "b_min" [m], "drag_scale" [-]
+  double t76 = 0, t76_stderr = 0;  ///< [s]
+  double b_min = 0, b_min_stderr = 0;            ///< [m]
   double drag_scale = 1, drag_scale_stderr = 0;  ///< [-]
-  double drag_rate_K = 0;            ///< K at the fitted drag_scale [1/s]
+  double drag_rate_K = 0;                        ///< K at the fitted drag_scale [1/s]
   std::vector<std::vector<double>> correlation;  ///< between `names`, [-]
-  double v_st = 0;                   ///< stationary velocity of the fitted curve [m/s]
-  double t76_predicted = 0;          ///< 1/sqrt(K^2 + C A) at the fitted b_min [s]
-  double rms = 0;                    ///< sqrt(mean (v_fit - v)^2) [m/s]
-  double r2 = 0;                     ///< coefficient of determination [-]
-  double noise_sigma = 0;            ///< noise used to weight (median if per point) [m/s]
+  double v_st = 0;                               ///< stationary velocity of the fitted curve [m/s]
+  double t76_predicted = 0;                      ///< 1/sqrt(K^2 + C A) at the fitted b_min [s]
+  double rms = 0;                                ///< sqrt(mean (v_fit - v)^2) [m/s]
+  double r2 = 0;                                 ///< coefficient of determination [-]
+  double noise_sigma = 0;  ///< noise used to weight (median if per point) [m/s]
   bool noise_estimated = true;
   int points = 0;
   int iterations = 0;
   bool converged = false;
-  std::string ceres_summary;         ///< Ceres' BriefReport
-  std::vector<double> t, v, v_fit;   ///< the data and the fitted curve at the data times
+  std::string ceres_summary;        ///< Ceres' BriefReport
+  std::vector<double> t, v, v_fit;  ///< the data and the fitted curve at the data times
 };
 
 /// Fits `data` with the fixed parameters of `base` (geometry, particles, fluid, drag law).

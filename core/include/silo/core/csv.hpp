@@ -12,9 +12,9 @@
 namespace silo {
 
 struct CsvTable {
-  std::vector<std::string> columns;        ///< header names
-  std::vector<std::string> units;          ///< unit row if present, else empty
-  std::vector<std::vector<double>> rows;   ///< rows[i][j] = row i, column j
+  std::vector<std::string> columns;       ///< header names
+  std::vector<std::string> units;         ///< unit row if present, else empty
+  std::vector<std::vector<double>> rows;  ///< rows[i][j] = row i, column j
 
   /// Index of a named column; throws silo::InputError listing the available columns.
   std::size_t Column(const std::string& name, const std::string& file = "") const;
@@ -34,7 +34,7 @@ class CsvWriter {
   explicit CsvWriter(std::vector<std::string> columns);
   void AddRow(const std::vector<double>& values);  ///< throws if the width does not match
   std::string Text() const;
-  void Write(const std::string& path) const;       ///< atomic (see atomic_file.hpp)
+  void Write(const std::string& path) const;  ///< atomic (see atomic_file.hpp)
 
  private:
   std::vector<std::string> columns_;

@@ -1,8 +1,8 @@
 // Typed exceptions of the toolkit. Libraries throw these; only `main` decides to exit.
 //
 // InputError carries where bad input came from (file, line, key, value) and the rule it broke, so
-// that every message a user sees can name all of them. NumericalError is for a solver that failed or
-// would have returned NaN: it says which routine failed and why, never a silent NaN.
+// that every message a user sees can name all of them. NumericalError is for a solver that failed
+// or would have returned NaN: it says which routine failed and why, never a silent NaN.
 #pragma once
 
 #include <stdexcept>
@@ -18,8 +18,8 @@ class Error : public std::runtime_error {
 
 /// Where a value came from: a file and line, or a command-line flag (file empty, line 0).
 struct InputLocation {
-  std::string file;  ///< path as the user gave it; empty for command-line flags
-  int line = 0;      ///< 1-based line, 0 if unknown
+  std::string file;              ///< path as the user gave it; empty for command-line flags
+  int line = 0;                  ///< 1-based line, 0 if unknown
   std::string Describe() const;  ///< "scene.toml:12", "scene.toml", or "command line"
 };
 

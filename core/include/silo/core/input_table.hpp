@@ -40,8 +40,10 @@ class InputTable {
   std::int64_t GetInt(std::string_view key, std::int64_t default_value) const;
   std::optional<std::int64_t> OptionalInt(std::string_view key) const;
   /// An integer in [min, max], checked before any narrowing: the error names the range.
-  std::int64_t GetInt(std::string_view key, std::int64_t default_value, std::int64_t min, std::int64_t max) const;
-  std::optional<std::int64_t> OptionalInt(std::string_view key, std::int64_t min, std::int64_t max) const;
+  std::int64_t GetInt(std::string_view key, std::int64_t default_value, std::int64_t min,
+                      std::int64_t max) const;
+  std::optional<std::int64_t> OptionalInt(std::string_view key, std::int64_t min,
+                                          std::int64_t max) const;
   bool GetBool(std::string_view key, bool default_value) const;
   std::string GetString(std::string_view key, const std::string& default_value) const;
   std::optional<std::string> OptionalString(std::string_view key) const;
@@ -49,7 +51,7 @@ class InputTable {
   /// A string that must be one of `choices`; the error lists them.
   std::string GetChoice(std::string_view key, const std::vector<std::string>& choices,
                         const std::string& default_value) const;
-  std::vector<double> GetDoubleArray(std::string_view key) const;  ///< empty if absent
+  std::vector<double> GetDoubleArray(std::string_view key) const;       ///< empty if absent
   std::vector<std::string> GetStringArray(std::string_view key) const;  ///< empty if absent
 
   // Nested tables and arrays of tables.

@@ -13,7 +13,15 @@
 namespace silo {
 
 enum class Dimension {
-  kLength, kAngle, kTime, kVelocity, kPressure, kEnergyDensity, kDensity, kViscosity, kEnergy,
+  kLength,
+  kAngle,
+  kTime,
+  kVelocity,
+  kPressure,
+  kEnergyDensity,
+  kDensity,
+  kViscosity,
+  kEnergy,
   kDimensionless
 };
 

@@ -44,13 +44,13 @@ bool IsArchingCalibrationStudy(const std::string& path);
 ArchingCalibrationStudy ReadArchingCalibrationStudy(const std::string& path);
 
 /// Runs the calibration; DEM runs are cached in runs_dir.
-calibration::ArchingCohesionResult CalibrateCohesionByOutletReduction(const ArchingCalibrationStudy& study,
-                                                                      const std::string& runs_dir, int threads,
-                                                                      bool progress);
+calibration::ArchingCohesionResult CalibrateCohesionByOutletReduction(
+    const ArchingCalibrationStudy& study, const std::string& runs_dir, int threads, bool progress);
 
 /// cohesion_fit.json of an outlet-reduction calibration: target, k with its interval, each
 /// outlet's bracket in k and runs; `study_path` as the user gave it.
-std::string ArchingCalibrationJson(const ArchingCalibrationStudy& study, const calibration::ArchingCohesionResult& r,
+std::string ArchingCalibrationJson(const ArchingCalibrationStudy& study,
+                                   const calibration::ArchingCohesionResult& r,
                                    const std::string& study_path);
 
 }  // namespace silo::hopper

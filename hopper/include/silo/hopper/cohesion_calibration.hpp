@@ -34,8 +34,8 @@ struct CohesionCalibrationStudy {
   int replicates = 1;
   bool wall_cohesion_follows = true;
   std::vector<std::string> match = {"t76", "b_min", "v_st"};
-  double relative_sigma_floor = 0.02;  ///< [-]
-  double target_porosity = 0.4;        ///< [-]
+  double relative_sigma_floor = 0.02;         ///< [-]
+  double target_porosity = 0.4;               ///< [-]
   double bulk_lower = 0.2, bulk_upper = 0.7;  ///< [-]
 
   bool Matches(const std::string& quantity) const;
@@ -60,22 +60,22 @@ TargetValue CombineReplicates(const std::vector<double>& values, const std::vect
 /// over the curves; `mass_flow` [kg/s] and `b_min` [m] given directly override. `json` receives
 /// {quantity: {value, sigma, per_curve | given}}. Throws InputError when `match` asks for
 /// mass_flow and none is given (a curve has no steady mass flow of its own).
-calibration::CohesionTarget BuildCohesionTarget(const CohesionCalibrationStudy& study, const HopperScene& scene,
+calibration::CohesionTarget BuildCohesionTarget(const CohesionCalibrationStudy& study,
+                                                const HopperScene& scene,
                                                 const std::vector<std::string>& curves,
-                                                std::optional<double> mass_flow, std::optional<double> b_min,
-                                                std::string* json);
+                                                std::optional<double> mass_flow,
+                                                std::optional<double> b_min, std::string* json);
 
 /// cohesion_fit.json's entry of one fit (k, intervals, mismatch, every run).
 std::string CohesionFitJson(const calibration::CohesionFitResult& result, int replicates);
 
 /// The study's strategies ("surrogate", "direct" or "both", in that order) against `target`, each
-/// over DEM runs of `scene` at trial k (replicate seeds, cached in cache_dir by their inputs, so the
-/// two strategies share runs). The runs are fitted with TOMAS when the study matches a TOMAS
+/// over DEM runs of `scene` at trial k (replicate seeds, cached in cache_dir by their inputs, so
+/// the two strategies share runs). The runs are fitted with TOMAS when the study matches a TOMAS
 /// quantity or `fit_tomas` is set (a b_min target).
-std::vector<calibration::CohesionFitResult> CalibrateCohesion(const CohesionCalibrationStudy& study,
-                                                              const HopperScene& scene,
-                                                              const calibration::CohesionTarget& target,
-                                                              const std::string& cache_dir, int threads,
-                                                              bool fit_tomas);
+std::vector<calibration::CohesionFitResult> CalibrateCohesion(
+    const CohesionCalibrationStudy& study, const HopperScene& scene,
+    const calibration::CohesionTarget& target, const std::string& cache_dir, int threads,
+    bool fit_tomas);
 
 }  // namespace silo::hopper

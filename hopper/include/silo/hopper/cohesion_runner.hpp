@@ -2,8 +2,8 @@
 // cohesion energy density k (one per fill seed: `replicates` seeds from the scene's seed up),
 // each reduced to the bulk discharge rate (discharge_rate.hpp), the steady mass flow and, if
 // asked, TOMAS quantities by fitting Eq. (1) to its outlet velocity; then averaged with their
-// standard errors. Runs are cached on disk by the content of their inputs (the scene with k applied),
-// so an interrupted or repeated calibration reuses them.
+// standard errors. Runs are cached on disk by the content of their inputs (the scene with k
+// applied), so an interrupted or repeated calibration reuses them.
 #pragma once
 
 #include <string>
@@ -20,13 +20,14 @@ struct CohesionRunnerOptions {
   int threads = 1;
   bool wall_cohesion_follows = true;  ///< apply k to particle-wall contacts too
   bool progress = false;
-  int replicates = 1;                 ///< fill seeds per k (>= 1); > 1 gives standard errors
-  bool fit_tomas = true;              ///< fit TOMAS to each run (needed to match t76, b_min, v_st)
-  double bulk_lower = 0.2;            ///< bulk-rate window, fractions of the discharged mass [-]
+  int replicates = 1;       ///< fill seeds per k (>= 1); > 1 gives standard errors
+  bool fit_tomas = true;    ///< fit TOMAS to each run (needed to match t76, b_min, v_st)
+  double bulk_lower = 0.2;  ///< bulk-rate window, fractions of the discharged mass [-]
   double bulk_upper = 0.7;
 };
 
 /// A runner that runs `scene` with k for each replicate seed (cached) and averages the results.
-calibration::CohesionRunner MakeDemCohesionRunner(const HopperScene& scene, CohesionRunnerOptions options);
+calibration::CohesionRunner MakeDemCohesionRunner(const HopperScene& scene,
+                                                  CohesionRunnerOptions options);
 
 }  // namespace silo::hopper

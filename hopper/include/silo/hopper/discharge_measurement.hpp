@@ -28,16 +28,16 @@ namespace silo::hopper {
 /// The time series of a discharge, one entry per sample (the columns of timeseries.csv), and the
 /// outlet profile of every sample (samples x bins, row-major).
 struct DischargeSeries {
-  std::vector<double> t;                ///< since the opening [s]
-  std::vector<double> v_outlet;         ///< mean downward velocity in the outlet zone [m/s]
-  std::vector<double> mass_flow;        ///< mass crossed in the interval / interval [kg/s]
-  std::vector<double> discharged;       ///< mass crossed since the opening [kg]
-  std::vector<double> left;             ///< particles present [-]
-  std::vector<double> solid;            ///< solid fraction of the outlet zone [-]
-  std::vector<double> v_mean;           ///< mean downward velocity of all particles [m/s]
-  std::vector<double> in_zone;          ///< particles in the outlet zone [-]
-  std::vector<double> profile_sum;      ///< sum of downward velocities per bin [m/s]
-  std::vector<double> profile_n;        ///< particles per bin [-]
+  std::vector<double> t;            ///< since the opening [s]
+  std::vector<double> v_outlet;     ///< mean downward velocity in the outlet zone [m/s]
+  std::vector<double> mass_flow;    ///< mass crossed in the interval / interval [kg/s]
+  std::vector<double> discharged;   ///< mass crossed since the opening [kg]
+  std::vector<double> left;         ///< particles present [-]
+  std::vector<double> solid;        ///< solid fraction of the outlet zone [-]
+  std::vector<double> v_mean;       ///< mean downward velocity of all particles [m/s]
+  std::vector<double> in_zone;      ///< particles in the outlet zone [-]
+  std::vector<double> profile_sum;  ///< sum of downward velocities per bin [m/s]
+  std::vector<double> profile_n;    ///< particles per bin [-]
 
   std::size_t size() const { return t.size(); }
   /// timeseries.csv (columns t, v_outlet, mass_flow, discharged_mass, particles_left,
@@ -65,7 +65,8 @@ class DischargeMeasurement {
  public:
   /// `particles`: inserted (the no-flow and empty criteria are fractions of it); `interval`:
   /// the sample interval [s] (a whole number of steps); `dir`: the run folder.
-  DischargeMeasurement(const HopperScene& scene, std::size_t particles, double interval, std::string dir);
+  DischargeMeasurement(const HopperScene& scene, std::size_t particles, double interval,
+                       std::string dir);
 
   /// At the opening: the crossing counter's reference positions.
   void Open(const analysis::ParticleView& particles);
@@ -93,11 +94,12 @@ class DischargeMeasurement {
   /// From a checkpoint (checked by the caller): the series, the counter and the detector, and the
   /// snapshots already written, so that particles.pvd lists them again.
   void Restore(DischargeSeries series, const std::vector<std::uint32_t>& crossed,
-               const std::vector<std::uint32_t>& above, double crossed_mass, std::optional<double> below_since,
-               bool arched, const OutputSchedule& schedule);
+               const std::vector<std::uint32_t>& above, double crossed_mass,
+               std::optional<double> below_since, bool arched, const OutputSchedule& schedule);
 
  private:
-  void WriteFields(double field_time, const analysis::ParticleView& particles, double wall_top) const;
+  void WriteFields(double field_time, const analysis::ParticleView& particles,
+                   double wall_top) const;
 
   const HopperScene& scene_;
   std::string dir_;

@@ -24,10 +24,10 @@ namespace silo::hopper {
 struct HopperModel {
   std::unique_ptr<dem::Simulation> simulation;
   dem::OutletPlug plug;
-  dem::TimeStepReport time_step;   ///< bounds and the step used
+  dem::TimeStepReport time_step;  ///< bounds and the step used
   std::size_t requested_particles = 0;
-  double insertion_top = 0;        ///< top of the insertion region [m]
-  double wall_top = 0;             ///< top of the (possibly extended) cylinder wall [m]
+  double insertion_top = 0;  ///< top of the insertion region [m]
+  double wall_top = 0;       ///< top of the (possibly extended) cylinder wall [m]
 };
 
 /// Number of particles that fill the hopper to `height` at a settled solid fraction of 0.58.
@@ -53,8 +53,8 @@ double EstimateParticleSteps(const HopperScene& scene, std::size_t particles, do
 /// cost exceeds limits.max_particle_steps), silo::Interrupted when stopped during the fill.
 /// If `failure_dump_path` is set, the watchdog writes the last good state there (CSV) when a run
 /// fails.
-HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string& failure_dump_path = "",
-                        const BuildLimits& limits = {});
+HopperModel BuildHopper(const HopperScene& scene, int threads,
+                        const std::string& failure_dump_path = "", const BuildLimits& limits = {});
 
 /// The hopper wall profile (r, z) for VTK output (a slot: the right wall's (x, z)).
 std::vector<std::pair<double, double>> HopperProfile(const HopperScene& scene, double wall_top);

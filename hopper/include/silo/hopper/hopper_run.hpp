@@ -26,10 +26,10 @@ namespace silo::hopper {
 struct RunOptions {
   std::string out_dir = "out/run";
   int threads = 1;
-  bool resume = false;          ///< continue from out_dir/checkpoint.bin
-  bool progress = true;         ///< progress bar on a terminal, plain lines otherwise
-  std::string packing_cache;    ///< folder of cached settled packings ("" = out_dir/../packings)
-                                ///< checkpoint.bin in out_dir every checkpoint_interval
+  bool resume = false;        ///< continue from out_dir/checkpoint.bin
+  bool progress = true;       ///< progress bar on a terminal, plain lines otherwise
+  std::string packing_cache;  ///< folder of cached settled packings ("" = out_dir/../packings)
+                              ///< checkpoint.bin in out_dir every checkpoint_interval
   /// Set asynchronously (SIGINT/SIGTERM): the run writes a checkpoint and stops cleanly. Read
   /// every kStopPollSteps steps and before each particle of the fill.
   const std::atomic<bool>* stop_requested = nullptr;
@@ -41,24 +41,24 @@ struct RunOptions {
 inline constexpr std::int64_t kStopPollSteps = 64;
 
 struct RunSummary {
-  bool completed = false;        ///< false when stopped by a signal (resumable)
+  bool completed = false;  ///< false when stopped by a signal (resumable)
   bool arched = false;
-  double arched_at = 0;          ///< [s]
+  double arched_at = 0;  ///< [s]
   std::string end_reason;
-  double mass_flow_steady = 0;   ///< [kg/s]
-  double v_outlet_steady = 0;    ///< [m/s]
-  double outlet_porosity = 0;    ///< [-]
-  double t76_measured = 0;       ///< time to 76 % of the steady outlet velocity [s]
+  double mass_flow_steady = 0;  ///< [kg/s]
+  double v_outlet_steady = 0;   ///< [m/s]
+  double outlet_porosity = 0;   ///< [-]
+  double t76_measured = 0;      ///< time to 76 % of the steady outlet velocity [s]
   double stationary_start = 0, stationary_end = 0;  ///< [s]
   bool stationary_found = false;
-  std::size_t particles = 0;     ///< inserted
-  std::int64_t steps = 0;        ///< all phases
+  std::size_t particles = 0;  ///< inserted
+  std::int64_t steps = 0;     ///< all phases
   double wall_time_s = 0;
-  double particle_steps = 0;              ///< sum over executed steps of the particles present [-]
-  double particle_steps_per_second = 0;   ///< particle_steps / wall_time_s [1/s]
-  double discharged_mass = 0;    ///< [kg]
-  double initial_mass = 0;       ///< [kg]
-  double remaining_mass = 0;     ///< [kg]
+  double particle_steps = 0;             ///< sum over executed steps of the particles present [-]
+  double particle_steps_per_second = 0;  ///< particle_steps / wall_time_s [1/s]
+  double discharged_mass = 0;            ///< [kg]
+  double initial_mass = 0;               ///< [kg]
+  double remaining_mass = 0;             ///< [kg]
 };
 
 RunSummary RunHopper(const HopperScene& scene, const RunOptions& options);

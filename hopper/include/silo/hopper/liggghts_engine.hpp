@@ -18,11 +18,11 @@ namespace silo::hopper {
 
 struct LiggghtsRunOptions {
   std::string out_dir = "out/run";
-  std::string deck_dir;            ///< "" = out_dir/liggghts
-  int processes = 1;               ///< MPI processes (mpirun -np N when N > 1)
-  std::string mpirun_flags;        ///< extra mpirun flags (e.g. --oversubscribe); $MPIRUN_FLAGS otherwise
-  LiggghtsExportOptions deck;      ///< facets, allow_missing, ...
-  bool quiet = false;              ///< no progress lines on stderr
+  std::string deck_dir;      ///< "" = out_dir/liggghts
+  int processes = 1;         ///< MPI processes (mpirun -np N when N > 1)
+  std::string mpirun_flags;  ///< extra mpirun flags (e.g. --oversubscribe); $MPIRUN_FLAGS otherwise
+  LiggghtsExportOptions deck;  ///< facets, allow_missing, ...
+  bool quiet = false;          ///< no progress lines on stderr
 };
 
 /// Path of `program` on $PATH, or "" if absent.

@@ -66,7 +66,7 @@ struct LiggghtsDeck {
   std::vector<std::pair<std::string, std::string>> files;  ///< (name in the folder, content)
   std::vector<std::string> missing;  ///< scene features dropped (allowed by allow_missing)
   std::size_t particles = 0;
-  double time_step = 0;              ///< [s]
+  double time_step = 0;  ///< [s]
   /// The content of a file by name; throws silo::Error if the deck has none.
   const std::string& File(const std::string& name) const;
 };
@@ -81,6 +81,7 @@ void WriteLiggghtsDeck(const LiggghtsDeck& deck, const std::string& dir);
 /// An ASCII STL of the frustum between (r0, z0) and (r1, z1) about the z axis in `sectors`
 /// sectors and `rings` rings (two triangles per cell), vertices on the frustum; normals point to
 /// the axis. rings = 0: cells about as tall (along the slant) as wide at mid-height.
-std::string FrustumStl(const std::string& name, double r0, double z0, double r1, double z1, int sectors, int rings = 1);
+std::string FrustumStl(const std::string& name, double r0, double z0, double r1, double z1,
+                       int sectors, int rings = 1);
 
 }  // namespace silo::hopper

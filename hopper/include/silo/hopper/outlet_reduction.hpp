@@ -29,14 +29,16 @@ namespace silo::hopper {
 
 struct BminSpec {
   std::vector<std::string> cases;
-  double lower_fraction = 0.05;    ///< smallest outlet tried, fraction of the case's outlet [-]
-  int iterations = 4;              ///< refinement rounds after the bracket
-  double no_flow_hold = 0.05;      ///< [s] (paper: 10 s)
-  double max_time = 0.15;          ///< [s] per run
-  double fill_height_factor = 0;   ///< > 0: fill to this x b' above the outlet; 0: the case's fill [-]
-  bool log_scale = false;          ///< bisect on ln b instead of b
-  bool seed_from_previous = false; ///< start each case's bracket at the previous case's arching outlet
-  int points_per_round = 0;        ///< outlets per round; 0: the study's jobs
+  double lower_fraction = 0.05;  ///< smallest outlet tried, fraction of the case's outlet [-]
+  int iterations = 4;            ///< refinement rounds after the bracket
+  double no_flow_hold = 0.05;    ///< [s] (paper: 10 s)
+  double max_time = 0.15;        ///< [s] per run
+  double fill_height_factor =
+      0;                   ///< > 0: fill to this x b' above the outlet; 0: the case's fill [-]
+  bool log_scale = false;  ///< bisect on ln b instead of b
+  bool seed_from_previous =
+      false;                 ///< start each case's bracket at the previous case's arching outlet
+  int points_per_round = 0;  ///< outlets per round; 0: the study's jobs
 };
 
 /// Reads a [bmin]-like table (keys as the members; `scale` = "linear" | "log"); `cases` only if
@@ -52,11 +54,11 @@ bool ArchedInRun(const std::string& run_dir);
 
 struct BminResult {
   std::string name;
-  double outlet_diameter = 0;             ///< the case's outlet b [m]
-  double flows_at = 0, arches_at = 0;     ///< bracket [m]: smallest flowing, largest arching
+  double outlet_diameter = 0;          ///< the case's outlet b [m]
+  double flows_at = 0, arches_at = 0;  ///< bracket [m]: smallest flowing, largest arching
   double b_min_over_b = 0, bracket_low = 0, bracket_high = 0;  ///< [-]
-  std::vector<std::pair<double, bool>> runs;  ///< (outlet [m], arched)
-  int non_monotone = 0;                   ///< outcomes that contradicted a monotone b_min
+  std::vector<std::pair<double, bool>> runs;                   ///< (outlet [m], arched)
+  int non_monotone = 0;  ///< outcomes that contradicted a monotone b_min
   std::string note;
 };
 
@@ -67,8 +69,9 @@ using ArchingBatch = std::function<std::vector<bool>(const std::vector<HopperSce
 struct ReductionCase {
   std::string name;
   HopperScene scene;
-  std::optional<bool> arches_at_full;  ///< known outcome at the full outlet (e.g. its discharge run)
-  std::string known_because;           ///< where that outcome comes from (for the note)
+  std::optional<bool>
+      arches_at_full;         ///< known outcome at the full outlet (e.g. its discharge run)
+  std::string known_because;  ///< where that outcome comes from (for the note)
   /// Asked only if the outcome at the full outlet decides the result and arches_at_full is empty
   /// (e.g. it waits for a discharge running in parallel); returns the outcome and why, or nullopt
   /// (then the full outlet is run).

@@ -19,14 +19,16 @@ namespace silo::hopper {
 
 /// What the rule chose for a run (for captions and notes).
 struct RunFitWindow {
-  double t_max = 0;                 ///< end of the fitted data [s]
-  bool stationary = false;          ///< true: the stationary window's end; false: 80 % of the mass
-  double porosity = 0;              ///< outlet porosity used [-]
-  bool porosity_measured = false;   ///< false: the 0.45 default
+  double t_max = 0;                ///< end of the fitted data [s]
+  bool stationary = false;         ///< true: the stationary window's end; false: 80 % of the mass
+  double porosity = 0;             ///< outlet porosity used [-]
+  bool porosity_measured = false;  ///< false: the 0.45 default
 };
 
 /// Returns the fit, or std::nullopt with the reason in *note (arched run, fit refused).
-std::optional<calibration::TomasFitResult> FitTomasToRun(const HopperScene& scene, const std::string& run_dir,
-                                                         std::string* note, RunFitWindow* window = nullptr);
+std::optional<calibration::TomasFitResult> FitTomasToRun(const HopperScene& scene,
+                                                         const std::string& run_dir,
+                                                         std::string* note,
+                                                         RunFitWindow* window = nullptr);
 
 }  // namespace silo::hopper

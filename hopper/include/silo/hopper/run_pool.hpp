@@ -26,16 +26,17 @@ class RunSlots {
 };
 
 struct RunPoolOptions {
-  std::string runs_dir;  ///< cache folder of the runs (run_cache.hpp)
-  int jobs = 1;          ///< runs at once (>= 1)
-  int threads = 1;       ///< OpenMP threads per run (>= 1)
-  bool progress = false; ///< per-run progress (only with jobs = 1); else one line per run
+  std::string runs_dir;       ///< cache folder of the runs (run_cache.hpp)
+  int jobs = 1;               ///< runs at once (>= 1)
+  int threads = 1;            ///< OpenMP threads per run (>= 1)
+  bool progress = false;      ///< per-run progress (only with jobs = 1); else one line per run
   RunSlots* slots = nullptr;  ///< shared with other pools: each run holds one while it runs
-  RunEngine engine;      ///< silo (default) or liggghts (run_cache.hpp)
+  RunEngine engine;           ///< silo (default) or liggghts (run_cache.hpp)
 };
 
 /// Runs (or reuses) every scene, in parallel; results in the order of `scenes`. If a run throws,
 /// the others finish and the first error (in scene order) is rethrown.
-std::vector<CachedRun> RunOrReuseAll(const std::vector<HopperScene>& scenes, const RunPoolOptions& options);
+std::vector<CachedRun> RunOrReuseAll(const std::vector<HopperScene>& scenes,
+                                     const RunPoolOptions& options);
 
 }  // namespace silo::hopper

@@ -22,10 +22,10 @@ namespace silo::hopper {
 struct RunRecord {
   static constexpr int kVersion = 1;
   int version = kVersion;
-  std::string engine = "silo";      ///< "silo" or "liggghts"
-  std::string scene, scene_file;    ///< scene name, the file it came from
-  std::string scene_echo;           ///< DescribeScene of the scene that ran
-  std::string geometry = "cone";    ///< "cone" | "slot"
+  std::string engine = "silo";    ///< "silo" or "liggghts"
+  std::string scene, scene_file;  ///< scene name, the file it came from
+  std::string scene_echo;         ///< DescribeScene of the scene that ran
+  std::string geometry = "cone";  ///< "cone" | "slot"
   bool completed = false;
   std::string end_reason;
   bool arched = false;
@@ -40,35 +40,39 @@ struct RunRecord {
   std::uint64_t particles = 0;
   std::int64_t steps = 0, settle_steps = 0;
   bool settled = false;
-  double settle_time = 0;           ///< [s]
+  double settle_time = 0;  ///< [s]
   bool packing_reused = false;
-  double wall_time_s = 0;           ///< [s]
-  double particle_steps = 0;        ///< work done: sum over steps of the particles present [-]
+  double wall_time_s = 0;     ///< [s]
+  double particle_steps = 0;  ///< work done: sum over steps of the particles present [-]
   double particle_steps_per_second = 0;
   int threads = 1;
   double initial_mass = 0, discharged_mass = 0, removed_mass = 0, remaining_mass = 0;  ///< [kg]
   /// Derived quantities of the run (time-step bounds etc.) and engine blocks ("liggghts"), kept
   /// as JSON text: they are reported, not computed with.
   std::string derived_json = "{}";
-  std::string engine_json;          ///< e.g. the "liggghts" block; empty: none
+  std::string engine_json;                           ///< e.g. the "liggghts" block; empty: none
   std::optional<double> depth, mass_flow_per_depth;  ///< slots: [m], [kg/(s m)]
 
   /// The work of the run: particle_steps, or particles x steps for records that predate it.
-  double Work() const { return particle_steps > 0 ? particle_steps : double(particles) * double(steps); }
+  double Work() const {
+    return particle_steps > 0 ? particle_steps : double(particles) * double(steps);
+  }
 };
 
 /// The part of a run's record that every engine fills the same way: from the scene, the run's
 /// measured summary, its time-step report and the wall top and outlet-zone height [m] it used.
 /// The caller adds what only it knows: the stationary window's reason, the settling, the packing,
 /// threads, removed mass, the engine and its block.
-RunRecord RecordOfRun(const HopperScene& scene, const RunSummary& summary, const dem::TimeStepReport& report,
-                      double wall_top, double zone_height);
+RunRecord RecordOfRun(const HopperScene& scene, const RunSummary& summary,
+                      const dem::TimeStepReport& report, double wall_top, double zone_height);
 
 std::string RunRecordJson(const RunRecord& record);  ///< summary.json text (2-space indent)
 RunRecord ParseRunRecord(const std::string& text, const std::string& source);
 RunRecord ReadRunRecord(const std::string& path);
 /// The record of the run in `run_dir` (its summary.json).
-inline RunRecord ReadRunRecordIn(const std::string& run_dir) { return ReadRunRecord(run_dir + "/summary.json"); }
+inline RunRecord ReadRunRecordIn(const std::string& run_dir) {
+  return ReadRunRecord(run_dir + "/summary.json");
+}
 void WriteRunRecord(const RunRecord& record, const std::string& path);  ///< atomically
 
 }  // namespace silo::hopper

@@ -30,11 +30,11 @@ inline constexpr double kMinDepthInDiameters = 3.75;
 
 struct HopperGeometry {
   HopperShapeKind shape = HopperShapeKind::kCone;
-  double outlet_diameter = 0.02;    ///< b [m]: outlet diameter, or the slot width
+  double outlet_diameter = 0.02;            ///< b [m]: outlet diameter, or the slot width
   double half_angle = 0.17453292519943295;  ///< theta [rad], in (0, pi/2)
-  double cone_height = 0.04;        ///< vertical height of the converging section [m]
-  double cylinder_height = 0.0;     ///< cylindrical (slot: vertical) section above [m] (>= 0)
-  double depth = 0.0;               ///< slot only: periodic extent along y [m] (> 0)
+  double cone_height = 0.04;                ///< vertical height of the converging section [m]
+  double cylinder_height = 0.0;  ///< cylindrical (slot: vertical) section above [m] (>= 0)
+  double depth = 0.0;            ///< slot only: periodic extent along y [m] (> 0)
 
   bool IsSlot() const { return shape == HopperShapeKind::kSlot; }
   double OutletRadius() const { return 0.5 * outlet_diameter; }  ///< b/2 [m]
@@ -43,8 +43,8 @@ struct HopperGeometry {
 };
 
 struct ParticleSpec {
-  double diameter_min = 0.5e-3;     ///< uniform size distribution [m]
-  double diameter_max = 0.5e-3;     ///< [m] (= diameter_min: monodisperse)
+  double diameter_min = 0.5e-3;  ///< uniform size distribution [m]
+  double diameter_max = 0.5e-3;  ///< [m] (= diameter_min: monodisperse)
   std::string material = "particle";
   double MeanDiameter() const { return 0.5 * (diameter_min + diameter_max); }
   bool IsValid(std::string* error) const;
@@ -59,11 +59,11 @@ struct TimeSpec {
 };
 
 struct FillSpec {
-  std::size_t count = 0;            ///< particles; or 0 and `height`
-  double height = 0.0;              ///< fill level above the outlet [m] (count estimated)
+  std::size_t count = 0;  ///< particles; or 0 and `height`
+  double height = 0.0;    ///< fill level above the outlet [m] (count estimated)
   std::uint64_t seed = 1;
   double settle_kinetic_energy = 1e-10;  ///< settled when KE per particle is below [J]
-  double max_settle_time = 1.0;     ///< stop settling after this simulated time [s]
+  double max_settle_time = 1.0;          ///< stop settling after this simulated time [s]
   /// false: settle with k = 0 and switch the scene's cohesion on when the outlet opens, so that
   /// every cohesion level of one geometry shares one settled packing (a study reduction; a
   /// cohesive pour settles looser and slower, see docs/scenes.md for its measured effect).
@@ -80,11 +80,11 @@ std::string ToString(DischargeEnd end);
 
 struct DischargeSpec {
   DischargeEnd end = DischargeEnd::kTime;
-  double max_time = 0.5;            ///< hard limit of the discharge [s]
-  double empty_fraction = 0.01;     ///< "empty": stop when fewer than this fraction remain [-]
-  double stationary_duration = 0.1; ///< "stationary": stop after this long a stationary flow [s]
-  double no_flow_velocity = 1e-3;   ///< paper's criterion: mean axial velocity below [m/s]
-  double no_flow_hold = 0.05;       ///< ... for this long (paper: 10 s) [s]
+  double max_time = 0.5;             ///< hard limit of the discharge [s]
+  double empty_fraction = 0.01;      ///< "empty": stop when fewer than this fraction remain [-]
+  double stationary_duration = 0.1;  ///< "stationary": stop after this long a stationary flow [s]
+  double no_flow_velocity = 1e-3;    ///< paper's criterion: mean axial velocity below [m/s]
+  double no_flow_hold = 0.05;        ///< ... for this long (paper: 10 s) [s]
   bool IsValid(std::string* error) const;
 };
 
@@ -102,7 +102,7 @@ struct OutputSpec {
 struct HopperScene {
   std::string name = "hopper";
   std::string description;
-  std::string source;                 ///< file it was read from
+  std::string source;  ///< file it was read from
   HopperGeometry geometry;
   ParticleSpec particles;
   std::vector<dem::Material> materials;  ///< by name; particles and wall refer to them
@@ -111,7 +111,7 @@ struct HopperScene {
   dem::PairProperties particle_wall;      ///< e, mu, k for particle-wall contacts
   dem::CohesionChoice cohesion_model = dem::CohesionChoice::kSjkr;
   dem::RollingChoice rolling = dem::RollingChoice::kNone;
-  bool drag = true;                   ///< Kaskas air drag
+  bool drag = true;  ///< Kaskas air drag
   dem::FluidOptions fluid;
   TimeSpec time;
   FillSpec fill;

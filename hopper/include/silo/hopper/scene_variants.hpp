@@ -15,12 +15,14 @@ namespace silo::hopper {
 HopperScene WithCohesion(const HopperScene& scene, double k, bool wall_cohesion_follows);
 
 /// The scene with outlet diameter (or slot width) `outlet_diameter` [m], keeping the cone top, the
-/// half-angle and the fill level (the cone extends downwards), as the paper's outlet reduction does.
+/// half-angle and the fill level (the cone extends downwards), as the paper's outlet reduction
+/// does.
 HopperScene WithOutlet(const HopperScene& scene, double outlet_diameter);
 
 /// Every material with Young's modulus E [Pa]; with rescale_cohesion, k scaled by (E/E0)^(2/3)
 /// (E0 the particles' modulus before), which keeps sjkr's pull-off force (~ k^3 / E^2) the same.
-HopperScene WithYoungsModulus(const HopperScene& scene, double youngs_modulus, bool rescale_cohesion);
+HopperScene WithYoungsModulus(const HopperScene& scene, double youngs_modulus,
+                              bool rescale_cohesion);
 
 /// TOMAS parameters matching a scene (geometry, particles, air), with the given bulk porosity [-]:
 /// a cone, or for a slot TOMAS' wedge with the slot's periodic depth as its length.

@@ -66,29 +66,30 @@ struct ShearCellGeometry {
 };
 
 struct ShearProcedure {
-  std::vector<double> pre_shear_stresses;                ///< sigma_pre per level [Pa], increasing
-  std::vector<double> shear_fractions{0.25, 0.5, 0.75};  ///< sigma_shear / sigma_pre, increasing in (0, 1)
-  double inertial_number = kQuasiStaticInertialNumber;   ///< I of every shear phase [-]
+  std::vector<double> pre_shear_stresses;  ///< sigma_pre per level [Pa], increasing
+  std::vector<double> shear_fractions{0.25, 0.5,
+                                      0.75};  ///< sigma_shear / sigma_pre, increasing in (0, 1)
+  double inertial_number = kQuasiStaticInertialNumber;  ///< I of every shear phase [-]
   double max_inertial_number = kQuasiStaticInertialNumber;
-  bool allow_fast_shear = false;         ///< accept I > max_inertial_number (a warning)
-  double pre_shear_strain = 0.5;         ///< shear displacement / h of each pre-shear [-]
-  double failure_strain = 0.15;          ///< shear displacement / h of each shear to failure [-]
-  double samples_per_strain = 400;       ///< CSV rows (block averages) per unit strain
-  double smoothing_samples = 5;          ///< running mean (samples) for the peak [-]
-  double servo_wave_times = 20;          ///< servo relaxation time tau_s in wave transit times [-]
-  double servo_damping_ratio = 1.0;      ///< damping of the lid on the sample's stiffness [-]
-  double relax_servo_times = 6;          ///< lowering the load: servo times before shearing [-]
-  double compaction_speed = 0.05;        ///< top layer speed limit while consolidating [m/s]
-  double max_consolidation_time = 1.0;   ///< [s]
-  std::vector<double> wall_stresses;     ///< wall test sigma_w [Pa], decreasing; empty: none
-  double wall_strain_per_point = 0.3;    ///< sliding displacement / h at each wall stress [-]
+  bool allow_fast_shear = false;        ///< accept I > max_inertial_number (a warning)
+  double pre_shear_strain = 0.5;        ///< shear displacement / h of each pre-shear [-]
+  double failure_strain = 0.15;         ///< shear displacement / h of each shear to failure [-]
+  double samples_per_strain = 400;      ///< CSV rows (block averages) per unit strain
+  double smoothing_samples = 5;         ///< running mean (samples) for the peak [-]
+  double servo_wave_times = 20;         ///< servo relaxation time tau_s in wave transit times [-]
+  double servo_damping_ratio = 1.0;     ///< damping of the lid on the sample's stiffness [-]
+  double relax_servo_times = 6;         ///< lowering the load: servo times before shearing [-]
+  double compaction_speed = 0.05;       ///< top layer speed limit while consolidating [m/s]
+  double max_consolidation_time = 1.0;  ///< [s]
+  std::vector<double> wall_stresses;    ///< wall test sigma_w [Pa], decreasing; empty: none
+  double wall_strain_per_point = 0.3;   ///< sliding displacement / h at each wall stress [-]
   bool IsValid(std::string* error) const;
 };
 
 /// The material and contact model of a hopper scene in a shear cell.
 struct ShearCellScene {
   std::string name = "shear_cell";
-  std::string source;  ///< file it was read from
+  std::string source;        ///< file it was read from
   std::string hopper_scene;  ///< the hopper scene the material comes from (informative)
   dem::Material particle_material;
   dem::Material wall_material;
@@ -125,11 +126,12 @@ struct ShearRun {
   double shear_speed = 0;      ///< V [m/s]
   double inertial_number = 0;  ///< I with the gap at the start of shearing [-]
   std::vector<ShearSample> curve;
-  double sigma = 0;  ///< normal stress of the result point: steady mean or at the peak [Pa]
-  double tau = 0;    ///< steady mean (pre-shear, wall) or peak (shear to failure) [Pa]
-  double peak_strain = 0;  ///< strain of the peak (shear to failure) [-]
+  double sigma = 0;         ///< normal stress of the result point: steady mean or at the peak [Pa]
+  double tau = 0;           ///< steady mean (pre-shear, wall) or peak (shear to failure) [Pa]
+  double peak_strain = 0;   ///< strain of the peak (shear to failure) [-]
   double steady_drift = 0;  ///< relative change of tau/sigma, last quarter vs the one before [-]
-  bool peak_inside = true;  ///< the peak came before the end of the run (else the run was too short)
+  bool peak_inside =
+      true;  ///< the peak came before the end of the run (else the run was too short)
   double bulk_density = 0;  ///< middle slab, mean over the evaluated part [kg/m^3]
   std::int64_t steps = 0;   ///< DEM steps of this run incl. its relaxation
 };

@@ -5,7 +5,8 @@
 // Scene format (unknown keys rejected with file:line):
 //   name = "..."                       optional
 //   hopper_scene = "small_cohesive.toml"   required; relative to this file: particles, materials,
-//                                      contact (incl. [contact.wall]) and time step are taken from it
+//                                      contact (incl. [contact.wall]) and time step are taken from
+//                                      it
 //   [test]      kind = "shear_cell"    required
 //   [cell]      width = 8, height = 10 [particle diameters], count = 0, seed = 1
 //   [contact]   cohesion_energy_density = "0.1 MJ/m^3"   optional override of the particle pairs

@@ -24,7 +24,7 @@ void WriteRunReport(const std::string& run_dir, const std::string& html_path);
 /// The same with the run's scene given (a study case: the base scene with the case's overrides,
 /// which the scene file named in summary.json does not describe); `scene_label` says where it came
 /// from. The scene must match summary.json's scene_echo.
-void WriteRunReport(const std::string& run_dir, const std::string& html_path, const hopper::HopperScene* scene,
-                    const std::string& scene_label);
+void WriteRunReport(const std::string& run_dir, const std::string& html_path,
+                    const hopper::HopperScene* scene, const std::string& scene_label);
 
 }  // namespace silo::reports

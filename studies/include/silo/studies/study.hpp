@@ -3,17 +3,17 @@
 // fit, and optionally the minimum outlet b_min of chosen cases by reducing the outlet at constant
 // half-angle until no outflow (the paper's criterion), by bisection, reporting b_min/b with its
 // bracket. A bisection run counts as arched if the no-flow criterion fires, or if less than 10 %
-// of the fill has left within max_time. Every DEM run is cached by the content of its inputs (the full scene), so a rerun only
-// runs what changed and an interrupted study resumes (a run with a checkpoint but no summary is
-// resumed from its checkpoint).
+// of the fill has left within max_time. Every DEM run is cached by the content of its inputs (the
+// full scene), so a rerun only runs what changed and an interrupted study resumes (a run with a
+// checkpoint but no summary is resumed from its checkpoint).
 //
 // Study file (TOML), paths relative to it:
 //   name = "paper_reduced"
 //   scene = "scenes/paper_small.toml"
 //   threads = 1                    # OpenMP threads per DEM run
 //   jobs = 2                       # DEM runs at once (cases, points of a reduction round)
-//   engine = "silo"                # or "liggghts": every DEM run through LIGGGHTS (docs/liggghts.md)
-//   processes = 1                  # MPI processes per LIGGGHTS run
+//   engine = "silo"                # or "liggghts": every DEM run through LIGGGHTS
+//   (docs/liggghts.md) processes = 1                  # MPI processes per LIGGGHTS run
 //   allow_missing = ["drag"]       # liggghts: run without the scene's Kaskas air drag (recorded)
 //   [[case]]                       # one per cohesion level, outlet, ...
 //   name = "k1"
@@ -27,9 +27,9 @@
 //   max_time = 0.25                   # optional; the discharge's max_time [s]
 //   drag = false                      # optional; air drag on/off
 //   label = "calibrated to Table 2"   # optional; shown in the report
-//   group = "calibrated"              # optional; rows of one reading of Table 1 ("literal", "floor", ...)
-//   paper_b_min_over_b = 0.73         # optional; the paper's Table 2 value for this level
-//   paper_cohesion_energy_density = 3.3e6   # optional; the paper's Table 1 k [J/m^3]
+//   group = "calibrated"              # optional; rows of one reading of Table 1 ("literal",
+//   "floor", ...) paper_b_min_over_b = 0.73         # optional; the paper's Table 2 value for this
+//   level paper_cohesion_energy_density = 3.3e6   # optional; the paper's Table 1 k [J/m^3]
 //   discharge = false                 # optional; only the outlet reduction of this case
 //   [bmin]                          # optional
 //   cases = ["k1", "k2", "k3"]
@@ -70,16 +70,16 @@ struct StudyCase {
   std::optional<double> cohesion_energy_density;  ///< [J/m^3]
   std::optional<double> outlet_diameter;          ///< [m]
   std::optional<double> youngs_modulus;           ///< [Pa]
-  bool rescale_cohesion = false;  ///< with youngs_modulus: keep the sjkr pull-off force
-  std::optional<double> step_fraction;            ///< [-]
-  std::optional<double> fill_height;              ///< [m]
-  std::optional<double> max_time;                 ///< discharge max_time [s] (a slow level needs longer)
+  bool rescale_cohesion = false;        ///< with youngs_modulus: keep the sjkr pull-off force
+  std::optional<double> step_fraction;  ///< [-]
+  std::optional<double> fill_height;    ///< [m]
+  std::optional<double> max_time;       ///< discharge max_time [s] (a slow level needs longer)
   std::optional<bool> drag;
-  std::string label;                              ///< shown in the report (e.g. "calibrated to Table 2")
-  std::string group;                              ///< rows of one reading of Table 1 ("literal", ...)
-  std::optional<double> paper_b_min_over_b;       ///< the paper's Table 2 value for this level [-]
+  std::string label;                         ///< shown in the report (e.g. "calibrated to Table 2")
+  std::string group;                         ///< rows of one reading of Table 1 ("literal", ...)
+  std::optional<double> paper_b_min_over_b;  ///< the paper's Table 2 value for this level [-]
   std::optional<double> paper_cohesion_energy_density;  ///< the paper's Table 1 k [J/m^3]
-  bool discharge = true;                          ///< false: only its outlet reduction is run
+  bool discharge = true;                                ///< false: only its outlet reduction is run
 };
 
 struct SpeedVsErrorSpec {
@@ -89,22 +89,21 @@ struct SpeedVsErrorSpec {
 
 struct SpeedVsErrorRow {
   std::string name;
-  double wall_time_s = 0, particle_steps = 0;  ///< cost [s], [-]
+  double wall_time_s = 0, particle_steps = 0;                     ///< cost [s], [-]
   double error_mass_flow = 0, error_v_outlet = 0, error_t76 = 0;  ///< relative to the reference [-]
-  double error_b_min = 0;  ///< |b_min - b_min_ref| / b [-]
+  double error_b_min = 0;                                         ///< |b_min - b_min_ref| / b [-]
   bool comparable = true;  ///< false if this case or the reference arched or has no fit
   double worst = 0;        ///< largest of the errors [-]
 };
-
 
 struct Study {
   std::string name = "study";
   std::string source;
   std::string scene_path;
   HopperScene base;
-  int threads = 1;                ///< OpenMP threads per DEM run
-  int jobs = 1;                   ///< DEM runs at once (run_pool.hpp)
-  RunEngine engine;               ///< engine = "silo" | "liggghts", processes (run_cache.hpp)
+  int threads = 1;   ///< OpenMP threads per DEM run
+  int jobs = 1;      ///< DEM runs at once (run_pool.hpp)
+  RunEngine engine;  ///< engine = "silo" | "liggghts", processes (run_cache.hpp)
   std::vector<StudyCase> cases;
   std::optional<BminSpec> bmin;
   std::optional<SpeedVsErrorSpec> speed_vs_error;
@@ -124,7 +123,7 @@ struct FillCheck {
   std::string name;
   std::vector<FillCheckPoint> points;
   bool same_bracket = false;  ///< every outcome agrees: the full fill takes the same path
-  double particles_short = 0, particles_full = 0;  ///< summed over the runs [-]
+  double particles_short = 0, particles_full = 0;            ///< summed over the runs [-]
   double particle_steps_short = 0, particle_steps_full = 0;  ///< DEM work [-]
 };
 
@@ -149,11 +148,11 @@ struct CaseResult {
   /// TOMAS predicted without fitting: b_min from this case's outlet reduction, the measured outlet
   /// porosity, t76 from geometry and drag (the paper's Fig. 4 lines).
   bool predicted = false;
-  double b_min_reduction = 0, v_st_predicted = 0, t76_predicted = 0, mass_flow_predicted = 0;  ///< SI
+  double b_min_reduction = 0, v_st_predicted = 0, t76_predicted = 0,
+         mass_flow_predicted = 0;  ///< SI
   double wall_time_s = 0, particle_steps_per_second = 0;
   std::string fit_note;
 };
-
 
 struct StudyResult {
   std::vector<CaseResult> cases;

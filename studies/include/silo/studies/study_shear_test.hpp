@@ -37,10 +37,10 @@ using hopper::ShearCellGeometry;
 using hopper::ShearProcedure;
 
 struct ShearTestSpec {
-  std::string scene_path;             ///< the shear-cell scene file (cell and procedure)
+  std::string scene_path;  ///< the shear-cell scene file (cell and procedure)
   ShearCellGeometry cell;
   ShearProcedure procedure;
-  std::vector<std::string> cases;     ///< study cases to test
+  std::vector<std::string> cases;  ///< study cases to test
   std::vector<std::uint64_t> seeds{1};
   tomas::jenike::ArchFactorChoice arch_factor = tomas::jenike::ArchFactorChoice::kJenike;
 };
@@ -50,25 +50,25 @@ ShearTestSpec ReadShearTestSpec(const InputTable& table, const std::string& stud
 
 /// One consolidation level as the Jenike chain evaluated it.
 struct ShearLevelSummary {
-  double sigma_pre = 0, tau_pre = 0;        ///< steady pre-shear point [Pa]
+  double sigma_pre = 0, tau_pre = 0;               ///< steady pre-shear point [Pa]
   std::vector<std::pair<double, double>> failure;  ///< (sigma, tau) of the shear to failure [Pa]
-  bool evaluated = false;                   ///< the Jenike chain accepted the points (below are set)
-  double phi_lin = 0, tau_c = 0;            ///< linear yield locus: angle [rad], intercept [Pa]
+  bool evaluated = false;         ///< the Jenike chain accepted the points (below are set)
+  double phi_lin = 0, tau_c = 0;  ///< linear yield locus: angle [rad], intercept [Pa]
   double sigma_1 = 0, sigma_2 = 0, sigma_c = 0;  ///< Mohr circles [Pa]
-  double phi_e = 0;                         ///< effective angle of internal friction [rad]
-  double bulk_density = 0;                  ///< [kg/m^3]
+  double phi_e = 0;                              ///< effective angle of internal friction [rad]
+  double bulk_density = 0;                       ///< [kg/m^3]
 };
 
 struct ShearTestCaseResult {
-  std::string name;        ///< the case
+  std::string name;  ///< the case
   std::uint64_t seed = 1;
-  std::string dir;         ///< the cached test's folder
+  std::string dir;  ///< the cached test's folder
   bool reused = false;
   double cohesion_energy_density = 0;  ///< k [J/m^3]
   double outlet_diameter = 0;          ///< the case's b [m]
   double half_angle = 0;               ///< the case's hopper half-angle [rad]
   double particle_steps = 0, wall_seconds = 0, max_inertial_number = 0;
-  std::vector<std::string> warnings;   ///< from the shear tester
+  std::vector<std::string> warnings;  ///< from the shear tester
   std::vector<ShearLevelSummary> levels;
   std::vector<std::pair<double, double>> wall;  ///< (sigma_w, tau_w) [Pa]
   // The Jenike chain (empty optionals where it gave no number; `error` when it refused the data).
@@ -76,16 +76,15 @@ struct ShearTestCaseResult {
   std::string verdict, explanation, flow_function;  ///< verdict name, one sentence, fitted formula
   double flow_function_intercept = 0, flow_function_slope = 0;  ///< linear fit [Pa], [-]
   std::optional<double> flow_factor, sigma_1_crit, sigma_c_crit, phi_e, phi_x, b_min;  ///< SI, rad
-  double bulk_density_crit = 0;  ///< [kg/m^3]
-  bool extrapolated = false;     ///< the critical point lies outside the tested stresses
+  double bulk_density_crit = 0;                                                        ///< [kg/m^3]
+  bool extrapolated = false;  ///< the critical point lies outside the tested stresses
 };
 
 /// Runs (or reuses) the shear test of every (case, seed) on the study's slots and evaluates each.
 /// `scenes` holds the cases' hopper scenes, by name, in the order of spec.cases.
-std::vector<ShearTestCaseResult> RunShearTestStep(const ShearTestSpec& spec,
-                                                  const std::vector<std::pair<std::string, HopperScene>>& scenes,
-                                                  const std::string& out_dir, RunSlots* slots, int threads,
-                                                  bool progress);
+std::vector<ShearTestCaseResult> RunShearTestStep(
+    const ShearTestSpec& spec, const std::vector<std::pair<std::string, HopperScene>>& scenes,
+    const std::string& out_dir, RunSlots* slots, int threads, bool progress);
 
 /// The study.json entry of one result.
 std::string ShearTestCaseJson(const ShearTestCaseResult& r);

@@ -12,12 +12,12 @@
 namespace silo::tomas {
 
 struct BeverlooParameters {
-  double outlet_diameter = 0.02;      ///< D [m]
-  double particle_diameter = 0.5e-3;  ///< d [m]
-  double bulk_density = 714.0;        ///< rho_b [kg/m^3]
+  double outlet_diameter = 0.02;        ///< D [m]
+  double particle_diameter = 0.5e-3;    ///< d [m]
+  double bulk_density = 714.0;          ///< rho_b [kg/m^3]
   double discharge_coefficient = 0.58;  ///< C [-], 0.55-0.65 in the literature
   double shape_coefficient = 1.4;       ///< k [-], 1.4-1.5 for spheres ("empty annulus")
-  double gravity = 9.81;              ///< g [m/s^2]
+  double gravity = 9.81;                ///< g [m/s^2]
   /// Hopper half-angle from the vertical [rad]; 0 means a flat-bottomed bin (no hopper factor).
   double hopper_half_angle = 0.0;
   double stagnant_zone_angle = 0.7853981633974483;  ///< phi_d [rad] (45 deg)

@@ -31,11 +31,11 @@ class ClosedFormOutflow {
   static ClosedFormOutflow FromRateEquation(const RateEquation& eq);
 
   bool Discharges() const { return A_ > 0; }
-  double t76() const { return 1.0 / w_; }           ///< [s]
-  double StationaryVelocity() const;                 ///< v_st [m/s]
-  double Velocity(double t) const;                   ///< v(t) [m/s]
-  double Acceleration(double t) const;               ///< dv/dt [m/s^2]
-  double Path(double t) const;                       ///< h(t) = int_0^t v [m]
+  double t76() const { return 1.0 / w_; }  ///< [s]
+  double StationaryVelocity() const;       ///< v_st [m/s]
+  double Velocity(double t) const;         ///< v(t) [m/s]
+  double Acceleration(double t) const;     ///< dv/dt [m/s^2]
+  double Path(double t) const;             ///< h(t) = int_0^t v [m]
   /// Time at which v = fraction * v_st, fraction in (0, 1). [s]
   double TimeToFraction(double fraction) const;
 

@@ -6,12 +6,12 @@
 //            as "9": the printed g eta/(rho_s d^2 eps^2) has units m/s^3, not 1/s; models.md s. 1)
 //   kaskas   per-particle drag of the paper's Eqs. (7)-(9), F = rho_f/2 c_D A_p v^2 with
 //            c_D = 24/Re + 4/sqrt(Re) + 0.4, divided by the particle mass. Expanded in v it is
-//            K = 9 eta/(rho_s d^2), c_15 = 3 sqrt(rho_f eta)/(rho_s d^1.5), c_2 = 0.3 rho_f/(rho_s d),
-//            finite as Re -> 0 (no division by v).
+//            K = 9 eta/(rho_s d^2), c_15 = 3 sqrt(rho_f eta)/(rho_s d^1.5), c_2 = 0.3 rho_f/(rho_s
+//            d), finite as Re -> 0 (no division by v).
 //   ergun    bed drag of air percolating the moving bed, Ergun (1952): dp/dH = a eta (1-eps)^2/
-//            (eps^3 d^2) U + b rho_f (1-eps)/(eps^3 d) U^2 with superficial slip U = eps v, per unit
-//            solids mass rho_s (1 - eps): K = a eta (1-eps)/(2 rho_s eps^2 d^2), c_2 = b rho_f/
-//            (rho_s eps d). a = 150, b = 1.75 by default; b = 0 is Darcy/Kozeny flow.
+//            (eps^3 d^2) U + b rho_f (1-eps)/(eps^3 d) U^2 with superficial slip U = eps v, per
+//            unit solids mass rho_s (1 - eps): K = a eta (1-eps)/(2 rho_s eps^2 d^2), c_2 = b
+//            rho_f/ (rho_s eps d). a = 150, b = 1.75 by default; b = 0 is Darcy/Kozeny flow.
 // All coefficients are multiplied by drag_scale.
 #pragma once
 

@@ -20,8 +20,8 @@ struct OdeOptions {
   double relative_tolerance = 1e-10;  ///< CVODE reltol [-]
   /// Absolute tolerances are this times the natural scales v_st and v_st * t_scale [-].
   double absolute_tolerance_factor = 1e-6;
-  long max_steps = 500000;            ///< hard cap on internal steps over the whole solve
-  bool sensitivities = false;         ///< compute dv/dp, dh/dp (CVODES forward sensitivities)
+  long max_steps = 500000;     ///< hard cap on internal steps over the whole solve
+  bool sensitivities = false;  ///< compute dv/dp, dh/dp (CVODES forward sensitivities)
 
   bool IsValid(std::string* error) const;
 };
@@ -35,9 +35,9 @@ struct OdeStatistics {
 };
 
 struct OdeSolution {
-  std::vector<double> t;   ///< output times [s]
-  std::vector<double> v;   ///< velocity [m/s]
-  std::vector<double> h;   ///< outflow path [m]
+  std::vector<double> t;  ///< output times [s]
+  std::vector<double> v;  ///< velocity [m/s]
+  std::vector<double> h;  ///< outflow path [m]
   /// parameter_names[j] is the parameter of dv_dp[j] and dh_dp[j] ("t76" [s], "b_min" [m],
   /// "drag_scale" [-]); dv_dp[j][i] = dv(t_i)/dp_j.
   std::vector<std::string> parameter_names;

@@ -25,16 +25,17 @@ enum class DragLaw { kNone, kLaminar, kKaskas, kErgun };
 /// Tomas' swarm (permeability) function B(eps) in K = 9 eta B(eps) / ((rho_s - rho_f) d^2 eps).
 /// Its exact form was not recovered from the source (models.md): kInversePorosity (B = 1/eps) is
 /// the default and reproduces the paper's printed term with "g" read as "9"; kUnity is B = 1;
-/// kRichardsonZaki is B = eps^(-3.65), a common swarm correction (Richardson & Zaki 1954, n = 4.65).
+/// kRichardsonZaki is B = eps^(-3.65), a common swarm correction (Richardson & Zaki 1954, n
+/// = 4.65).
 enum class SwarmFunction { kInversePorosity, kUnity, kRichardsonZaki };
 
 struct OutflowParameters {
   // Hopper
-  double outlet_width = 0.02;         ///< b: outlet diameter (cone) or slot width (wedge) [m]
-  double b_min = 0.0;                 ///< minimum outlet width without arching [m] (>= 0)
+  double outlet_width = 0.02;  ///< b: outlet diameter (cone) or slot width (wedge) [m]
+  double b_min = 0.0;          ///< minimum outlet width without arching [m] (>= 0)
   double hopper_half_angle = 0.17453292519943295;  ///< theta, from the vertical [rad], in (0, pi/2)
   HopperShape shape = HopperShape::kCone;
-  double slot_length = 1.0;           ///< wedge only: slot length for the mass flow [m]
+  double slot_length = 1.0;  ///< wedge only: slot length for the mass flow [m]
 
   // Particles and bulk
   double particle_diameter = 0.5e-3;  ///< d_p [m]
@@ -42,11 +43,11 @@ struct OutflowParameters {
   double porosity = 0.40;             ///< eps: bulk porosity at the outlet [-], in (0, 1)
 
   // Fluid and driving forces
-  double fluid_viscosity = 17.1e-6;   ///< eta_f [Pa s] (>= 0; 0 means vacuum)
-  double fluid_density = 1.29;        ///< rho_f [kg/m^3] (>= 0, < rho_s)
-  double pressure_gradient = 0.0;     ///< dp_a/dH: applied air-pressure gradient against the
-                                      ///< outflow [Pa/m]; 0 for an open hopper
-  double gravity = 9.81;              ///< g [m/s^2]
+  double fluid_viscosity = 17.1e-6;  ///< eta_f [Pa s] (>= 0; 0 means vacuum)
+  double fluid_density = 1.29;       ///< rho_f [kg/m^3] (>= 0, < rho_s)
+  double pressure_gradient = 0.0;    ///< dp_a/dH: applied air-pressure gradient against the
+                                     ///< outflow [Pa/m]; 0 for an open hopper
+  double gravity = 9.81;             ///< g [m/s^2]
 
   // Model choices
   DragLaw drag = DragLaw::kLaminar;
@@ -54,9 +55,9 @@ struct OutflowParameters {
   /// true: the paper's form K = 9 eta B(eps)/(rho_s d^2 eps) (rho_f neglected, the default);
   /// false: Tomas' general form with (rho_s - rho_f).
   bool neglect_fluid_density_in_drag = true;
-  double ergun_linear = 150.0;        ///< Ergun's viscous coefficient [-] (Darcy/Kozeny part)
-  double ergun_quadratic = 1.75;      ///< Ergun's inertial coefficient [-] (0: Darcy only)
-  double drag_scale = 1.0;            ///< multiplier on the drag term [-] (a fit parameter)
+  double ergun_linear = 150.0;    ///< Ergun's viscous coefficient [-] (Darcy/Kozeny part)
+  double ergun_quadratic = 1.75;  ///< Ergun's inertial coefficient [-] (0: Darcy only)
+  double drag_scale = 1.0;        ///< multiplier on the drag term [-] (a fit parameter)
 
   /// If set, t76 is prescribed (fitted) instead of predicted from geometry and drag, as in the
   /// paper's use of Eq. (1): the convective term becomes C = (1/t76^2 - K^2)/A. [s]

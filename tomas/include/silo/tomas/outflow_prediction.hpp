@@ -18,16 +18,16 @@ namespace silo::tomas {
 
 struct OutflowPrediction {
   bool discharges = false;
-  std::string verdict;            ///< "discharges" or a sentence saying why not
+  std::string verdict;  ///< "discharges" or a sentence saying why not
   RateEquation equation;
-  bool closed_form = false;       ///< true if Eq. (1) applies (no Kaskas |v|^1.5 term)
-  double b_min_over_b = 0;        ///< [-]
-  double v_st = 0;                ///< stationary outflow velocity [m/s]
-  double v_st_drag_free = 0;      ///< sqrt(A/C): Johanson's velocity with the cohesion factor [m/s]
-  std::optional<double> t76;      ///< [s]; absent when there is no discharge
-  double bulk_density = 0;        ///< rho_s (1 - eps) [kg/m^3]
-  double outlet_area = 0;         ///< [m^2] (wedge: b * slot_length)
-  double mass_flow_st = 0;        ///< rho_b A_outlet v_st [kg/s]
+  bool closed_form = false;   ///< true if Eq. (1) applies (no Kaskas |v|^1.5 term)
+  double b_min_over_b = 0;    ///< [-]
+  double v_st = 0;            ///< stationary outflow velocity [m/s]
+  double v_st_drag_free = 0;  ///< sqrt(A/C): Johanson's velocity with the cohesion factor [m/s]
+  std::optional<double> t76;  ///< [s]; absent when there is no discharge
+  double bulk_density = 0;    ///< rho_s (1 - eps) [kg/m^3]
+  double outlet_area = 0;     ///< [m^2] (wedge: b * slot_length)
+  double mass_flow_st = 0;    ///< rho_b A_outlet v_st [kg/s]
 };
 
 OutflowPrediction Predict(const OutflowParameters& params);

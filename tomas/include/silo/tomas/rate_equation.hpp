@@ -13,16 +13,16 @@
 namespace silo::tomas {
 
 struct RateEquation {
-  double A = 0;     ///< driving acceleration [m/s^2]; <= 0 means no discharge (arching)
-  double K = 0;     ///< linear drag rate [1/s]
-  double c15 = 0;   ///< |v|^(1/2) v coefficient [m^(-1/2) s^(-1/2)]
-  double Q = 0;     ///< total quadratic coefficient [1/m]
+  double A = 0;            ///< driving acceleration [m/s^2]; <= 0 means no discharge (arching)
+  double K = 0;            ///< linear drag rate [1/s]
+  double c15 = 0;          ///< |v|^(1/2) v coefficient [m^(-1/2) s^(-1/2)]
+  double Q = 0;            ///< total quadratic coefficient [1/m]
   double C_geometric = 0;  ///< 2 (m+1) tan(theta)/b [1/m]
 
   bool Discharges() const { return A > 0; }
   bool HasClosedForm() const { return c15 == 0; }
-  double Rate(double v) const;           ///< f(v) [m/s^2]
-  double RateDerivative(double v) const; ///< df/dv [1/s]
+  double Rate(double v) const;            ///< f(v) [m/s^2]
+  double RateDerivative(double v) const;  ///< df/dv [1/s]
   /// Root of f(v) = 0 for v > 0 (safeguarded Newton, bracketed); 0 when A <= 0. [m/s]
   double StationaryVelocity() const;
 };

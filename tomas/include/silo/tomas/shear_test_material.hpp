@@ -19,7 +19,8 @@
 
 namespace silo::tomas::jenike {
 
-MaterialModel MaterialFromShearTest(const ShearTestEvaluation& evaluation, const std::string& source);
+MaterialModel MaterialFromShearTest(const ShearTestEvaluation& evaluation,
+                                    const std::string& source);
 
 /// A shear test carried through the Jenike chain for one hopper.
 struct ShearTestOutlet {
