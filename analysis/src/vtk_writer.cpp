@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -25,6 +26,31 @@ void AppendArray(std::string& out, const char* name, int components, std::size_t
     out += '\n';
   }
   out += "        </DataArray>\n";
+}
+
+// A VTK PolyData file of quadrilaterals: the points (x, y, z) [m] and each quad's four point
+// indices, written as ASCII (the hopper walls of both surface writers below).
+void WriteQuadMeshVtp(const std::string& path, const std::vector<std::array<double, 3>>& points,
+                      const std::vector<std::array<std::size_t, 4>>& quads) {
+  std::string out =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" "
+      "byte_order=\"LittleEndian\">\n";
+  out += fmt::format("  <PolyData>\n    <Piece NumberOfPoints=\"{}\" NumberOfPolys=\"{}\">\n",
+                     points.size(), quads.size());
+  out +=
+      "      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" "
+      "format=\"ascii\">\n";
+  for (const auto& [x, y, z] : points)
+    out += fmt::format("          {:.10g} {:.10g} {:.10g}\n", x, y, z);
+  out += "        </DataArray>\n      </Points>\n      <Polys>\n";
+  out += "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+  for (const auto& [a, b, c, d] : quads) out += fmt::format("          {} {} {} {}\n", a, b, c, d);
+  out +=
+      "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" "
+      "format=\"ascii\">\n";
+  for (std::size_t q = 0; q < quads.size(); ++q) out += fmt::format(" {}", 4 * (q + 1));
+  out += "\n        </DataArray>\n      </Polys>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
+  WriteFileAtomically(path, out);
 }
 
 }  // namespace
@@ -82,36 +108,19 @@ void WriteRevolvedSurfaceVtp(const std::string& path,
   for (const auto& [r, z] : profile)
     if (!(r >= 0) || !std::isfinite(z)) throw Error("WriteRevolvedSurfaceVtp: bad profile point");
   const std::size_t rings = profile.size();
-  const std::size_t points = rings * segments;
-  const std::size_t quads = (rings - 1) * segments;
-  std::string out;
-  out +=
-      "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" "
-      "byte_order=\"LittleEndian\">\n";
-  out += fmt::format("  <PolyData>\n    <Piece NumberOfPoints=\"{}\" NumberOfPolys=\"{}\">\n",
-                     points, quads);
-  out +=
-      "      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" "
-      "format=\"ascii\">\n";
+  std::vector<std::array<double, 3>> points;
   for (const auto& [r, z] : profile)
     for (int s = 0; s < segments; ++s) {
       const double a = 2.0 * std::numbers::pi * s / segments;
-      out +=
-          fmt::format("          {:.10g} {:.10g} {:.10g}\n", r * std::cos(a), r * std::sin(a), z);
+      points.push_back({r * std::cos(a), r * std::sin(a), z});
     }
-  out += "        </DataArray>\n      </Points>\n      <Polys>\n";
-  out += "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+  std::vector<std::array<std::size_t, 4>> quads;
   for (std::size_t k = 0; k + 1 < rings; ++k)
     for (int s = 0; s < segments; ++s) {
       const std::size_t a = k * segments + s, b = k * segments + (s + 1) % segments;
-      out += fmt::format("          {} {} {} {}\n", a, b, b + segments, a + segments);
+      quads.push_back({a, b, b + segments, a + segments});
     }
-  out +=
-      "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" "
-      "format=\"ascii\">\n";
-  for (std::size_t q = 0; q < quads; ++q) out += fmt::format(" {}", 4 * (q + 1));
-  out += "\n        </DataArray>\n      </Polys>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
-  WriteFileAtomically(path, out);
+  WriteQuadMeshVtp(path, points, quads);
 }
 
 void WriteExtrudedProfilesVtp(const std::string& path,
@@ -119,46 +128,24 @@ void WriteExtrudedProfilesVtp(const std::string& path,
                               double y_lo, double y_hi) {
   if (!(y_hi > y_lo) || !std::isfinite(y_lo) || !std::isfinite(y_hi))
     throw Error("WriteExtrudedProfilesVtp: need finite y_lo < y_hi");
-  std::size_t points = 0, quads = 0;
   for (const auto& profile : profiles) {
     if (profile.size() < 2)
       throw Error("WriteExtrudedProfilesVtp: each profile needs at least 2 points");
     for (const auto& [x, z] : profile)
       if (!std::isfinite(x) || !std::isfinite(z))
         throw Error("WriteExtrudedProfilesVtp: bad profile point");
-    points += 2 * profile.size();
-    quads += profile.size() - 1;
   }
-  std::string out;
-  out +=
-      "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" "
-      "byte_order=\"LittleEndian\">\n";
-  out += fmt::format("  <PolyData>\n    <Piece NumberOfPoints=\"{}\" NumberOfPolys=\"{}\">\n",
-                     points, quads);
-  out +=
-      "      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" "
-      "format=\"ascii\">\n";
   // Per profile: its points at y_lo, then the same at y_hi.
-  for (const auto& profile : profiles)
-    for (double y : {y_lo, y_hi})
-      for (const auto& [x, z] : profile)
-        out += fmt::format("          {:.10g} {:.10g} {:.10g}\n", x, y, z);
-  out += "        </DataArray>\n      </Points>\n      <Polys>\n";
-  out += "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  std::size_t base = 0;
+  std::vector<std::array<double, 3>> points;
+  std::vector<std::array<std::size_t, 4>> quads;
   for (const auto& profile : profiles) {
-    const std::size_t m = profile.size();
+    const std::size_t base = points.size(), m = profile.size();
+    for (double y : {y_lo, y_hi})
+      for (const auto& [x, z] : profile) points.push_back({x, y, z});
     for (std::size_t k = 0; k + 1 < m; ++k)
-      out += fmt::format("          {} {} {} {}\n", base + k, base + k + 1, base + m + k + 1,
-                         base + m + k);
-    base += 2 * m;
+      quads.push_back({base + k, base + k + 1, base + m + k + 1, base + m + k});
   }
-  out +=
-      "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" "
-      "format=\"ascii\">\n";
-  for (std::size_t q = 0; q < quads; ++q) out += fmt::format(" {}", 4 * (q + 1));
-  out += "\n        </DataArray>\n      </Polys>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
-  WriteFileAtomically(path, out);
+  WriteQuadMeshVtp(path, points, quads);
 }
 
 void PvdSeries::Add(double time, const std::string& relative_file) {

@@ -30,22 +30,7 @@ namespace fs = std::filesystem;
 using analysis::ParticleView;
 using Clock = std::chrono::steady_clock;
 
-ParticleView View(const dem::Particles& p) {
-  ParticleView v;
-  v.x = p.x;
-  v.y = p.y;
-  v.z = p.z;
-  v.vx = p.vx;
-  v.vy = p.vy;
-  v.vz = p.vz;
-  v.radius = p.radius;
-  v.mass = p.mass;
-  v.id = p.id;
-  v.wx = p.wx;
-  v.wy = p.wy;
-  v.wz = p.wz;
-  return v;
-}
+ParticleView View(const dem::Particles& p) { return analysis::ViewOfArrays(p); }
 
 class Progress {
  public:

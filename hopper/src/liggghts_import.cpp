@@ -84,22 +84,7 @@ class LineReader {
   int line_ = 0;
 };
 
-ParticleView View(const LiggghtsDumpFrame& f) {
-  ParticleView v;
-  v.x = f.x;
-  v.y = f.y;
-  v.z = f.z;
-  v.vx = f.vx;
-  v.vy = f.vy;
-  v.vz = f.vz;
-  v.radius = f.radius;
-  v.mass = f.mass;
-  v.id = f.id;
-  v.wx = f.wx;
-  v.wy = f.wy;
-  v.wz = f.wz;
-  return v;
-}
+ParticleView View(const LiggghtsDumpFrame& p) { return analysis::ViewOfArrays(p); }
 
 double TotalMass(const LiggghtsDumpFrame& f) {
   double m = 0;

@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "common_options.hpp"
+#include "run_summary_text.hpp"
 #include "silo/hopper/liggghts_export.hpp"
 #include "silo/hopper/liggghts_import.hpp"
 #include "silo/hopper/scene_io.hpp"
@@ -40,13 +41,7 @@ struct ImportFlags {
 void RunImport(const ImportFlags& f) {
   const hopper::RunSummary s = hopper::ImportLiggghtsRun(f.dir, f.out);
   std::cout << fmt::format("liggghts run {}: {}\n", f.dir, s.end_reason);
-  if (s.arched)
-    std::cout << fmt::format("  arched at t = {:.4g} s\n", s.arched_at);
-  else if (s.v_outlet_steady > 0)
-    std::cout << fmt::format(
-        "  steady outlet velocity {:.4g} m/s, mass flow {:.4g} kg/s, outlet porosity {:.3f}, "
-        "t76 {:.4g} s\n",
-        s.v_outlet_steady, s.mass_flow_steady, s.outlet_porosity, s.t76_measured);
+  PrintFlowSummary(s);
   std::cout << fmt::format("  {} particles, {} steps, {:.1f} s wall (LIGGGHTS)\n", s.particles,
                            s.steps, s.wall_time_s);
   std::cout << fmt::format(

@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "common_options.hpp"
+#include "run_summary_text.hpp"
 #include "silo/core/error.hpp"
 #include "silo/hopper/hopper_builder.hpp"
 #include "silo/hopper/hopper_run.hpp"
@@ -65,13 +66,7 @@ void Run(const DemRunOptions& o) {
   }
   std::cout << fmt::format("{}: {} ({})\n", scene.name, s.completed ? "completed" : "stopped",
                            s.end_reason);
-  if (s.arched)
-    std::cout << fmt::format("  arched at t = {:.4g} s\n", s.arched_at);
-  else if (s.v_outlet_steady > 0)
-    std::cout << fmt::format(
-        "  steady outlet velocity {:.4g} m/s, mass flow {:.4g} kg/s, outlet porosity {:.3f}, "
-        "t76 {:.4g} s\n",
-        s.v_outlet_steady, s.mass_flow_steady, s.outlet_porosity, s.t76_measured);
+  PrintFlowSummary(s);
   std::cout << fmt::format("  {} particles, {} steps, {:.1f} s wall, {:.3g} particle-steps/s\n",
                            s.particles, s.steps, s.wall_time_s, s.particle_steps_per_second);
   if (scene.geometry.IsSlot())

@@ -24,4 +24,25 @@ struct ParticleView {
   void Validate() const;
 };
 
+/// The view of any structure-of-arrays particle store with vectors named x, y, z, vx, vy, vz,
+/// radius, mass, id, wx, wy, wz (the solver's dem::Particles, a LIGGGHTS dump frame), so that each
+/// store needs no conversion code of its own.
+template <class Arrays>
+ParticleView ViewOfArrays(const Arrays& a) {
+  ParticleView v;
+  v.x = a.x;
+  v.y = a.y;
+  v.z = a.z;
+  v.vx = a.vx;
+  v.vy = a.vy;
+  v.vz = a.vz;
+  v.radius = a.radius;
+  v.mass = a.mass;
+  v.id = a.id;
+  v.wx = a.wx;
+  v.wy = a.wy;
+  v.wz = a.wz;
+  return v;
+}
+
 }  // namespace silo::analysis
