@@ -13,6 +13,7 @@ add_library(silo_dem
   src/insertion.cpp
   src/pair_batch.cpp
   src/simulation.cpp
+  src/simulation_forces.cpp
   src/contact_curve.cpp
   src/benchmark_scene.cpp)
 add_library(silo::dem ALIAS silo_dem)

@@ -37,11 +37,6 @@ bool SimulationOptions::IsValid(std::string* error) const {
 Simulation::Simulation(MaterialTable materials, SimulationOptions options)
     : materials_(std::move(materials)), options_(std::move(options)) {}
 
-namespace {
-template <class Cohesion, class Rolling>
-using Model = ContactModel<Cohesion, Rolling>;
-}  // namespace
-
 void Simulation::SetPairProperties(std::uint16_t a, std::uint16_t b, const PairProperties& properties) {
   materials_.SetPair(a, b, properties);
   materials_.Finalize();
@@ -73,45 +68,10 @@ void Simulation::Initialize() {
   box_ = PeriodicBox(options_.periodic);
   CheckPeriodicBox(r_max);
 
-  const bool drag = options_.drag;
-  const bool periodic = box_.Any();
-  auto pick = [&]<class C, class R>() {
-    history_size_ = Model<C, R>::kHistorySize;
-    if (periodic)
-      compute_forces_ = drag ? &Simulation::ComputeForcesImpl<Model<C, R>, KaskasDrag, true>
-                             : &Simulation::ComputeForcesImpl<Model<C, R>, NoDrag, true>;
-    else
-      compute_forces_ = drag ? &Simulation::ComputeForcesImpl<Model<C, R>, KaskasDrag, false>
-                             : &Simulation::ComputeForcesImpl<Model<C, R>, NoDrag, false>;
-  };
-  auto pick_rolling = [&]<class C>() {
-    switch (options_.rolling) {
-      case RollingChoice::kNone:
-        pick.template operator()<C, NoRolling>();
-        break;
-      case RollingChoice::kConstantTorque:
-        pick.template operator()<C, RollingConstantTorque>();
-        break;
-      case RollingChoice::kElasticPlastic:
-        pick.template operator()<C, RollingElasticPlastic>();
-        break;
-    }
-  };
-  switch (options_.cohesion) {
-    case CohesionChoice::kNone:
-      pick_rolling.template operator()<NoCohesion>();
-      break;
-    case CohesionChoice::kSjkr:
-      pick_rolling.template operator()<CohesionSjkr>();
-      break;
-    case CohesionChoice::kSjkr2:
-      pick_rolling.template operator()<CohesionSjkr2>();
-      break;
-  }
+  PickForceKernel();
   pairs_ = ContactList{};
   wall_list_ = ContactList{};
   pairs_.history_size = wall_list_.history_size = history_size_;
-  buffers_.assign(static_cast<std::size_t>(std::max(0, options_.threads - 1)), {});
   initialized_ = true;
   Rebuild(false);
 
@@ -164,7 +124,7 @@ void Simulation::WrapPositions() {
 }
 
 void Simulation::UpdatePartition() {
-  const int t = options_.backend == ForceBackend::kBruteForce ? 1 : options_.threads;
+  const int t = ForceThreads();
   const std::size_t n = particles_.size();
   partition_.assign(static_cast<std::size_t>(t) + 1, n);
   partition_[0] = 0;
@@ -176,7 +136,24 @@ void Simulation::UpdatePartition() {
     while (i < n && static_cast<double>(pairs_.offset[i] + i) < target) ++i;
     partition_[k] = i;
   }
-  for (auto& b : buffers_) b.assign(6 * n, 0.0);
+  // Each thread t >= 1 gets a buffer over the indices its owners and their partners span (cell
+  // order keeps partners near their owners), not over all n particles.
+  window_.assign(static_cast<std::size_t>(t), 0);
+  buffers_.resize(static_cast<std::size_t>(t - 1));
+  for (int k = 1; k < t; ++k) {
+    std::size_t lo = partition_[k], hi = partition_[k + 1];
+    for (std::uint32_t e = pairs_.offset[partition_[k]]; e < pairs_.offset[partition_[k + 1]]; ++e) {
+      lo = std::min<std::size_t>(lo, pairs_.partner[e]);
+      hi = std::max<std::size_t>(hi, pairs_.partner[e] + std::size_t{1});
+    }
+    window_[k] = lo;
+    buffers_[k - 1] = std::vector<double>(6 * (hi - lo), 0.0);  // exact size: no old capacity
+  }
+  slots_.resize(static_cast<std::size_t>(t));
+  if (batches_.size() < static_cast<std::size_t>(t)) batches_.resize(static_cast<std::size_t>(t));
+  const Particles& p = particles_;
+  uniform_ = std::all_of(p.material.begin(), p.material.end(),
+                         [&](std::uint16_t m) { return m == p.material[0]; });
 }
 
 void Simulation::Rebuild(bool sort, const std::vector<std::uint8_t>* keep) {
@@ -220,267 +197,58 @@ void Simulation::Rebuild(bool sort, const std::vector<std::uint8_t>* keep) {
   UpdatePartition();
 }
 
-void Simulation::ComputeForces() { (this->*compute_forces_)(); }
-
-template <class M, class Drag, bool kPeriodic>
-void Simulation::ComputeForcesImpl() {
-  Particles& p = particles_;
-  const std::size_t n = p.size();
-  const int nt = static_cast<int>(partition_.size()) - 1;
-  const double dt = options_.time_step;
-  const ContactSettings settings = options_.contact;
-  const FluidOptions fluid = options_.fluid;
-  const Vec3 g = options_.gravity;
-  const int hs = history_size_;
-  const PeriodicBox box = box_;
-  constexpr bool kRolling = M::RollingModel::kEnabled;
-  // One material for every particle (the usual case): the kernel reads one parameter set.
-  const bool uniform = n == 0 || std::all_of(p.material.begin(), p.material.end(),
-                                             [&](std::uint16_t m) { return m == p.material[0]; });
-  const std::size_t n_materials = materials_.size();
-  const PairParameters* params =
-      uniform && n > 0 ? &materials_.Pair(p.material[0], p.material[0]) : &materials_.Pair(0, 0);
-  std::vector<double> max_ratio(nt, 0.0);
-  std::vector<std::uint32_t> max_id(nt, 0);
-  std::vector<std::size_t> n_pairs(nt, 0), n_walls(nt, 0);
-  if (batches_.size() < static_cast<std::size_t>(nt)) batches_.resize(static_cast<std::size_t>(nt));
-
-#pragma omp parallel num_threads(nt) if (nt > 1)
-  {
-    const int t = omp_get_thread_num();
-    double *fx, *fy, *fz, *tx, *ty, *tz;
-    if (t == 0) {
-      fx = p.fx.data();
-      fy = p.fy.data();
-      fz = p.fz.data();
-      tx = p.tx.data();
-      ty = p.ty.data();
-      tz = p.tz.data();
-    } else {
-      double* b = buffers_[t - 1].data();
-      fx = b;
-      fy = b + n;
-      fz = b + 2 * n;
-      tx = b + 3 * n;
-      ty = b + 4 * n;
-      tz = b + 5 * n;
-    }
-    std::fill(fx, fx + n, 0.0);
-    std::fill(fy, fy + n, 0.0);
-    std::fill(fz, fz + n, 0.0);
-    std::fill(tx, tx + n, 0.0);
-    std::fill(ty, ty + n, 0.0);
-    std::fill(tz, tz + n, 0.0);
-#pragma omp barrier
-    double my_max = 0.0;
-    std::uint32_t my_id = 0;
-    std::size_t my_pairs = 0, my_walls = 0;
-    ForceBatch& fb = batches_[t];
-    PairBatch& batch = fb.pairs;
-    std::vector<std::uint32_t>& owner_end = fb.owner_end;
-    owner_end.resize(batch.capacity());
-    batch.Clear();
-    std::size_t first = partition_[t];  // first owner in the batch
-    const PairBatchParticles view{p.vx.data(), p.vy.data(),     p.vz.data(),  p.wx.data(),
-                                  p.wy.data(), p.wz.data(), p.radius.data(), p.mass.data()};
-
-    // Evaluates the batch, then adds its contacts, the walls and the body forces of owners
-    // [first, last) in list order: the same additions in the same order as one loop over
-    // contacts, so the sums are bitwise those of the per-contact loop.
-    auto flush = [&](std::size_t last) {
-      if constexpr (kRolling)
-        EvaluatePairBatchScalar<M>(batch, view, params, uniform, settings, dt,
-                                   pairs_.history.data(), hs);
-      else
-        EvaluatePairBatch(options_.cohesion, uniform, batch, view, params, settings, dt);
-      const double* bf[9];
-      for (int c = 0; c < 9; ++c) bf[c] = batch.col(static_cast<PairBatch::Column>(PairBatch::kFx + c));
-      const double* ratios = batch.col(PairBatch::kRatio);
-      const double* bh[3] = {batch.col(PairBatch::kH0), batch.col(PairBatch::kH1),
-                             batch.col(PairBatch::kH2)};
-      const std::uint32_t* partner = batch.partner();
-      const std::uint32_t* entry = batch.entry();
-      std::size_t k = 0;
-      for (std::size_t i = first; i < last; ++i) {
-        const Vec3 xi{p.x[i], p.y[i], p.z[i]};
-        const Vec3 vi{p.vx[i], p.vy[i], p.vz[i]};
-        const Vec3 wi{p.wx[i], p.wy[i], p.wz[i]};
-        const double ri = p.radius[i], mi = p.mass[i];
-        const std::uint16_t mat_i = p.material[i];
-        Vec3 fi, ti;
-        for (const std::size_t k_end = owner_end[i - first]; k < k_end; ++k) {
-          fi += Vec3{bf[0][k], bf[1][k], bf[2][k]};
-          ti += Vec3{bf[3][k], bf[4][k], bf[5][k]};
-          const std::uint32_t j = partner[k];
-          fx[j] -= bf[0][k];
-          fy[j] -= bf[1][k];
-          fz[j] -= bf[2][k];
-          tx[j] += bf[6][k];
-          ty[j] += bf[7][k];
-          tz[j] += bf[8][k];
-          if constexpr (!kRolling) {
-            double* h = pairs_.History(entry[k]);
-            h[0] = bh[0][k];
-            h[1] = bh[1][k];
-            h[2] = bh[2][k];
-          }
-          if (ratios[k] > my_max) {
-            my_max = ratios[k];
-            my_id = p.id[i];
-          }
-          ++my_pairs;
-        }
-        for (std::uint32_t e = wall_list_.offset[i]; e < wall_list_.offset[i + 1]; ++e) {
-          const Wall& wall = walls_[wall_list_.partner[e]];
-          double* h = wall_list_.History(e);
-          const WallProximity q = wall.Query(xi, ri);
-          if (!q.near) {
-            for (int c = 0; c < hs; ++c) h[c] = 0.0;
-            continue;
-          }
-          ContactGeometry geo = MakeWallContact(q.normal, q.distance, ri, mi);
-          geo.velocity_rel = vi;
-          geo.omega_i = wi;
-          const ContactResult res =
-              M::Evaluate(geo, materials_.Pair(mat_i, wall.material()), settings, dt, h);
-          fi += res.force;
-          ti += res.torque_i;
-          const double ratio = geo.overlap / ri;
-          if (ratio > my_max) {
-            my_max = ratio;
-            my_id = p.id[i];
-          }
-          ++my_walls;
-        }
-        if constexpr (Drag::kEnabled) fi += Drag::Force(vi, 2.0 * ri, fluid);
-        if (fluid.buoyancy) fi += (-fluid.density * 4.0 / 3.0 * kPi * ri * ri * ri) * g;
-        fx[i] += fi.x;
-        fy[i] += fi.y;
-        fz[i] += fi.z;
-        tx[i] += ti.x;
-        ty[i] += ti.y;
-        tz[i] += ti.z;
-      }
-      batch.Clear();
-      first = last;
-    };
-
-    // Gathers the touching pairs of consecutive owners into the batch (open contacts lose their
-    // history here), flushing whenever the next owner might not fit. Column pointers are held in
-    // locals, and the particle arrays are restrict (nothing writes them here), so that the stores
-    // into the batch do not force reloads.
-    double* col[PairBatch::kH2 + 1];
-    auto bind = [&] {
-      for (int c = 0; c <= PairBatch::kH2; ++c) col[c] = batch.col(static_cast<PairBatch::Column>(c));
-    };
-    bind();
-    const double* __restrict x = p.x.data();
-    const double* __restrict y = p.y.data();
-    const double* __restrict z = p.z.data();
-    const double* __restrict rad = p.radius.data();
-    const std::uint16_t* __restrict mat = p.material.data();
-    const std::uint32_t* __restrict partner = pairs_.partner.data();
-    double* __restrict hist = pairs_.history.data();
-    std::size_t k = 0;  // filled slots of the batch
-    for (std::size_t i = partition_[t]; i < partition_[t + 1]; ++i) {
-      const std::uint32_t e_begin = pairs_.offset[i], e_end = pairs_.offset[i + 1];
-      if (k + (e_end - e_begin) > batch.capacity() || i - first == batch.capacity()) {
-        batch.Resize(k);
-        flush(i);
-        k = 0;
-        if (e_end - e_begin > batch.capacity()) {
-          batch.Reserve(e_end - e_begin);
-          owner_end.resize(batch.capacity());
-          bind();
-        }
-      }
-      const double xi = x[i], yi = y[i], zi = z[i], ri = rad[i];
-      const std::size_t pair_row = static_cast<std::size_t>(mat[i]) * n_materials;
-      std::uint32_t* b_entry = batch.entry();
-      std::uint32_t* b_owner = batch.owner();
-      std::uint32_t* b_partner = batch.partner();
-      std::uint32_t* b_pair = batch.pair();
-      for (std::uint32_t e = e_begin; e < e_end; ++e) {
-        const std::uint32_t j = partner[e];
-        Vec3 d{xi - x[j], yi - y[j], zi - z[j]};
-        if constexpr (kPeriodic) d = box.Image(d);
-        const double r2 = Dot(d, d);
-        const double rsum = ri + rad[j];
-        double* h = hist + static_cast<std::size_t>(e) * hs;
-        if (r2 >= rsum * rsum) {
-          for (int c = 0; c < hs; ++c) h[c] = 0.0;  // contact open: history reset
-          continue;
-        }
-        col[PairBatch::kDx][k] = d.x;
-        col[PairBatch::kDy][k] = d.y;
-        col[PairBatch::kDz][k] = d.z;
-        col[PairBatch::kR2][k] = r2;
-        if constexpr (!kRolling) {
-          col[PairBatch::kH0][k] = h[0];
-          col[PairBatch::kH1][k] = h[1];
-          col[PairBatch::kH2][k] = h[2];
-        }
-        b_owner[k] = static_cast<std::uint32_t>(i);
-        b_entry[k] = e;
-        b_partner[k] = j;
-        b_pair[k] = static_cast<std::uint32_t>(pair_row + mat[j]);
-        ++k;
-      }
-      owner_end[i - first] = static_cast<std::uint32_t>(k);
-    }
-    batch.Resize(k);
-    flush(partition_[t + 1]);
-    max_ratio[t] = my_max;
-    max_id[t] = my_id;
-    n_pairs[t] = my_pairs;
-    n_walls[t] = my_walls;
-#pragma omp barrier
-    // Sum the per-thread buffers into the particle arrays in thread order (deterministic).
-    if (nt > 1) {
-      const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
-      for (int s = 1; s < nt; ++s) {
-        const double* buf = buffers_[s - 1].data();
-        for (std::size_t q = b; q < e; ++q) {
-          p.fx[q] += buf[q];
-          p.fy[q] += buf[n + q];
-          p.fz[q] += buf[2 * n + q];
-          p.tx[q] += buf[3 * n + q];
-          p.ty[q] += buf[4 * n + q];
-          p.tz[q] += buf[5 * n + q];
-        }
-      }
-    }
-  }
-  stats_.max_overlap_fraction = 0.0;
-  stats_.pair_contacts = stats_.wall_contacts = 0;
-  for (int t = 0; t < nt; ++t) {
-    if (max_ratio[t] > stats_.max_overlap_fraction) {
-      stats_.max_overlap_fraction = max_ratio[t];
-      stats_.max_overlap_particle = max_id[t];
-    }
-    stats_.pair_contacts += n_pairs[t];
-    stats_.wall_contacts += n_walls[t];
-  }
-}
-
 void Simulation::Step(std::int64_t steps) {
   if (!initialized_) throw Error("Simulation::Step called before Initialize()");
   Particles& p = particles_;
   const double dt = options_.time_step;
   const Vec3 g = options_.gravity;
   const double half_skin2 = 0.25 * skin_ * skin_;
+  const bool brute = options_.backend == ForceBackend::kBruteForce;
+  auto needs_rebuild = [&](double max_d2) {  // NaN positions also force a rebuild
+    return brute || !(max_d2 <= half_skin2) || walls_.revision() != walls_revision_;
+  };
   for (std::int64_t s = 0; s < steps; ++s) {
     const std::size_t n = p.size();
-    const int nt = options_.backend == ForceBackend::kBruteForce ? 1 : options_.threads;
-    double max_d2 = 0.0;
-#pragma omp parallel for num_threads(nt) schedule(static) reduction(max : max_d2) if (nt > 1)
-    for (int t = 0; t < nt; ++t) {
+    const int nt = ForceThreads();
+    // The watchdog's per-particle rules are scanned in the same pass as the half kick; only when
+    // a particle fails does the serial CheckStability() run, which finds the same first failing
+    // particle in index order and writes the message, as it did alone.
+    const bool check =
+        options_.watchdog.enabled && (step_ + 1) % options_.watchdog.check_interval == 0;
+    // Forces of thread t, the sum of the buffers and the half kick over [n t/nt, n (t+1)/nt).
+    auto forces_and_kick = [&](int t) {
+      (this->*forces_on_thread_)(t);
       const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
-      max_d2 = std::max(max_d2, KickDrift(p, b, e, dt, g, xb_.data(), yb_.data(), zb_.data()));
+      if (nt > 1) {
+#pragma omp barrier
+        ReduceForces(b, e);
+      }
+      Kick(p, b, e, dt, g);
+      slots_[t].unstable = check && AnyUnstable(b, e);
+    };
+    // One parallel region per step when the lists hold: drift (clearing F and T), one barrier
+    // for the common rebuild decision, forces, one barrier, sum of the buffers and half kick on
+    // the same particle ranges. Only a rebuild (rare) leaves the region and runs in between.
+    bool rebuild = false;
+    if (nt == 1) {
+      rebuild = needs_rebuild(KickDriftClear(p, 0, n, dt, g, xb_.data(), yb_.data(), zb_.data()));
+      if (!rebuild) forces_and_kick(0);
+    } else {
+#pragma omp parallel num_threads(nt)
+      {
+        const int t = omp_get_thread_num();
+        slots_[t].max_d2 = KickDriftClear(p, n * t / nt, n * (t + 1) / nt, dt, g, xb_.data(),
+                                          yb_.data(), zb_.data());
+#pragma omp barrier
+        double max_d2 = 0.0;
+        for (int u = 0; u < nt; ++u) max_d2 = std::max(max_d2, slots_[u].max_d2);
+        if (!needs_rebuild(max_d2)) forces_and_kick(t);
+      }
+      double max_d2 = 0.0;
+      for (int u = 0; u < nt; ++u) max_d2 = std::max(max_d2, slots_[u].max_d2);
+      rebuild = needs_rebuild(max_d2);
     }
-    const bool moved = !(max_d2 <= half_skin2);  // NaN positions also force a rebuild
-    if (options_.backend == ForceBackend::kBruteForce || moved ||
-        walls_.revision() != walls_revision_) {
+    if (rebuild) {
       // A non-finite position must stop the run here: binning it into cells is undefined.
       for (std::size_t i = 0; i < n; ++i)
         if (!std::isfinite(p.x[i] + p.y[i] + p.z[i]))
@@ -490,20 +258,12 @@ void Simulation::Step(std::int64_t steps) {
       const bool sort =
           options_.sort_interval > 0 && (stats_.rebuilds + 1) % options_.sort_interval == 0;
       Rebuild(sort);
+#pragma omp parallel num_threads(nt) if (nt > 1)
+      forces_and_kick(omp_get_thread_num());
     }
-    ComputeForces();
-    // The watchdog's per-particle rules are scanned in the same parallel loop as the half kick;
-    // only when a particle fails does the serial CheckStability() run, which finds the same
-    // first failing particle in index order and writes the message, as it did alone.
-    const bool check =
-        options_.watchdog.enabled && (step_ + 1) % options_.watchdog.check_interval == 0;
+    FinishForces();
     bool unstable = false;
-#pragma omp parallel for num_threads(nt) schedule(static) reduction(|| : unstable) if (nt > 1)
-    for (int t = 0; t < nt; ++t) {
-      const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
-      Kick(p, b, e, dt, g);
-      if (check) unstable = unstable || AnyUnstable(b, e);
-    }
+    for (int u = 0; u < nt; ++u) unstable = unstable || slots_[u].unstable;
     ++step_;
     time_ += dt;
     if (check && (unstable || stats_.max_overlap_fraction > options_.watchdog.max_overlap_fraction))
@@ -653,7 +413,8 @@ std::vector<std::array<std::uint32_t, 2>> Simulation::TouchingContacts() const {
 std::size_t Simulation::MemoryBytes() const {
   std::size_t b = particles_.MemoryBytes() + pairs_.MemoryBytes() + wall_list_.MemoryBytes() +
                   cells_.MemoryBytes() + (xb_.capacity() + yb_.capacity() + zb_.capacity()) * 8 +
-                  index_of_id_.capacity() * 4 + partition_.capacity() * 8;
+                  index_of_id_.capacity() * 4 + (partition_.capacity() + window_.capacity()) * 8 +
+                  slots_.capacity() * sizeof(ThreadSlot);
   for (const auto& buf : buffers_) b += buf.capacity() * 8;
   for (const auto& fb : batches_)
     b += fb.pairs.MemoryBytes() + fb.owner_end.capacity() * 4;

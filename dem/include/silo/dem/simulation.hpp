@@ -134,9 +134,22 @@ class Simulation {
  private:
   void Rebuild(bool sort, const std::vector<std::uint8_t>* keep = nullptr);
   void RemoveEscaped();
+  // The force loop (simulation_forces.cpp).
+  void PickForceKernel();
+  /// Forces, torques and statistics of everything at rest: zeroes F and T, runs the force loop.
   void ComputeForces();
+  /// Thread t's owners into the particle arrays (t = 0) or its buffer; F, T and the buffer must
+  /// be zero. Called inside a parallel region of ForceThreads() threads (or alone for one).
   template <class Model, class Drag, bool kPeriodic>
-  void ComputeForcesImpl();
+  void ForcesOnThread(int t);
+  /// Adds the buffers of threads >= 1 into F and T over particles [begin, end), in thread order,
+  /// and zeroes them there. After every thread's ForcesOnThread (a barrier).
+  void ReduceForces(std::size_t begin, std::size_t end);
+  /// Contact counts and the largest overlap of the threads into statistics().
+  void FinishForces();
+  int ForceThreads() const {
+    return options_.backend == ForceBackend::kBruteForce ? 1 : options_.threads;
+  }
   void CheckPeriodicBox(double r_max) const;
   void WrapPositions();
   /// x_i - x_j, as the minimum image along periodic axes [m].
@@ -161,13 +174,24 @@ class Simulation {
   std::size_t walls_revision_ = 0;
   int history_size_ = 3;
   PeriodicBox box_;
-  void (Simulation::*compute_forces_)() = nullptr;
+  void (Simulation::*forces_on_thread_)(int) = nullptr;
+  bool uniform_ = true;  // one material for every particle (set at each build)
 
   CellList cells_;
   ContactList pairs_, wall_list_;
   std::vector<double> xb_, yb_, zb_;          // positions at the last build
-  std::vector<std::vector<double>> buffers_;  // per thread t >= 1: 6 N force/torque values
+  // Per thread t >= 1: F and T (6 columns) of the particles in its window [window_[t], +w).
+  std::vector<std::vector<double>> buffers_;
+  std::vector<std::size_t> window_;           // per thread: first particle of its buffer
   std::vector<std::size_t> partition_;        // owner ranges per thread
+  struct alignas(64) ThreadSlot {             // per thread, a cache line of its own
+    double max_d2 = 0.0;                      // largest squared drift since the build [m^2]
+    double max_ratio = 0.0;                   // largest overlap / radius [-]
+    std::uint32_t max_id = 0;
+    bool unstable = false;
+    std::size_t pairs = 0, walls = 0;
+  };
+  std::vector<ThreadSlot> slots_;
   struct ForceBatch {                         // per thread: touching pairs of a run of owners
     PairBatch pairs;
     std::vector<std::uint32_t> owner_end;     // batch end of each owner in the run
