@@ -91,6 +91,10 @@ double Particles::TotalMass() const {
   return m;
 }
 
+void Particles::ShrinkToFit() {
+  ForEachArray(*this, [](auto& a) { a.shrink_to_fit(); });
+}
+
 std::size_t Particles::MemoryBytes() const {
   std::size_t b = 0;
   ForEachArray(*this, [&](const auto& a) {

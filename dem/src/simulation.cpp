@@ -139,15 +139,15 @@ void Simulation::UpdatePartition() {
   // Each thread t >= 1 gets a buffer over the indices its owners and their partners span (cell
   // order keeps partners near their owners), not over all n particles.
   window_.assign(static_cast<std::size_t>(t), 0);
-  buffers_.resize(static_cast<std::size_t>(t - 1));
-  for (int k = 1; k < t; ++k) {
+  buffers_.resize(static_cast<std::size_t>(t));
+  for (int k = 0; k < t; ++k) {
     std::size_t lo = partition_[k], hi = partition_[k + 1];
     for (std::uint32_t e = pairs_.offset[partition_[k]]; e < pairs_.offset[partition_[k + 1]]; ++e) {
       lo = std::min<std::size_t>(lo, pairs_.partner[e]);
       hi = std::max<std::size_t>(hi, pairs_.partner[e] + std::size_t{1});
     }
     window_[k] = lo;
-    buffers_[k - 1] = std::vector<double>(6 * (hi - lo), 0.0);  // exact size: no old capacity
+    buffers_[k] = std::vector<double>(6 * (hi - lo), 0.0);  // exact size: no old capacity
   }
   slots_.resize(static_cast<std::size_t>(t));
   if (batches_.size() < static_cast<std::size_t>(t)) batches_.resize(static_cast<std::size_t>(t));
@@ -156,13 +156,31 @@ void Simulation::UpdatePartition() {
                          [&](std::uint16_t m) { return m == p.material[0]; });
 }
 
+std::vector<std::uint32_t> Simulation::PairKeys(const ContactList& list,
+                                                const std::vector<std::uint32_t>& ids) {
+  std::vector<std::uint32_t> keys(list.entries());
+  for (std::size_t e = 0; e < keys.size(); ++e) keys[e] = ids[list.partner[e]];
+  return keys;
+}
+
+void Simulation::ReleaseKeys() {
+  std::vector<std::uint32_t>().swap(pairs_.key);
+  std::vector<std::uint32_t>().swap(wall_list_.key);
+  std::vector<std::int32_t>().swap(index_of_id_);
+}
+
 void Simulation::Rebuild(bool sort, const std::vector<std::uint8_t>* keep) {
   Particles& p = particles_;
   // Map persistent id -> index in the current (old) lists, then remove and re-sort.
   index_of_id_.assign(p.next_id, -1);
   for (std::size_t i = 0; i < pairs_.owners() && i < p.size(); ++i)
     index_of_id_[p.id[i]] = static_cast<std::int32_t>(i);
+  // Keys exist only during a build (TransferHistory matches by them): between builds they are
+  // the partners' ids and wall indices, restored here from the indices before these change.
+  pairs_.key = PairKeys(pairs_, p.id);
+  wall_list_.key = wall_list_.partner;
   if (keep != nullptr) p.Compact(*keep);
+  p.ShrinkToFit();  // spare capacity of Add() and Compact(): up to half the particle memory
   // Into the periodic box before binning; the lists keep their keys, so history is untouched.
   if (box_.Any()) WrapPositions();
   ContactList old_pairs = std::move(pairs_);
@@ -189,6 +207,7 @@ void Simulation::Rebuild(bool sort, const std::vector<std::uint8_t>* keep) {
   const int nt = options_.backend == ForceBackend::kBruteForce ? 1 : options_.threads;
   if (old_pairs.owners() > 0) TransferHistory(old_pairs, index_of_id_, p.id, pairs_, nt);
   if (old_walls.owners() > 0) TransferHistory(old_walls, index_of_id_, p.id, wall_list_, nt);
+  ReleaseKeys();
   xb_ = p.x;
   yb_ = p.y;
   zb_ = p.z;
@@ -221,8 +240,8 @@ void Simulation::Step(std::int64_t steps) {
       const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
       if (nt > 1) {
 #pragma omp barrier
-        ReduceForces(b, e);
       }
+      ReduceForces(b, e);
       Kick(p, b, e, dt, g);
       slots_[t].unstable = check && AnyUnstable(b, e);
     };
@@ -231,13 +250,13 @@ void Simulation::Step(std::int64_t steps) {
     // the same particle ranges. Only a rebuild (rare) leaves the region and runs in between.
     bool rebuild = false;
     if (nt == 1) {
-      rebuild = needs_rebuild(KickDriftClear(p, 0, n, dt, g, xb_.data(), yb_.data(), zb_.data()));
+      rebuild = needs_rebuild(KickDrift(p, 0, n, dt, g, xb_.data(), yb_.data(), zb_.data()));
       if (!rebuild) forces_and_kick(0);
     } else {
 #pragma omp parallel num_threads(nt)
       {
         const int t = omp_get_thread_num();
-        slots_[t].max_d2 = KickDriftClear(p, n * t / nt, n * (t + 1) / nt, dt, g, xb_.data(),
+        slots_[t].max_d2 = KickDrift(p, n * t / nt, n * (t + 1) / nt, dt, g, xb_.data(),
                                           yb_.data(), zb_.data());
 #pragma omp barrier
         double max_d2 = 0.0;
@@ -439,10 +458,11 @@ std::vector<double*> DoubleArrays(Particles& p) {
 }
 constexpr int kDoubleArrays = 19;
 
-void SaveList(CheckpointFile& f, const std::string& name, const ContactList& l) {
+void SaveList(CheckpointFile& f, const std::string& name, const ContactList& l,
+              const std::vector<std::uint32_t>& keys) {
   f.PutU32(name + ".offset", l.offset);
   f.PutU32(name + ".partner", l.partner);
-  f.PutU32(name + ".key", l.key);
+  f.PutU32(name + ".key", keys);
   f.PutDoubles(name + ".history", l.history);
 }
 
@@ -574,8 +594,9 @@ void Simulation::SaveState(CheckpointFile& f) const {
   if (box_.Any())
     f.PutDoubles("dem.periodic", std::vector<double>{box_.lo[0], box_.length[0], box_.lo[1],
                                                      box_.length[1], box_.lo[2], box_.length[2]});
-  SaveList(f, "dem.pairs", pairs_);
-  SaveList(f, "dem.walls", wall_list_);
+  // The format keeps the keys the lists drop between builds (partner ids, wall indices).
+  SaveList(f, "dem.pairs", pairs_, PairKeys(pairs_, particles_.id));
+  SaveList(f, "dem.walls", wall_list_, wall_list_.partner);
 }
 
 void Simulation::RestoreState(const CheckpointFile& f) {
@@ -681,6 +702,7 @@ void Simulation::RestoreState(const CheckpointFile& f) {
   walls_revision_ = walls_.revision();  // the saved lists already match these walls
   pairs_ = std::move(pairs);
   wall_list_ = std::move(wall_list);
+  ReleaseKeys();  // checked above; rebuilt from the partners at the next build
   UpdatePartition();
   if (!options_.watchdog.failure_dump_path.empty()) {
     last_good_ = {step_, time_, particles_};

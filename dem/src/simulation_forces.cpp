@@ -20,6 +20,16 @@ namespace silo::dem {
 namespace {
 template <class Cohesion, class Rolling>
 using Model = ContactModel<Cohesion, Rolling>;
+
+// Owner i's own sum (its pairs, walls and body forces) into its slot of the thread's buffer.
+inline void AddOwner(double* f, const Vec3& force, const Vec3& torque) {
+  f[0] += force.x;
+  f[1] += force.y;
+  f[2] += force.z;
+  f[3] += torque.x;
+  f[4] += torque.y;
+  f[5] += torque.z;
+}
 }  // namespace
 
 void Simulation::PickForceKernel() {
@@ -61,10 +71,8 @@ void Simulation::PickForceKernel() {
 }
 
 void Simulation::ComputeForces() {
-  Particles& p = particles_;
-  for (auto* a : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz}) std::fill(a->begin(), a->end(), 0.0);
   const int nt = ForceThreads();
-  const std::size_t n = p.size();
+  const std::size_t n = particles_.size();
 #pragma omp parallel num_threads(nt) if (nt > 1)
   {
     const int t = omp_get_thread_num();
@@ -79,18 +87,20 @@ void Simulation::ReduceForces(std::size_t begin, std::size_t end) {
   Particles& p = particles_;
   double* const out[6] = {p.fx.data(), p.fy.data(), p.fz.data(),
                           p.tx.data(), p.ty.data(), p.tz.data()};
-  // Thread order, as the sums were formed before the windows: outside its window a buffer holds
-  // +0.0, and adding +0.0 to a sum that started at +0.0 changes no bit (such a sum is never -0.0).
-  for (std::size_t s = 1; s < window_.size(); ++s) {
-    std::vector<double>& buf = buffers_[s - 1];
+  // F and T in thread order, as the sums were formed with one force array per thread: thread 0's
+  // value, then + thread 1's, ... Outside a window a thread's value is +0.0, and adding +0.0 to a
+  // sum that started at +0.0 changes no bit (such a sum is never -0.0), so it is skipped.
+  for (int c = 0; c < 6; ++c) std::fill(out[c] + begin, out[c] + end, 0.0);
+  for (std::size_t s = 0; s < window_.size(); ++s) {
+    std::vector<double>& buf = buffers_[s];
     const std::size_t lo = window_[s], w = buf.size() / 6;
     const std::size_t b = std::max(begin, lo), e = std::min(end, lo + w);
-    for (int c = 0; c < 6; ++c) {
-      double* __restrict o = out[c];
-      double* __restrict in = buf.data() + c * w - lo;
-      for (std::size_t q = b; q < e; ++q) {
-        o[q] += in[q];
-        in[q] = 0.0;  // zero again for the next step
+    double* __restrict in = buf.data();
+    for (std::size_t q = b; q < e; ++q) {
+      double* f = in + 6 * (q - lo);
+      for (int c = 0; c < 6; ++c) {
+        out[c][q] = s == 0 ? f[c] : out[c][q] + f[c];
+        f[c] = 0.0;  // zero again for the next step
       }
     }
   }
@@ -125,27 +135,10 @@ void Simulation::ForcesOnThread(int t) {
   // reads one parameter set.
   const PairParameters* params =
       uniform_ && p.size() > 0 ? &materials_.Pair(p.material[0], p.material[0]) : &materials_.Pair(0, 0);
-  // Thread 0 adds into the particle arrays, thread t >= 1 into its buffer: particle q at q - lo.
-  double *fx, *fy, *fz, *tx, *ty, *tz;
-  std::size_t lo = 0;
-  if (t == 0) {
-    fx = p.fx.data();
-    fy = p.fy.data();
-    fz = p.fz.data();
-    tx = p.tx.data();
-    ty = p.ty.data();
-    tz = p.tz.data();
-  } else {
-    std::vector<double>& buf = buffers_[t - 1];
-    const std::size_t w = buf.size() / 6;
-    lo = window_[t];
-    fx = buf.data();
-    fy = fx + w;
-    fz = fy + w;
-    tx = fz + w;
-    ty = tx + w;
-    tz = ty + w;
-  }
+  // Thread t adds into its buffer: F and T of particle q interleaved at 6 (q - lo), so that the
+  // reaction on a partner touches one or two cache lines instead of six.
+  double* const f6 = buffers_[t].data();
+  const std::size_t lo = window_[t];
   double my_max = 0.0;
   std::uint32_t my_id = 0;
   std::size_t my_pairs = 0, my_walls = 0;
@@ -216,13 +209,13 @@ void Simulation::ForcesOnThread(int t) {
       for (const std::size_t k_end = owner_end[i - first]; k < k_end; ++k) {
         fi += Vec3{bfx[k], bfy[k], bfz[k]};
         ti += Vec3{btix[k], btiy[k], btiz[k]};
-        const std::size_t j = partner[k] - lo;
-        fx[j] -= bfx[k];
-        fy[j] -= bfy[k];
-        fz[j] -= bfz[k];
-        tx[j] += btjx[k];
-        ty[j] += btjy[k];
-        tz[j] += btjz[k];
+        double* const fj = f6 + 6 * (partner[k] - lo);
+        fj[0] -= bfx[k];
+        fj[1] -= bfy[k];
+        fj[2] -= bfz[k];
+        fj[3] += btjx[k];
+        fj[4] += btjy[k];
+        fj[5] += btjz[k];
       }
       if (i == owner_max && ratio_max > my_max) {
         my_max = ratio_max;
@@ -230,12 +223,7 @@ void Simulation::ForcesOnThread(int t) {
       }
       const std::uint32_t w_begin = wall_list_.offset[i], w_end = wall_list_.offset[i + 1];
       if (w_begin == w_end && !Drag::kEnabled && !fluid.buoyancy) {
-        fx[i - lo] += fi.x;
-        fy[i - lo] += fi.y;
-        fz[i - lo] += fi.z;
-        tx[i - lo] += ti.x;
-        ty[i - lo] += ti.y;
-        tz[i - lo] += ti.z;
+        AddOwner(f6 + 6 * (i - lo), fi, ti);
         continue;
       }
       const Vec3 xi{p.x[i], p.y[i], p.z[i]};
@@ -265,12 +253,7 @@ void Simulation::ForcesOnThread(int t) {
       }
       if constexpr (Drag::kEnabled) fi += Drag::Force(vi, 2.0 * ri, fluid);
       if (fluid.buoyancy) fi += (-fluid.density * 4.0 / 3.0 * kPi * ri * ri * ri) * g;
-      fx[i - lo] += fi.x;
-      fy[i - lo] += fi.y;
-      fz[i - lo] += fi.z;
-      tx[i - lo] += ti.x;
-      ty[i - lo] += ti.y;
-      tz[i - lo] += ti.z;
+      AddOwner(f6 + 6 * (i - lo), fi, ti);
     }
     batch.Clear();
     first = last;

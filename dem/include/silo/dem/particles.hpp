@@ -61,6 +61,8 @@ struct Particles {
   Vec3 LinearMomentum() const;   ///< [kg m/s]
   Vec3 AngularMomentum() const;  ///< about the origin, incl. spin [kg m^2/s]
   double TotalMass() const;      ///< [kg]
+  /// Releases the arrays' spare capacity (Add() grows them by doubling: up to 2x the size).
+  void ShrinkToFit();
   /// Bytes held by the arrays (capacity), for the memory-per-particle figure.
   std::size_t MemoryBytes() const;
 

@@ -133,6 +133,11 @@ class Simulation {
 
  private:
   void Rebuild(bool sort, const std::vector<std::uint8_t>* keep = nullptr);
+  /// Key of every entry of a pair list: the partner's persistent id.
+  static std::vector<std::uint32_t> PairKeys(const ContactList& list,
+                                             const std::vector<std::uint32_t>& ids);
+  /// Frees the lists' keys and the id map, which only a build uses (memory per particle).
+  void ReleaseKeys();
   void RemoveEscaped();
   // The force loop (simulation_forces.cpp).
   void PickForceKernel();
