@@ -124,7 +124,11 @@ void Simulation::WrapPositions() {
 }
 
 void Simulation::UpdatePartition() {
-  const int t = ForceThreads();
+  const int nt = ForceThreads();
+  // One chunk on one thread (its sums are those of a single loop); kChunksPerThread per thread
+  // otherwise, handed out dynamically, so that a thread slowed by another process on its core
+  // takes fewer of them. The chunks depend on the thread count only: so do the results.
+  const int t = nt == 1 ? 1 : kChunksPerThread * nt;
   const std::size_t n = particles_.size();
   partition_.assign(static_cast<std::size_t>(t) + 1, n);
   partition_[0] = 0;
@@ -136,8 +140,8 @@ void Simulation::UpdatePartition() {
     while (i < n && static_cast<double>(pairs_.offset[i] + i) < target) ++i;
     partition_[k] = i;
   }
-  // Each thread t >= 1 gets a buffer over the indices its owners and their partners span (cell
-  // order keeps partners near their owners), not over all n particles.
+  // Each chunk gets a buffer over the indices its owners and their partners span (cell order
+  // keeps partners near their owners), not over all n particles.
   window_.assign(static_cast<std::size_t>(t), 0);
   buffers_.resize(static_cast<std::size_t>(t));
   for (int k = 0; k < t; ++k) {
@@ -150,7 +154,7 @@ void Simulation::UpdatePartition() {
     buffers_[k] = std::vector<double>(6 * (hi - lo), 0.0);  // exact size: no old capacity
   }
   slots_.resize(static_cast<std::size_t>(t));
-  if (batches_.size() < static_cast<std::size_t>(t)) batches_.resize(static_cast<std::size_t>(t));
+  if (batches_.size() < static_cast<std::size_t>(nt)) batches_.resize(static_cast<std::size_t>(nt));
   const Particles& p = particles_;
   uniform_ = std::all_of(p.material.begin(), p.material.end(),
                          [&](std::uint16_t m) { return m == p.material[0]; });
@@ -236,11 +240,8 @@ void Simulation::Step(std::int64_t steps) {
         options_.watchdog.enabled && (step_ + 1) % options_.watchdog.check_interval == 0;
     // Forces of thread t, the sum of the buffers and the half kick over [n t/nt, n (t+1)/nt).
     auto forces_and_kick = [&](int t) {
-      (this->*forces_on_thread_)(t);
+      ForcesOnChunks(t);
       const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
-      if (nt > 1) {
-#pragma omp barrier
-      }
       ReduceForces(b, e);
       Kick(p, b, e, dt, g);
       slots_[t].unstable = check && AnyUnstable(b, e);

@@ -1,13 +1,13 @@
-// The DEM force loop of Simulation (simulation.hpp). Each thread takes a contiguous owner range
-// (balanced by list length at each list build), gathers the touching pairs of a run of owners into
-// its PairBatch, evaluates them with the vectorised kernel (pair_batch.hpp) and adds the results to
-// the particles owner by owner, in list order, with the walls and body forces of each owner.
-// Thread 0 adds into the particle arrays; thread t >= 1 into its own buffer, which spans only the
-// indices its owners and their partners reach (its window, set at each build: about n / threads
-// plus a slab of neighbours, not n). ReduceForces() adds the buffers in thread order and zeroes
-// them for the next step. The forces and torques must be zero when ForcesOnThread starts (the
-// drift of the step clears them, integrator.hpp). For a given thread count the same values are
-// summed in the same order: a run is bitwise reproducible, and bitwise the per-contact loop.
+// The DEM force loop of Simulation (simulation.hpp). The owners are cut into contiguous chunks
+// balanced by list length at each list build (one chunk on one thread, kChunksPerThread per thread
+// otherwise, handed out dynamically). A chunk gathers the touching pairs of a run of its owners
+// into its thread's PairBatch, evaluates them with the vectorised kernel (pair_batch.hpp) and adds
+// the results owner by owner, in list order, with the walls and body forces of each owner, into
+// its own buffer: F and T interleaved per particle, over only the indices its owners and their
+// partners reach (its window: about n / chunks plus a slab of neighbours, not n). ReduceForces()
+// sums the buffers in chunk order into the particle arrays and zeroes them for the next step.
+// For a given thread count the same values are summed in the same order, whichever thread runs
+// which chunk: a run is bitwise reproducible, and on one thread bitwise the per-contact loop.
 #include <omp.h>
 
 #include <algorithm>
@@ -38,11 +38,11 @@ void Simulation::PickForceKernel() {
   auto pick = [&]<class C, class R>() {
     history_size_ = Model<C, R>::kHistorySize;
     if (periodic)
-      forces_on_thread_ = drag ? &Simulation::ForcesOnThread<Model<C, R>, KaskasDrag, true>
-                               : &Simulation::ForcesOnThread<Model<C, R>, NoDrag, true>;
+      forces_on_chunk_ = drag ? &Simulation::ForcesOnChunk<Model<C, R>, KaskasDrag, true>
+                               : &Simulation::ForcesOnChunk<Model<C, R>, NoDrag, true>;
     else
-      forces_on_thread_ = drag ? &Simulation::ForcesOnThread<Model<C, R>, KaskasDrag, false>
-                               : &Simulation::ForcesOnThread<Model<C, R>, NoDrag, false>;
+      forces_on_chunk_ = drag ? &Simulation::ForcesOnChunk<Model<C, R>, KaskasDrag, false>
+                               : &Simulation::ForcesOnChunk<Model<C, R>, NoDrag, false>;
   };
   auto pick_rolling = [&]<class C>() {
     switch (options_.rolling) {
@@ -76,11 +76,23 @@ void Simulation::ComputeForces() {
 #pragma omp parallel num_threads(nt) if (nt > 1)
   {
     const int t = omp_get_thread_num();
-    (this->*forces_on_thread_)(t);
-#pragma omp barrier
+    ForcesOnChunks(t);
     ReduceForces(n * t / nt, n * (t + 1) / nt);
   }
   FinishForces();
+}
+
+void Simulation::ForcesOnChunks(int t) {
+  const int chunks = static_cast<int>(partition_.size()) - 1;
+  if (chunks == 1) {
+    (this->*forces_on_chunk_)(0, t);
+    return;
+  }
+  // Chunks go to whichever thread is free (a thread that shares its core with another process
+  // does fewer); a chunk's sums do not depend on the thread that forms them. The loop's barrier
+  // is the one the buffer sum needs.
+#pragma omp for schedule(dynamic, 1)
+  for (int c = 0; c < chunks; ++c) (this->*forces_on_chunk_)(c, t);
 }
 
 void Simulation::ReduceForces(std::size_t begin, std::size_t end) {
@@ -109,8 +121,8 @@ void Simulation::ReduceForces(std::size_t begin, std::size_t end) {
 void Simulation::FinishForces() {
   stats_.max_overlap_fraction = 0.0;
   stats_.pair_contacts = stats_.wall_contacts = 0;
-  for (int t = 0; t < ForceThreads(); ++t) {
-    const ThreadSlot& s = slots_[t];
+  for (std::size_t c = 0; c + 1 < partition_.size(); ++c) {
+    const ThreadSlot& s = slots_[c];
     if (s.max_ratio > stats_.max_overlap_fraction) {
       stats_.max_overlap_fraction = s.max_ratio;
       stats_.max_overlap_particle = s.max_id;
@@ -121,7 +133,7 @@ void Simulation::FinishForces() {
 }
 
 template <class M, class Drag, bool kPeriodic>
-void Simulation::ForcesOnThread(int t) {
+void Simulation::ForcesOnChunk(int chunk, int t) {
   Particles& p = particles_;
   const double dt = options_.time_step;
   const ContactSettings settings = options_.contact;
@@ -135,10 +147,10 @@ void Simulation::ForcesOnThread(int t) {
   // reads one parameter set.
   const PairParameters* params =
       uniform_ && p.size() > 0 ? &materials_.Pair(p.material[0], p.material[0]) : &materials_.Pair(0, 0);
-  // Thread t adds into its buffer: F and T of particle q interleaved at 6 (q - lo), so that the
+  // The chunk adds into its buffer: F and T of particle q interleaved at 6 (q - lo), so that the
   // reaction on a partner touches one or two cache lines instead of six.
-  double* const f6 = buffers_[t].data();
-  const std::size_t lo = window_[t];
+  double* const f6 = buffers_[chunk].data();
+  const std::size_t lo = window_[chunk];
   double my_max = 0.0;
   std::uint32_t my_id = 0;
   std::size_t my_pairs = 0, my_walls = 0;
@@ -147,7 +159,7 @@ void Simulation::ForcesOnThread(int t) {
   std::vector<std::uint32_t>& owner_end = fb.owner_end;
   owner_end.resize(batch.capacity());
   batch.Clear();
-  std::size_t first = partition_[t];  // first owner in the batch
+  std::size_t first = partition_[chunk];  // first owner in the batch
   const PairBatchParticles view{p.vx.data(), p.vy.data(),     p.vz.data(),  p.wx.data(),
                                 p.wy.data(), p.wz.data(), p.radius.data(), p.mass.data()};
 
@@ -180,18 +192,24 @@ void Simulation::ForcesOnThread(int t) {
     }
     // The watchdog's largest overlap ratio of the batch, first in list order; it enters the
     // running maximum at its owner, before that owner's walls, as it did contact by contact.
+    // Four running maxima (a chain of one would serialise the loop), then the first contact
+    // holding the maximum; max is exact and order-free, so this is the contact-by-contact result.
+    const double* ratios = batch.col(PairBatch::kRatio);
     std::size_t k_max = count;
     {
-      const double* ratios = batch.col(PairBatch::kRatio);
+      double m[4] = {my_max, my_max, my_max, my_max};
+      std::size_t k = 0;
+      for (; k + 4 <= count; k += 4)
+        for (int u = 0; u < 4; ++u) m[u] = ratios[k + u] > m[u] ? ratios[k + u] : m[u];
+      for (; k < count; ++k) m[0] = ratios[k] > m[0] ? ratios[k] : m[0];
       double batch_max = my_max;
-      for (std::size_t k = 0; k < count; ++k)
-        if (ratios[k] > batch_max) {
-          batch_max = ratios[k];
-          k_max = k;
+      for (int u = 0; u < 4; ++u) batch_max = m[u] > batch_max ? m[u] : batch_max;
+      if (batch_max > my_max)
+        for (k_max = 0; ratios[k_max] != batch_max; ++k_max) {
         }
     }
     const std::size_t owner_max = k_max < count ? b_owner[k_max] : last;
-    const double ratio_max = k_max < count ? batch.col(PairBatch::kRatio)[k_max] : 0.0;
+    const double ratio_max = k_max < count ? ratios[k_max] : 0.0;
     my_pairs += count;
     const double* __restrict bfx = batch.col(PairBatch::kFx);
     const double* __restrict bfy = batch.col(PairBatch::kFy);
@@ -276,7 +294,7 @@ void Simulation::ForcesOnThread(int t) {
   const std::uint32_t* __restrict partner = pairs_.partner.data();
   double* __restrict hist = pairs_.history.data();
   std::size_t k = 0;  // filled slots of the batch
-  for (std::size_t i = partition_[t]; i < partition_[t + 1]; ++i) {
+  for (std::size_t i = partition_[chunk]; i < partition_[chunk + 1]; ++i) {
     const std::uint32_t e_begin = pairs_.offset[i], e_end = pairs_.offset[i + 1];
     if (k + (e_end - e_begin) > batch.capacity() || i - first == batch.capacity()) {
       batch.Resize(k);
@@ -323,8 +341,8 @@ void Simulation::ForcesOnThread(int t) {
     owner_end[i - first] = static_cast<std::uint32_t>(k);
   }
   batch.Resize(k);
-  flush(partition_[t + 1]);
-  ThreadSlot& slot = slots_[t];
+  flush(partition_[chunk + 1]);
+  ThreadSlot& slot = slots_[chunk];
   slot.max_ratio = my_max;
   slot.max_id = my_id;
   slot.pairs = my_pairs;

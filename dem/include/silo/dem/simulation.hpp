@@ -143,12 +143,14 @@ class Simulation {
   void PickForceKernel();
   /// Forces, torques and statistics of everything at rest: zeroes F and T, runs the force loop.
   void ComputeForces();
-  /// Thread t's owners into the particle arrays (t = 0) or its buffer; F, T and the buffer must
-  /// be zero. Called inside a parallel region of ForceThreads() threads (or alone for one).
+  /// Chunk c's owners (thread t's batch) into the chunk's buffer, which must be zero. Inside a
+  /// parallel region of ForceThreads() threads, or alone for one.
   template <class Model, class Drag, bool kPeriodic>
-  void ForcesOnThread(int t);
-  /// Adds the buffers of threads >= 1 into F and T over particles [begin, end), in thread order,
-  /// and zeroes them there. After every thread's ForcesOnThread (a barrier).
+  void ForcesOnChunk(int c, int t);
+  /// Every chunk, spread over the threads of the region (thread t calls it); ends with a barrier.
+  void ForcesOnChunks(int t);
+  /// F and T of particles [begin, end) = the chunks' buffers summed in chunk order; zeroes them
+  /// there. After every chunk is done.
   void ReduceForces(std::size_t begin, std::size_t end);
   /// Contact counts and the largest overlap of the threads into statistics().
   void FinishForces();
@@ -179,22 +181,24 @@ class Simulation {
   std::size_t walls_revision_ = 0;
   int history_size_ = 3;
   PeriodicBox box_;
-  void (Simulation::*forces_on_thread_)(int) = nullptr;
+  void (Simulation::*forces_on_chunk_)(int, int) = nullptr;
+  static constexpr int kChunksPerThread = 4;
   bool uniform_ = true;  // one material for every particle (set at each build)
 
   CellList cells_;
   ContactList pairs_, wall_list_;
   std::vector<double> xb_, yb_, zb_;          // positions at the last build
-  // Per thread t >= 1: F and T (6 columns) of the particles in its window [window_[t], +w).
+  // Per chunk of owners: F and T interleaved (6 per particle) over its window of particles
+  // [window_[c], + size / 6), the owner ranges (partition_, c + 1 bounds), and statistics.
   std::vector<std::vector<double>> buffers_;
-  std::vector<std::size_t> window_;           // per thread: first particle of its buffer
-  std::vector<std::size_t> partition_;        // owner ranges per thread
-  struct alignas(64) ThreadSlot {             // per thread, a cache line of its own
-    double max_d2 = 0.0;                      // largest squared drift since the build [m^2]
-    double max_ratio = 0.0;                   // largest overlap / radius [-]
-    std::uint32_t max_id = 0;
-    bool unstable = false;
-    std::size_t pairs = 0, walls = 0;
+  std::vector<std::size_t> window_;
+  std::vector<std::size_t> partition_;
+  struct alignas(64) ThreadSlot {  // a cache line each; [t] per thread, [c] per chunk
+    double max_d2 = 0.0;           // thread: largest squared drift since the build [m^2]
+    bool unstable = false;         // thread: a particle broke a watchdog rule
+    double max_ratio = 0.0;        // chunk: largest overlap / radius [-]
+    std::uint32_t max_id = 0;      // chunk: its particle's id
+    std::size_t pairs = 0, walls = 0;  // chunk: touching contacts
   };
   std::vector<ThreadSlot> slots_;
   struct ForceBatch {                         // per thread: touching pairs of a run of owners
