@@ -241,14 +241,21 @@ void Simulation::Step(std::int64_t steps) {
     // Forces of thread t, the sum of the buffers and the half kick over [n t/nt, n (t+1)/nt).
     auto forces_and_kick = [&](int t) {
       ForcesOnChunks(t);
-      const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
-      ReduceForces(b, e);
-      Kick(p, b, e, dt, g);
-      slots_[t].unstable = check && AnyUnstable(b, e);
+      // In blocks that stay in L1 between the sum of the buffers and the kick.
+      constexpr std::size_t kBlock = 1024;
+      bool unstable = false;
+      for (std::size_t b = n * t / nt, e = n * (t + 1) / nt; b < e; b += kBlock) {
+        const std::size_t block_end = std::min(e, b + kBlock);
+        ReduceForces(b, block_end);
+        Kick(p, b, block_end, dt, g);
+        unstable = unstable || (check && AnyUnstable(b, block_end));
+      }
+      slots_[t].unstable = unstable;
     };
-    // One parallel region per step when the lists hold: drift (clearing F and T), one barrier
-    // for the common rebuild decision, forces, one barrier, sum of the buffers and half kick on
-    // the same particle ranges. Only a rebuild (rare) leaves the region and runs in between.
+    // One parallel region per step when the lists hold: drift, one barrier for the common
+    // rebuild decision, forces (chunks handed out dynamically, then the loop's barrier), sum of
+    // the buffers and half kick on the same particle ranges. Only a rebuild (rare) leaves the
+    // region and runs in between.
     bool rebuild = false;
     if (nt == 1) {
       rebuild = needs_rebuild(KickDrift(p, 0, n, dt, g, xb_.data(), yb_.data(), zb_.data()));

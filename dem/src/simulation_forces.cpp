@@ -99,9 +99,9 @@ void Simulation::ReduceForces(std::size_t begin, std::size_t end) {
   Particles& p = particles_;
   double* const out[6] = {p.fx.data(), p.fy.data(), p.fz.data(),
                           p.tx.data(), p.ty.data(), p.tz.data()};
-  // F and T in thread order, as the sums were formed with one force array per thread: thread 0's
-  // value, then + thread 1's, ... Outside a window a thread's value is +0.0, and adding +0.0 to a
-  // sum that started at +0.0 changes no bit (such a sum is never -0.0), so it is skipped.
+  // F and T in chunk order: chunk 0's value, then + chunk 1's, ... Outside its window a chunk's
+  // value is +0.0, and adding +0.0 to a sum that started at +0.0 changes no bit (such a sum is
+  // never -0.0), so it is skipped. One chunk: F and T are its sums, bit for bit.
   for (int c = 0; c < 6; ++c) std::fill(out[c] + begin, out[c] + end, 0.0);
   for (std::size_t s = 0; s < window_.size(); ++s) {
     std::vector<double>& buf = buffers_[s];

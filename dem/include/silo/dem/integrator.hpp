@@ -4,7 +4,6 @@
 // velocity, as in LIGGGHTS. Each function is a plain loop over [begin, end) of the SoA arrays.
 #pragma once
 
-#include <algorithm>
 #include <cstddef>
 
 #include "silo/dem/particles.hpp"
@@ -39,17 +38,6 @@ inline double KickDrift(Particles& p, std::size_t begin, std::size_t end, double
     const double d2 = dx * dx + dy * dy + dz * dz;
     max_d2 = d2 > max_d2 ? d2 : max_d2;
   }
-  return max_d2;
-}
-
-/// KickDrift, then F = T = 0 for [begin, end): the force loop of the step adds into zeroed
-/// arrays, and clearing them here, after their last read, saves it a pass over 6 arrays.
-inline double KickDriftClear(Particles& p, std::size_t begin, std::size_t end, double dt,
-                             const Vec3& g, const double* xb, const double* yb, const double* zb) {
-  const double max_d2 = KickDrift(p, begin, end, dt, g, xb, yb, zb);
-  for (auto* a : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz})
-    std::fill(a->begin() + static_cast<std::ptrdiff_t>(begin),
-              a->begin() + static_cast<std::ptrdiff_t>(end), 0.0);
   return max_d2;
 }
 
