@@ -9,9 +9,12 @@
 // Initialize() from the options and compiled per combination, so disabled features cost nothing.
 //
 // Speed. Verlet half list by persistent id with a skin, rebuilt when a particle has moved more
-// than skin/2; particles sorted into cell order every `sort_interval` rebuilds; OpenMP over owner
-// ranges balanced by list length, each thread adding into its own force buffer, buffers summed in
-// thread order: results are bitwise reproducible for a given thread count. The reference backend
+// than skin/2; particles sorted into cell order every `sort_interval` rebuilds; one OpenMP
+// parallel region per step (drift, forces, kick; a rebuild leaves it). The force loop
+// (simulation_forces.cpp) cuts the owners into chunks balanced by list length (one on one
+// thread, kChunksPerThread per thread, handed out dynamically), each adding into its own buffer
+// over the particle indices it reaches; the buffers are summed in chunk order: results are
+// bitwise reproducible for a given thread count. The reference backend
 // (ForceBackend::kBruteForce) rebuilds O(N^2) lists without skin every step on one thread.
 //
 // Periodic boundaries (SimulationOptions::periodic, periodic.hpp): minimum-image pair geometry
