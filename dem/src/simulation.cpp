@@ -154,7 +154,12 @@ void Simulation::UpdatePartition() {
     buffers_[k] = std::vector<double>(6 * (hi - lo), 0.0);  // exact size: no old capacity
   }
   slots_.resize(static_cast<std::size_t>(t));
-  if (batches_.size() < static_cast<std::size_t>(nt)) batches_.resize(static_cast<std::size_t>(nt));
+  // 128 contacts: the batch's 17 columns (18 kB) stay in L1 from the gather through the kernel
+  // to the sums. At 512 (70 kB) they did not: callgrind, bench packing, 20,000 particles, 20
+  // steps: L1 read misses 14.8e6 -> 8.3e6, write misses 7.5e6 -> 1.4e6, instructions +0.4 %.
+  constexpr std::size_t kBatchContacts = 128;
+  if (batches_.size() < static_cast<std::size_t>(nt))
+    batches_.resize(static_cast<std::size_t>(nt), ForceBatch{PairBatch(kBatchContacts), {}});
   const Particles& p = particles_;
   uniform_ = std::all_of(p.material.begin(), p.material.end(),
                          [&](std::uint16_t m) { return m == p.material[0]; });
