@@ -102,18 +102,21 @@ void Simulation::ReduceForces(std::size_t begin, std::size_t end) {
   // F and T in chunk order: chunk 0's value, then + chunk 1's, ... Outside its window a chunk's
   // value is +0.0, and adding +0.0 to a sum that started at +0.0 changes no bit (such a sum is
   // never -0.0), so it is skipped. One chunk: F and T are its sums, bit for bit.
-  for (int c = 0; c < 6; ++c) std::fill(out[c] + begin, out[c] + end, 0.0);
   for (std::size_t s = 0; s < window_.size(); ++s) {
     std::vector<double>& buf = buffers_[s];
     const std::size_t lo = window_[s], w = buf.size() / 6;
-    const std::size_t b = std::max(begin, lo), e = std::min(end, lo + w);
+    const std::size_t b = std::min(end, std::max(begin, lo)), e = std::max(b, std::min(end, lo + w));
     double* __restrict in = buf.data();
+    if (s == 0) {  // chunk 0 sets F and T: its value inside its window, +0.0 outside
+      for (int c = 0; c < 6; ++c) {
+        std::fill(out[c] + begin, out[c] + b, 0.0);
+        std::fill(out[c] + e, out[c] + end, 0.0);
+      }
+    }
     for (std::size_t q = b; q < e; ++q) {
       double* f = in + 6 * (q - lo);
-      for (int c = 0; c < 6; ++c) {
-        out[c][q] = s == 0 ? f[c] : out[c][q] + f[c];
-        f[c] = 0.0;  // zero again for the next step
-      }
+      for (int c = 0; c < 6; ++c) out[c][q] = s == 0 ? f[c] : out[c][q] + f[c];
+      for (int c = 0; c < 6; ++c) f[c] = 0.0;  // zero again for the next step
     }
   }
 }
