@@ -125,10 +125,12 @@ void Simulation::WrapPositions() {
 
 void Simulation::UpdatePartition() {
   const int nt = ForceThreads();
-  // One chunk on one thread (its sums are those of a single loop); kChunksPerThread per thread
-  // otherwise, handed out dynamically, so that a thread slowed by another process on its core
-  // takes fewer of them. The chunks depend on the thread count only: so do the results.
-  const int t = nt == 1 ? 1 : kChunksPerThread * nt;
+  // One chunk of owners per thread, on that thread. Tried: 4 chunks per thread handed out
+  // dynamically (deterministic too: a chunk's sums do not depend on its thread), so that a
+  // thread slowed by another process would take fewer; on this 2-core machine two threads then
+  // ran slower (bench packing, 20,000: 1.00e7-1.03e7 against 1.2e7 particle-steps/s), and no
+  // faster with a competing process, so it was not kept.
+  const int t = nt;
   const std::size_t n = particles_.size();
   partition_.assign(static_cast<std::size_t>(t) + 1, n);
   partition_[0] = 0;
@@ -258,9 +260,8 @@ void Simulation::Step(std::int64_t steps) {
       slots_[t].unstable = unstable;
     };
     // One parallel region per step when the lists hold: drift, one barrier for the common
-    // rebuild decision, forces (chunks handed out dynamically, then the loop's barrier), sum of
-    // the buffers and half kick on the same particle ranges. Only a rebuild (rare) leaves the
-    // region and runs in between.
+    // rebuild decision, forces, one barrier, sum of the buffers and half kick on the same
+    // particle ranges. Only a rebuild (rare) leaves the region and runs in between.
     bool rebuild = false;
     if (nt == 1) {
       rebuild = needs_rebuild(KickDrift(p, 0, n, dt, g, xb_.data(), yb_.data(), zb_.data()));

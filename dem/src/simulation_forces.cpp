@@ -1,13 +1,13 @@
-// The DEM force loop of Simulation (simulation.hpp). The owners are cut into contiguous chunks
-// balanced by list length at each list build (one chunk on one thread, kChunksPerThread per thread
-// otherwise, handed out dynamically). A chunk gathers the touching pairs of a run of its owners
-// into its thread's PairBatch, evaluates them with the vectorised kernel (pair_batch.hpp) and adds
-// the results owner by owner, in list order, with the walls and body forces of each owner, into
-// its own buffer: F and T interleaved per particle, over only the indices its owners and their
-// partners reach (its window: about n / chunks plus a slab of neighbours, not n). ReduceForces()
-// sums the buffers in chunk order into the particle arrays and zeroes them for the next step.
-// For a given thread count the same values are summed in the same order, whichever thread runs
-// which chunk: a run is bitwise reproducible, and on one thread bitwise the per-contact loop.
+// The DEM force loop of Simulation (simulation.hpp). The owners are cut into one contiguous chunk
+// per thread, balanced by list length at each list build. A chunk gathers the touching pairs of a
+// run of its owners into its thread's PairBatch, evaluates them with the vectorised kernel
+// (pair_batch.hpp) and adds the results owner by owner, in list order, with the walls and body
+// forces of each owner, into its own buffer: F and T interleaved per particle, over only the
+// indices its owners and their partners reach (its window: about n / threads plus a slab of
+// neighbours, not n). ReduceForces() sums the buffers in chunk order into the particle arrays and
+// zeroes them for the next step. For a given thread count the same values are summed in the same
+// order: a run is bitwise reproducible, and bitwise the per-contact loop with one force array per
+// thread summed in thread order (the code before the batches).
 #include <omp.h>
 
 #include <algorithm>
@@ -83,16 +83,10 @@ void Simulation::ComputeForces() {
 }
 
 void Simulation::ForcesOnChunks(int t) {
-  const int chunks = static_cast<int>(partition_.size()) - 1;
-  if (chunks == 1) {
-    (this->*forces_on_chunk_)(0, t);
-    return;
+  (this->*forces_on_chunk_)(t, t);  // one chunk per thread (UpdatePartition)
+  if (partition_.size() > 2) {
+#pragma omp barrier
   }
-  // Chunks go to whichever thread is free (a thread that shares its core with another process
-  // does fewer); a chunk's sums do not depend on the thread that forms them. The loop's barrier
-  // is the one the buffer sum needs.
-#pragma omp for schedule(dynamic, 1)
-  for (int c = 0; c < chunks; ++c) (this->*forces_on_chunk_)(c, t);
 }
 
 void Simulation::ReduceForces(std::size_t begin, std::size_t end) {

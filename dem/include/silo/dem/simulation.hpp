@@ -11,10 +11,9 @@
 // Speed. Verlet half list by persistent id with a skin, rebuilt when a particle has moved more
 // than skin/2; particles sorted into cell order every `sort_interval` rebuilds; one OpenMP
 // parallel region per step (drift, forces, kick; a rebuild leaves it). The force loop
-// (simulation_forces.cpp) cuts the owners into chunks balanced by list length (one on one
-// thread, kChunksPerThread per thread, handed out dynamically), each adding into its own buffer
-// over the particle indices it reaches; the buffers are summed in chunk order: results are
-// bitwise reproducible for a given thread count. The reference backend
+// (simulation_forces.cpp) cuts the owners into one chunk per thread balanced by list length,
+// each adding into its own buffer over the particle indices it reaches; the buffers are summed
+// in chunk order: results are bitwise reproducible for a given thread count. The reference backend
 // (ForceBackend::kBruteForce) rebuilds O(N^2) lists without skin every step on one thread.
 //
 // Periodic boundaries (SimulationOptions::periodic, periodic.hpp): minimum-image pair geometry
@@ -150,7 +149,7 @@ class Simulation {
   /// parallel region of ForceThreads() threads, or alone for one.
   template <class Model, class Drag, bool kPeriodic>
   void ForcesOnChunk(int c, int t);
-  /// Every chunk, spread over the threads of the region (thread t calls it); ends with a barrier.
+  /// Thread t's chunk (one per thread), then a barrier when there are several.
   void ForcesOnChunks(int t);
   /// F and T of particles [begin, end) = the chunks' buffers summed in chunk order; zeroes them
   /// there. After every chunk is done.
@@ -185,7 +184,6 @@ class Simulation {
   int history_size_ = 3;
   PeriodicBox box_;
   void (Simulation::*forces_on_chunk_)(int, int) = nullptr;
-  static constexpr int kChunksPerThread = 4;
   bool uniform_ = true;  // one material for every particle (set at each build)
 
   CellList cells_;
