@@ -143,12 +143,13 @@ class Simulation {
   void RemoveEscaped();
   // The force loop (simulation_forces.cpp).
   void PickForceKernel();
-  /// Forces, torques and statistics of everything at rest: zeroes F and T, runs the force loop.
+  /// Forces, torques and statistics of the current state, outside a parallel region: the force
+  /// loop into the (zero) chunk buffers, then their sum into F and T.
   void ComputeForces();
-  /// Chunk c's owners (thread t's batch) into the chunk's buffer, which must be zero. Inside a
+  /// The chunk's owners (thread t's batch) into the chunk's buffer, which must be zero. Inside a
   /// parallel region of ForceThreads() threads, or alone for one.
   template <class Model, class Drag, bool kPeriodic>
-  void ForcesOnChunk(int c, int t);
+  void ForcesOnChunk(int chunk, int t);
   /// Thread t's chunk (one per thread), then a barrier when there are several.
   void ForcesOnChunks(int t);
   /// F and T of particles [begin, end) = the chunks' buffers summed in chunk order; zeroes them
