@@ -9,9 +9,11 @@
 // Initialize() from the options and compiled per combination, so disabled features cost nothing.
 //
 // Speed. Verlet half list by persistent id with a skin, rebuilt when a particle has moved more
-// than skin/2; particles sorted into cell order every `sort_interval` rebuilds; OpenMP over owner
-// ranges balanced by list length, each thread adding into its own force buffer, buffers summed in
-// thread order: results are bitwise reproducible for a given thread count. The reference backend
+// than skin/2; particles sorted into cell order every `sort_interval` rebuilds; one OpenMP
+// parallel region per step (drift, forces, kick; a rebuild leaves it). The force loop
+// (simulation_forces.cpp) cuts the owners into one chunk per thread balanced by list length,
+// each adding into its own buffer over the particle indices it reaches; the buffers are summed
+// in chunk order: results are bitwise reproducible for a given thread count. The reference backend
 // (ForceBackend::kBruteForce) rebuilds O(N^2) lists without skin every step on one thread.
 //
 // Periodic boundaries (SimulationOptions::periodic, periodic.hpp): minimum-image pair geometry
@@ -133,10 +135,31 @@ class Simulation {
 
  private:
   void Rebuild(bool sort, const std::vector<std::uint8_t>* keep = nullptr);
+  /// Key of every entry of a pair list: the partner's persistent id.
+  static std::vector<std::uint32_t> PairKeys(const ContactList& list,
+                                             const std::vector<std::uint32_t>& ids);
+  /// Frees the lists' keys and the id map, which only a build uses (memory per particle).
+  void ReleaseKeys();
   void RemoveEscaped();
+  // The force loop (simulation_forces.cpp).
+  void PickForceKernel();
+  /// Forces, torques and statistics of the current state, outside a parallel region: the force
+  /// loop into the (zero) chunk buffers, then their sum into F and T.
   void ComputeForces();
+  /// The chunk's owners (thread t's batch) into the chunk's buffer, which must be zero. Inside a
+  /// parallel region of ForceThreads() threads, or alone for one.
   template <class Model, class Drag, bool kPeriodic>
-  void ComputeForcesImpl();
+  void ForcesOnChunk(int chunk, int t);
+  /// Thread t's chunk (one per thread), then a barrier when there are several.
+  void ForcesOnChunks(int t);
+  /// F and T of particles [begin, end) = the chunks' buffers summed in chunk order; zeroes them
+  /// there. After every chunk is done.
+  void ReduceForces(std::size_t begin, std::size_t end);
+  /// Contact counts and the largest overlap of the threads into statistics().
+  void FinishForces();
+  int ForceThreads() const {
+    return options_.backend == ForceBackend::kBruteForce ? 1 : options_.threads;
+  }
   void CheckPeriodicBox(double r_max) const;
   void WrapPositions();
   /// x_i - x_j, as the minimum image along periodic axes [m].
@@ -161,13 +184,25 @@ class Simulation {
   std::size_t walls_revision_ = 0;
   int history_size_ = 3;
   PeriodicBox box_;
-  void (Simulation::*compute_forces_)() = nullptr;
+  void (Simulation::*forces_on_chunk_)(int, int) = nullptr;
+  bool uniform_ = true;  // one material for every particle (set at each build)
 
   CellList cells_;
   ContactList pairs_, wall_list_;
   std::vector<double> xb_, yb_, zb_;          // positions at the last build
-  std::vector<std::vector<double>> buffers_;  // per thread t >= 1: 6 N force/torque values
-  std::vector<std::size_t> partition_;        // owner ranges per thread
+  // Per chunk of owners: F and T interleaved (6 per particle) over its window of particles
+  // [window_[c], + size / 6), the owner ranges (partition_, c + 1 bounds), and statistics.
+  std::vector<std::vector<double>> buffers_;
+  std::vector<std::size_t> window_;
+  std::vector<std::size_t> partition_;
+  struct alignas(64) ThreadSlot {  // a cache line each; [t] per thread, [c] per chunk
+    double max_d2 = 0.0;           // thread: largest squared drift since the build [m^2]
+    bool unstable = false;         // thread: a particle broke a watchdog rule
+    double max_ratio = 0.0;        // chunk: largest overlap / radius [-]
+    std::uint32_t max_id = 0;      // chunk: its particle's id
+    std::size_t pairs = 0, walls = 0;  // chunk: touching contacts
+  };
+  std::vector<ThreadSlot> slots_;
   struct ForceBatch {                         // per thread: touching pairs of a run of owners
     PairBatch pairs;
     std::vector<std::uint32_t> owner_end;     // batch end of each owner in the run
