@@ -39,7 +39,9 @@ void SolveTo10T76(benchmark::State& state, DragLaw drag, bool sensitivities) {
 }
 
 void BM_CvodesLaminar(benchmark::State& s) { SolveTo10T76(s, DragLaw::kLaminar, false); }
-void BM_CvodesLaminarSensitivities(benchmark::State& s) { SolveTo10T76(s, DragLaw::kLaminar, true); }
+void BM_CvodesLaminarSensitivities(benchmark::State& s) {
+  SolveTo10T76(s, DragLaw::kLaminar, true);
+}
 void BM_CvodesKaskas(benchmark::State& s) { SolveTo10T76(s, DragLaw::kKaskas, false); }
 BENCHMARK(BM_CvodesLaminar)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CvodesLaminarSensitivities)->Unit(benchmark::kMicrosecond);

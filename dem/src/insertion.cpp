@@ -99,7 +99,8 @@ InsertionResult InsertParticles(Particles& p, const InsertionRegion& region,
   }
   if (!(cells_d <= kMaxCells))
     throw InvalidParameters(fmt::format(
-        "insertion region {:.4g} x {:.4g} x {:.4g} m needs {:.3g} cells of {:.4g} m (2 x the largest radius "
+        "insertion region {:.4g} x {:.4g} x {:.4g} m needs {:.3g} cells of {:.4g} m (2 x the "
+        "largest radius "
         "{:.4g} m + clearance): more than {:.0e}; the region is too large for the particle size",
         hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, cells_d, cell, o.radius_max, kMaxCells));
   std::size_t cells = 1;

@@ -57,8 +57,8 @@ void CellList::Build(const Particles& p, double cell_size, const PeriodicBox& bo
   for (std::size_t i = 0; i < n; ++i) {
     int ijk[3];
     for (int d = 0; d < 3; ++d)
-      ijk[d] = static_cast<int>(std::clamp(std::floor(((*c[d])[i] - lo_[d]) * inv_cell_[d]), 0.0,
-                                           double(dims_[d] - 1)));
+      ijk[d] = static_cast<int>(
+          std::clamp(std::floor(((*c[d])[i] - lo_[d]) * inv_cell_[d]), 0.0, double(dims_[d] - 1)));
     const std::uint32_t cell =
         static_cast<std::uint32_t>((ijk[2] * dims_[1] + ijk[1]) * dims_[0] + ijk[0]);
     cell_of_[i] = cell;

@@ -37,7 +37,8 @@ bool SimulationOptions::IsValid(std::string* error) const {
 Simulation::Simulation(MaterialTable materials, SimulationOptions options)
     : materials_(std::move(materials)), options_(std::move(options)) {}
 
-void Simulation::SetPairProperties(std::uint16_t a, std::uint16_t b, const PairProperties& properties) {
+void Simulation::SetPairProperties(std::uint16_t a, std::uint16_t b,
+                                   const PairProperties& properties) {
   materials_.SetPair(a, b, properties);
   materials_.Finalize();
 }
@@ -103,14 +104,16 @@ void Simulation::CheckPeriodicBox(double r_max) const {
     if (!box_.Periodic(d)) continue;
     const double length = box_.length[d];
     if (!(length > 2.0 * reach))
-      throw InvalidParameters(fmt::format(
-          "periodic.{0}: box length {1:.6g} m (hi - lo) must exceed 2 x (largest diameter {2:.6g} m "
-          "+ skin {3:.6g} m) = {4:.6g} m, so that the minimum image is unique",
-          kAxis[d], length, 2.0 * r_max, skin_, 2.0 * reach));
+      throw InvalidParameters(
+          fmt::format("periodic.{0}: box length {1:.6g} m (hi - lo) must exceed 2 x (largest "
+                      "diameter {2:.6g} m "
+                      "+ skin {3:.6g} m) = {4:.6g} m, so that the minimum image is unique",
+                      kAxis[d], length, 2.0 * r_max, skin_, 2.0 * reach));
     if (length < 3.0 * reach)
       throw InvalidParameters(fmt::format(
           "periodic.{0}: box length {1:.6g} m (hi - lo) must hold at least 3 cells of the "
-          "neighbour list, i.e. be >= 3 x (largest diameter {2:.6g} m + skin {3:.6g} m) = {4:.6g} m",
+          "neighbour list, i.e. be >= 3 x (largest diameter {2:.6g} m + skin {3:.6g} m) = {4:.6g} "
+          "m",
           kAxis[d], length, 2.0 * r_max, skin_, 3.0 * reach));
   }
 }
@@ -148,7 +151,8 @@ void Simulation::UpdatePartition() {
   buffers_.resize(static_cast<std::size_t>(t));
   for (int k = 0; k < t; ++k) {
     std::size_t lo = partition_[k], hi = partition_[k + 1];
-    for (std::uint32_t e = pairs_.offset[partition_[k]]; e < pairs_.offset[partition_[k + 1]]; ++e) {
+    for (std::uint32_t e = pairs_.offset[partition_[k]]; e < pairs_.offset[partition_[k + 1]];
+         ++e) {
       lo = std::min<std::size_t>(lo, pairs_.partner[e]);
       hi = std::max<std::size_t>(hi, pairs_.partner[e] + std::size_t{1});
     }
@@ -270,8 +274,8 @@ void Simulation::Step(std::int64_t steps) {
 #pragma omp parallel num_threads(nt)
       {
         const int t = omp_get_thread_num();
-        slots_[t].max_d2 = KickDrift(p, n * t / nt, n * (t + 1) / nt, dt, g, xb_.data(),
-                                          yb_.data(), zb_.data());
+        slots_[t].max_d2 =
+            KickDrift(p, n * t / nt, n * (t + 1) / nt, dt, g, xb_.data(), yb_.data(), zb_.data());
 #pragma omp barrier
         double max_d2 = 0.0;
         for (int u = 0; u < nt; ++u) max_d2 = std::max(max_d2, slots_[u].max_d2);
@@ -449,8 +453,7 @@ std::size_t Simulation::MemoryBytes() const {
                   index_of_id_.capacity() * 4 + (partition_.capacity() + window_.capacity()) * 8 +
                   slots_.capacity() * sizeof(ThreadSlot);
   for (const auto& buf : buffers_) b += buf.capacity() * 8;
-  for (const auto& fb : batches_)
-    b += fb.pairs.MemoryBytes() + fb.owner_end.capacity() * 4;
+  for (const auto& fb : batches_) b += fb.pairs.MemoryBytes() + fb.owner_end.capacity() * 4;
   if (!options_.watchdog.failure_dump_path.empty()) b += last_good_.particles.MemoryBytes();
   return b;
 }
@@ -481,8 +484,8 @@ void SaveList(CheckpointFile& f, const std::string& name, const ContactList& l,
 }
 
 const char* const kArrayNames[kDoubleArrays] = {
-    "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "fx", "fy", "fz", "tx", "ty", "tz",
-    "radius", "mass", "inv_mass", "inv_inertia"};
+    "x",  "y",  "z",  "vx", "vy", "vz",     "wx",   "wy",       "wz",         "fx",
+    "fy", "fz", "tx", "ty", "tz", "radius", "mass", "inv_mass", "inv_inertia"};
 
 // Content checks of a state read from disk, before any of it is used: each rule one line naming
 // the section, the entry and the rule (CheckpointError). Nothing here runs in a parallel region.
@@ -495,14 +498,16 @@ class StateCheck {
   }
   /// Every element of `values` [begin, end) satisfies `ok`; else names the first that does not.
   template <class T, class Pred>
-  void Each(const std::vector<T>& values, std::size_t begin, std::size_t end, const std::string& section,
-            Pred ok, const std::string& rule) const {
+  void Each(const std::vector<T>& values, std::size_t begin, std::size_t end,
+            const std::string& section, Pred ok, const std::string& rule) const {
     for (std::size_t i = begin; i < end; ++i)
       if (!ok(values[i]))
-        throw CheckpointError(source_, section, fmt::format(" [{}] = {}: {}", i - begin, values[i], rule));
+        throw CheckpointError(source_, section,
+                              fmt::format(" [{}] = {}: {}", i - begin, values[i], rule));
   }
   template <class T, class Pred>
-  void Each(const std::vector<T>& values, const std::string& section, Pred ok, const std::string& rule) const {
+  void Each(const std::vector<T>& values, const std::string& section, Pred ok,
+            const std::string& rule) const {
     Each(values, 0, values.size(), section, ok, rule);
   }
 
@@ -524,32 +529,37 @@ ContactList RestoreList(const CheckpointFile& f, const StateCheck& check, const 
   l.partner = f.U32(name + ".partner");
   l.key = f.U32(name + ".key");
   l.history = f.Doubles(name + ".history");
-  check.That(l.offset.size() == owners + 1, name + ".offset",
-             fmt::format("{} offsets for {} particles: must be particles + 1", l.offset.size(), owners));
-  check.That(l.offset.front() == 0, name + ".offset", fmt::format("[0] = {}: must be 0", l.offset.front()));
+  check.That(
+      l.offset.size() == owners + 1, name + ".offset",
+      fmt::format("{} offsets for {} particles: must be particles + 1", l.offset.size(), owners));
+  check.That(l.offset.front() == 0, name + ".offset",
+             fmt::format("[0] = {}: must be 0", l.offset.front()));
   for (std::size_t i = 0; i + 1 < l.offset.size(); ++i)
     check.That(l.offset[i] <= l.offset[i + 1], name + ".offset",
-               fmt::format("[{}] = {} > [{}] = {}: offsets must be non-decreasing", i, l.offset[i], i + 1,
-                           l.offset[i + 1]));
+               fmt::format("[{}] = {} > [{}] = {}: offsets must be non-decreasing", i, l.offset[i],
+                           i + 1, l.offset[i + 1]));
   check.That(l.offset.back() == l.partner.size(), name + ".offset",
-             fmt::format("last = {}: must equal the {} entries of {}.partner", l.offset.back(), l.partner.size(),
-                         name));
+             fmt::format("last = {}: must equal the {} entries of {}.partner", l.offset.back(),
+                         l.partner.size(), name));
   check.That(l.key.size() == l.partner.size(), name + ".key",
              fmt::format("{} keys for {} partners: must be equal", l.key.size(), l.partner.size()));
-  check.That(l.history.size() == l.partner.size() * static_cast<std::size_t>(history_size), name + ".history",
-             fmt::format("{} values for {} entries: must be {} per entry", l.history.size(), l.partner.size(),
-                         history_size));
+  check.That(l.history.size() == l.partner.size() * static_cast<std::size_t>(history_size),
+             name + ".history",
+             fmt::format("{} values for {} entries: must be {} per entry", l.history.size(),
+                         l.partner.size(), history_size));
   const std::size_t limit = pairs ? owners : walls;
-  check.Each(l.partner, name + ".partner", [&](std::uint32_t j) { return j < limit; },
-             fmt::format("must be < {} ({})", limit, pairs ? "particles" : "walls"));
+  check.Each(
+      l.partner, name + ".partner", [&](std::uint32_t j) { return j < limit; },
+      fmt::format("must be < {} ({})", limit, pairs ? "particles" : "walls"));
   for (std::size_t i = 0; i < owners; ++i)
     for (std::uint32_t e = l.offset[i]; e < l.offset[i + 1]; ++e) {
       const std::uint32_t j = l.partner[e];
-      check.That(!pairs || j != i, name + ".partner", fmt::format("[{}] = {}: a particle cannot touch itself", e, j));
+      check.That(!pairs || j != i, name + ".partner",
+                 fmt::format("[{}] = {}: a particle cannot touch itself", e, j));
       const std::uint32_t expected = pairs ? ids[j] : j;
       check.That(l.key[e] == expected, name + ".key",
-                 fmt::format("[{}] = {}: must be the partner's {} {}", e, l.key[e], pairs ? "id" : "wall index",
-                             expected));
+                 fmt::format("[{}] = {}: must be the partner's {} {}", e, l.key[e],
+                             pairs ? "id" : "wall index", expected));
     }
   check.Each(l.history, name + ".history", Finite, "must be finite");
   return l;
@@ -561,11 +571,27 @@ namespace {
 // once for SaveState and RestoreState (issue 15): the format is today's, so every checkpoint
 // written before the names reads the same.
 enum Counter : std::size_t {
-  kCounterParticles, kCounterNextId, kCounterStep, kCounterRebuilds, kCounterSorts, kCounterRemoved,
-  kCounterPairContacts, kCounterWallContacts, kCounterMaxOverlapParticle, kCounterHistorySize,
-  kCounterMaterials, kCounterWalls, kCounters
+  kCounterParticles,
+  kCounterNextId,
+  kCounterStep,
+  kCounterRebuilds,
+  kCounterSorts,
+  kCounterRemoved,
+  kCounterPairContacts,
+  kCounterWallContacts,
+  kCounterMaxOverlapParticle,
+  kCounterHistorySize,
+  kCounterMaterials,
+  kCounterWalls,
+  kCounters
 };
-enum Scalar : std::size_t { kScalarTime, kScalarRemovedMass, kScalarMaxOverlapFraction, kScalarSkin, kScalars };
+enum Scalar : std::size_t {
+  kScalarTime,
+  kScalarRemovedMass,
+  kScalarMaxOverlapFraction,
+  kScalarSkin,
+  kScalars
+};
 }  // namespace
 
 void Simulation::SaveState(CheckpointFile& f) const {
@@ -618,72 +644,97 @@ void Simulation::RestoreState(const CheckpointFile& f) {
   // Everything is read and checked first; the simulation changes only once all of it passed.
   const StateCheck check(f);
   const auto c = f.U64("dem.counters");
-  check.That(c.size() == kCounters, "dem.counters", fmt::format("{} values: must be {}", c.size(), std::size_t(kCounters)));
-  if (c[kCounterHistorySize] != static_cast<std::uint64_t>(history_size_) || c[kCounterMaterials] != materials_.size() ||
-      c[kCounterWalls] != walls_.size())
+  check.That(c.size() == kCounters, "dem.counters",
+             fmt::format("{} values: must be {}", c.size(), std::size_t(kCounters)));
+  if (c[kCounterHistorySize] != static_cast<std::uint64_t>(history_size_) ||
+      c[kCounterMaterials] != materials_.size() || c[kCounterWalls] != walls_.size())
     throw Error(
         "DEM checkpoint: written for a different contact model, material table or wall "
         "set");
   const std::vector<double> box =
-      box_.Any() ? std::vector<double>{box_.lo[0], box_.length[0], box_.lo[1], box_.length[1],
-                                       box_.lo[2], box_.length[2]}
+      box_.Any() ? std::vector<double>{box_.lo[0],     box_.length[0], box_.lo[1],
+                                       box_.length[1], box_.lo[2],     box_.length[2]}
                  : std::vector<double>{};
   if ((f.Has("dem.periodic") ? f.Doubles("dem.periodic") : std::vector<double>{}) != box)
     throw Error("DEM checkpoint: written for different periodic boundaries");
   constexpr std::uint64_t kMaxIndex = std::numeric_limits<std::int32_t>::max();
   constexpr std::uint64_t kMaxCount = std::numeric_limits<std::int64_t>::max();
-  check.That(c[kCounterParticles] <= kMaxIndex, "dem.counters", fmt::format("particles = {}: must be < 2^31", c[kCounterParticles]));
+  check.That(c[kCounterParticles] <= kMaxIndex, "dem.counters",
+             fmt::format("particles = {}: must be < 2^31", c[kCounterParticles]));
   const std::size_t n = c[kCounterParticles];
-  check.That(c[kCounterRemoved] <= kMaxIndex, "dem.counters", fmt::format("removed particles = {}: must be < 2^31", c[kCounterRemoved]));
-  check.That(c[kCounterNextId] <= n + c[kCounterRemoved], "dem.counters",
-             fmt::format("next id = {}: must be <= particles {} + removed {} (ids are handed out once)", c[kCounterNextId], n,
-                         c[kCounterRemoved]));
+  check.That(c[kCounterRemoved] <= kMaxIndex, "dem.counters",
+             fmt::format("removed particles = {}: must be < 2^31", c[kCounterRemoved]));
+  check.That(
+      c[kCounterNextId] <= n + c[kCounterRemoved], "dem.counters",
+      fmt::format("next id = {}: must be <= particles {} + removed {} (ids are handed out once)",
+                  c[kCounterNextId], n, c[kCounterRemoved]));
   for (std::size_t k : {kCounterStep, kCounterRebuilds, kCounterSorts})
-    check.That(c[k] <= kMaxCount, "dem.counters", fmt::format("[{}] = {}: must be < 2^63", k, c[k]));
-  check.That(c[kCounterMaxOverlapParticle] <= std::numeric_limits<std::uint32_t>::max(), "dem.counters",
-             fmt::format("max overlap particle = {}: must be a 32-bit id", c[kCounterMaxOverlapParticle]));
+    check.That(c[k] <= kMaxCount, "dem.counters",
+               fmt::format("[{}] = {}: must be < 2^63", k, c[k]));
+  check.That(
+      c[kCounterMaxOverlapParticle] <= std::numeric_limits<std::uint32_t>::max(), "dem.counters",
+      fmt::format("max overlap particle = {}: must be a 32-bit id", c[kCounterMaxOverlapParticle]));
   const auto arrays = f.Doubles("dem.particles.arrays");
   const auto ids = f.U32("dem.particles.id");
   const auto mats = f.U32("dem.particles.material");
   const auto xb = f.Doubles("dem.build_positions");
   check.That(arrays.size() == kDoubleArrays * n, "dem.particles.arrays",
              fmt::format("{} values: must be {} x {} particles", arrays.size(), kDoubleArrays, n));
-  check.That(ids.size() == n, "dem.particles.id", fmt::format("{} ids for {} particles", ids.size(), n));
-  check.That(mats.size() == n, "dem.particles.material", fmt::format("{} materials for {} particles", mats.size(), n));
-  check.That(xb.size() == 3 * n, "dem.build_positions", fmt::format("{} values: must be 3 x {} particles", xb.size(), n));
+  check.That(ids.size() == n, "dem.particles.id",
+             fmt::format("{} ids for {} particles", ids.size(), n));
+  check.That(mats.size() == n, "dem.particles.material",
+             fmt::format("{} materials for {} particles", mats.size(), n));
+  check.That(xb.size() == 3 * n, "dem.build_positions",
+             fmt::format("{} values: must be 3 x {} particles", xb.size(), n));
   const std::uint64_t next_id = c[kCounterNextId];
-  check.Each(ids, "dem.particles.id", [&](std::uint32_t id) { return id < next_id; },
-             fmt::format("must be < the next id {}", next_id));
+  check.Each(
+      ids, "dem.particles.id", [&](std::uint32_t id) { return id < next_id; },
+      fmt::format("must be < the next id {}", next_id));
   {
     std::vector<std::uint32_t> sorted = ids;
     std::sort(sorted.begin(), sorted.end());
     const auto dup = std::adjacent_find(sorted.begin(), sorted.end());
-    check.That(dup == sorted.end(), "dem.particles.id",
-               fmt::format("id {} appears twice: ids must be unique", dup == sorted.end() ? 0u : *dup));
+    check.That(
+        dup == sorted.end(), "dem.particles.id",
+        fmt::format("id {} appears twice: ids must be unique", dup == sorted.end() ? 0u : *dup));
   }
-  check.Each(mats, "dem.particles.material", [&](std::uint32_t m) { return m < materials_.size(); },
-             fmt::format("must be < {} (materials in the table)", materials_.size()));
+  check.Each(
+      mats, "dem.particles.material", [&](std::uint32_t m) { return m < materials_.size(); },
+      fmt::format("must be < {} (materials in the table)", materials_.size()));
   for (int k = 0; k < kDoubleArrays; ++k) {
     const std::string section = std::string("dem.particles.arrays.") + kArrayNames[k];
     const std::size_t b = k * n, e = (k + 1) * n;
-    if (k < 15) check.Each(arrays, b, e, section, Finite, "must be finite");
-    else check.Each(arrays, b, e, section, [](double v) { return std::isfinite(v) && v > 0; }, "must be finite and > 0");
+    if (k < 15)
+      check.Each(arrays, b, e, section, Finite, "must be finite");
+    else
+      check.Each(
+          arrays, b, e, section, [](double v) { return std::isfinite(v) && v > 0; },
+          "must be finite and > 0");
   }
   check.Each(xb, "dem.build_positions", Finite, "must be finite");
   const auto sc = f.Doubles("dem.scalars");
-  check.That(sc.size() == kScalars, "dem.scalars", fmt::format("{} values: must be {}", sc.size(), std::size_t(kScalars)));
-  check.That(std::isfinite(sc[kScalarTime]) && sc[kScalarTime] >= 0, "dem.scalars", fmt::format("time = {}: must be finite and >= 0", sc[kScalarTime]));
+  check.That(sc.size() == kScalars, "dem.scalars",
+             fmt::format("{} values: must be {}", sc.size(), std::size_t(kScalars)));
+  check.That(std::isfinite(sc[kScalarTime]) && sc[kScalarTime] >= 0, "dem.scalars",
+             fmt::format("time = {}: must be finite and >= 0", sc[kScalarTime]));
   check.That(std::isfinite(sc[kScalarRemovedMass]) && sc[kScalarRemovedMass] >= 0, "dem.scalars",
              fmt::format("removed mass = {}: must be finite and >= 0", sc[kScalarRemovedMass]));
-  check.That(std::isfinite(sc[kScalarMaxOverlapFraction]) && sc[kScalarMaxOverlapFraction] >= 0, "dem.scalars",
-             fmt::format("max overlap fraction = {}: must be finite and >= 0", sc[kScalarMaxOverlapFraction]));
-  check.That(std::isfinite(sc[kScalarSkin]) && sc[kScalarSkin] >= 0, "dem.scalars", fmt::format("skin = {}: must be finite and >= 0", sc[kScalarSkin]));
+  check.That(std::isfinite(sc[kScalarMaxOverlapFraction]) && sc[kScalarMaxOverlapFraction] >= 0,
+             "dem.scalars",
+             fmt::format("max overlap fraction = {}: must be finite and >= 0",
+                         sc[kScalarMaxOverlapFraction]));
+  check.That(std::isfinite(sc[kScalarSkin]) && sc[kScalarSkin] >= 0, "dem.scalars",
+             fmt::format("skin = {}: must be finite and >= 0", sc[kScalarSkin]));
   const auto flags = f.U32("dem.wall_flags");
   check.That(flags.size() == walls_.size(), "dem.wall_flags",
              fmt::format("{} flags for {} walls", flags.size(), walls_.size()));
-  check.Each(flags, "dem.wall_flags", [](std::uint32_t v) { return v <= 7; }, "must be <= 7 (3 flag bits)");
-  ContactList pairs = RestoreList(f, check, "dem.pairs", history_size_, n, true, ids, walls_.size());
-  ContactList wall_list = RestoreList(f, check, "dem.walls", history_size_, n, false, ids, walls_.size());
+  check.Each(
+      flags, "dem.wall_flags", [](std::uint32_t v) { return v <= 7; },
+      "must be <= 7 (3 flag bits)");
+  ContactList pairs =
+      RestoreList(f, check, "dem.pairs", history_size_, n, true, ids, walls_.size());
+  ContactList wall_list =
+      RestoreList(f, check, "dem.walls", history_size_, n, false, ids, walls_.size());
 
   Particles p;
   for (auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz,

@@ -39,10 +39,10 @@ void Simulation::PickForceKernel() {
     history_size_ = Model<C, R>::kHistorySize;
     if (periodic)
       forces_on_chunk_ = drag ? &Simulation::ForcesOnChunk<Model<C, R>, KaskasDrag, true>
-                               : &Simulation::ForcesOnChunk<Model<C, R>, NoDrag, true>;
+                              : &Simulation::ForcesOnChunk<Model<C, R>, NoDrag, true>;
     else
       forces_on_chunk_ = drag ? &Simulation::ForcesOnChunk<Model<C, R>, KaskasDrag, false>
-                               : &Simulation::ForcesOnChunk<Model<C, R>, NoDrag, false>;
+                              : &Simulation::ForcesOnChunk<Model<C, R>, NoDrag, false>;
   };
   auto pick_rolling = [&]<class C>() {
     switch (options_.rolling) {
@@ -99,7 +99,8 @@ void Simulation::ReduceForces(std::size_t begin, std::size_t end) {
   for (std::size_t s = 0; s < window_.size(); ++s) {
     std::vector<double>& buf = buffers_[s];
     const std::size_t lo = window_[s], w = buf.size() / 6;
-    const std::size_t b = std::min(end, std::max(begin, lo)), e = std::max(b, std::min(end, lo + w));
+    const std::size_t b = std::min(end, std::max(begin, lo)),
+                      e = std::max(b, std::min(end, lo + w));
     double* __restrict in = buf.data();
     if (s == 0) {  // chunk 0 sets F and T: its value inside its window, +0.0 outside
       for (int c = 0; c < 6; ++c) {
@@ -142,8 +143,9 @@ void Simulation::ForcesOnChunk(int chunk, int t) {
   const std::size_t n_materials = materials_.size();
   // One material for every particle (the usual case, uniform_ set at each build): the kernel
   // reads one parameter set.
-  const PairParameters* params =
-      uniform_ && p.size() > 0 ? &materials_.Pair(p.material[0], p.material[0]) : &materials_.Pair(0, 0);
+  const PairParameters* params = uniform_ && p.size() > 0
+                                     ? &materials_.Pair(p.material[0], p.material[0])
+                                     : &materials_.Pair(0, 0);
   // The chunk adds into its buffer: F and T of particle q interleaved at 6 (q - lo), so that the
   // reaction on a partner touches one or two cache lines instead of six.
   double* const f6 = buffers_[chunk].data();
@@ -157,7 +159,7 @@ void Simulation::ForcesOnChunk(int chunk, int t) {
   owner_end.resize(batch.capacity());
   batch.Clear();
   std::size_t first = partition_[chunk];  // first owner in the batch
-  const PairBatchParticles view{p.vx.data(), p.vy.data(),     p.vz.data(),  p.wx.data(),
+  const PairBatchParticles view{p.vx.data(), p.vy.data(), p.vz.data(),     p.wx.data(),
                                 p.wy.data(), p.wz.data(), p.radius.data(), p.mass.data()};
 
   // Evaluates the batch, then adds its contacts, the walls and the body forces of owners
@@ -165,8 +167,8 @@ void Simulation::ForcesOnChunk(int chunk, int t) {
   // contacts, so the sums are bitwise those of the per-contact loop.
   auto flush = [&](std::size_t last) {
     if constexpr (kRolling)
-      EvaluatePairBatchScalar<M>(batch, view, params, uniform_, settings, dt,
-                                 pairs_.history.data(), hs);
+      EvaluatePairBatchScalar<M>(batch, view, params, uniform_, settings, dt, pairs_.history.data(),
+                                 hs);
     else
       EvaluatePairBatch(options_.cohesion, uniform_, batch, view, params, settings, dt);
     const std::size_t count = batch.size();

@@ -60,11 +60,15 @@ void CheckExact(CohesionChoice choice, bool uniform, const ContactSettings& sett
     // A third of the contacts new (they stick: |k_t v_t dt| < mu F_N), the others with a shear
     // of ~1e-6 m that exceeds the Coulomb limit, so both branches are exercised.
     const bool fresh = k % 3 == 0;
-    const double values[PairBatch::kH2 + 1] = {d.x, d.y, d.z, Dot(d, d),
+    const double values[PairBatch::kH2 + 1] = {d.x,
+                                               d.y,
+                                               d.z,
+                                               Dot(d, d),
                                                fresh ? 0.0 : 2e-6 * u(rng),
                                                fresh ? 0.0 : 2e-6 * u(rng),
                                                fresh ? 0.0 : 2e-6 * u(rng)};
-    for (int c = 0; c <= PairBatch::kH2; ++c) batch.col(static_cast<PairBatch::Column>(c))[s] = values[c];
+    for (int c = 0; c <= PairBatch::kH2; ++c)
+      batch.col(static_cast<PairBatch::Column>(c))[s] = values[c];
     for (int c = 0; c < 3; ++c) history[3 * s + c] = values[PairBatch::kH0 + c];
     batch.entry()[s] = static_cast<std::uint32_t>(s);
     batch.owner()[s] = i;
@@ -76,7 +80,8 @@ void CheckExact(CohesionChoice choice, bool uniform, const ContactSettings& sett
     for (std::size_t k = 0; k < kCount; ++k) {
       c.Push();
       for (int col = 0; col <= PairBatch::kH2; ++col)
-        c.col(static_cast<PairBatch::Column>(col))[k] = batch.col(static_cast<PairBatch::Column>(col))[k];
+        c.col(static_cast<PairBatch::Column>(col))[k] =
+            batch.col(static_cast<PairBatch::Column>(col))[k];
       c.entry()[k] = batch.entry()[k];
       c.owner()[k] = batch.owner()[k];
       c.partner()[k] = batch.partner()[k];
@@ -98,7 +103,8 @@ void CheckExact(CohesionChoice choice, bool uniform, const ContactSettings& sett
                 reference.col(static_cast<PairBatch::Column>(c))[k])
           << "contact " << k << " column " << c;
     for (int c = 0; c < 3; ++c)
-      ASSERT_EQ(batch.col(static_cast<PairBatch::Column>(PairBatch::kH0 + c))[k], history[3 * k + c])
+      ASSERT_EQ(batch.col(static_cast<PairBatch::Column>(PairBatch::kH0 + c))[k],
+                history[3 * k + c])
           << "contact " << k << " history " << c;
     sliding += batch.col(PairBatch::kFx)[k] != sticking.col(PairBatch::kFx)[k] ? 1 : 0;
   }

@@ -20,7 +20,7 @@ using testing::MakePair;
 // Dyadic lengths, so that the coordinates and their differences (with and without a shift by
 // the box length) are exact in binary: the straddling and the shifted pair then have the same
 // separation to the last bit.
-constexpr double kL = 0.0078125;     // 2^-7 m: periodic box length along y
+constexpr double kL = 0.0078125;      // 2^-7 m: periodic box length along y
 constexpr double kR = 0.00048828125;  // 2^-11 m: radius
 
 PeriodicOptions PeriodicY(double lo, double hi) {
@@ -43,7 +43,7 @@ MaterialTable CohesiveTable() {
 Simulation Pair(double yi, double yj, bool periodic) {
   SimulationOptions o = testing::NoGravity(1e-6);
   o.rolling = RollingChoice::kElasticPlastic;
-  o.skin = 4e-6;  // rebuilt (and wrapped) every ~7 steps
+  o.skin = 4e-6;                   // rebuilt (and wrapped) every ~7 steps
   o.allow_initial_overlap = true;  // they start in contact (the check itself sees the image)
   if (periodic) o.periodic = PeriodicY(0.0, kL);
   Simulation sim(CohesiveTable(), o);
@@ -75,9 +75,9 @@ double Mismatch(const Simulation& a, const Simulation& b) {
 // y + v dt at different magnitudes (~1e-18 m a step against an overlap of ~1e-6 m), which the
 // contact accumulates: 1e-9 relative on forces and torques, the same contacts.
 TEST(Periodic, PairAcrossTheBoundaryMatchesThePairInside) {
-  const double yi = 0.00000762939453125;                 // 2^-17 above lo = 0
-  const double dy = 2 * kR - 0.00000095367431640625;     // 2R - 2^-20: touching
-  const double yj = yi + kL - dy;                        // j's image below i, exactly
+  const double yi = 0.00000762939453125;              // 2^-17 above lo = 0
+  const double dy = 2 * kR - 0.00000095367431640625;  // 2R - 2^-20: touching
+  const double yj = yi + kL - dy;                     // j's image below i, exactly
   Simulation straddling = Pair(yi, yj, true);
   Simulation inside = Pair(yi + 0.5 * kL, yj - 0.5 * kL, true);
   Simulation bounded = Pair(yi + 0.5 * kL, yj - 0.5 * kL, false);
@@ -122,7 +122,8 @@ Simulation SlotPacking(ForceBackend backend, int threads) {
   for (int k = 0; k < 12; ++k)
     for (int j = 0; j < 6; ++j)
       for (int i = -4; i <= 4; ++i)
-        sim.particles().Add({i * a, (j + 0.5) * a, 0.42e-3 + k * a}, 0.4e-3 * (1.0 + 0.025 * u(rng)), 2500, 0,
+        sim.particles().Add({i * a, (j + 0.5) * a, 0.42e-3 + k * a},
+                            0.4e-3 * (1.0 + 0.025 * u(rng)), 2500, 0,
                             {0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng)});
   sim.walls().Add(PlaneWall{{0, 0, 0}, {0, 0, 1}, 1}, "floor");
   for (double side : {-1.0, 1.0}) {
@@ -152,7 +153,8 @@ TEST(Periodic, VerletListMatchesBruteForceInADenseCohesivePacking) {
       std::vector<std::size_t> index(fast->particles().next_id, 0);
       for (std::size_t i = 0; i < fast->particles().size(); ++i) index[fast->particles().id[i]] = i;
       for (std::size_t i = 0; i < ref.particles().size(); ++i) {
-        const Vec3 d = ref.particles().Position(i) - fast->particles().Position(index[ref.particles().id[i]]);
+        const Vec3 d =
+            ref.particles().Position(i) - fast->particles().Position(index[ref.particles().id[i]]);
         worst = std::max(worst, Norm(box.Image(d)));
       }
     }
@@ -168,8 +170,10 @@ TEST(Periodic, VerletListMatchesBruteForceInADenseCohesivePacking) {
       }
       if (std::abs(p.y[i] - p.y[j]) > 0.5 * box.length[1]) ++across;
     }
-    std::printf("[oracle] step %lld: %zu contacts (%zu across the boundary), max position difference %.3g m\n",
-                static_cast<long long>(ref.step()), ref.TouchingContacts().size(), across, worst);
+    std::printf(
+        "[oracle] step %lld: %zu contacts (%zu across the boundary), max position difference %.3g "
+        "m\n",
+        static_cast<long long>(ref.step()), ref.TouchingContacts().size(), across, worst);
   }
   EXPECT_GT(across, 10u);
   EXPECT_GT(fast1.statistics().rebuilds, 3);
@@ -196,7 +200,8 @@ TEST(Periodic, LinearMomentumIsConserved) {
         for (int k = 0; k < 4; ++k) {
           const Vec3 x{(i - 2) * 2.2 * R, (j - 2.5) * 2.2 * R, (k - 1.5) * 2.2 * R};
           sim.particles().Add(x, R * (0.9 + 0.1 * u(rng)), 2500, 0,
-                              Vec3{-100.0 * x.x, 0.3 * u(rng), -100.0 * x.z} + Vec3{0.05 * u(rng), 0.05 * u(rng), 0},
+                              Vec3{-100.0 * x.x, 0.3 * u(rng), -100.0 * x.z} +
+                                  Vec3{0.05 * u(rng), 0.05 * u(rng), 0},
                               {100 * u(rng), 100 * u(rng), 100 * u(rng)});
         }
     sim.Initialize();
@@ -207,7 +212,8 @@ TEST(Periodic, LinearMomentumIsConserved) {
     sim.Step(3000);
     EXPECT_GT(sim.statistics().pair_contacts, 20u);
     const double err = Norm(sim.particles().LinearMomentum() - p0) / scale;
-    std::printf("[oracle] threads %d: |dP|/scale %.3g, contacts %zu\n", threads, err, sim.statistics().pair_contacts);
+    std::printf("[oracle] threads %d: |dP|/scale %.3g, contacts %zu\n", threads, err,
+                sim.statistics().pair_contacts);
     EXPECT_LT(err, 1e-10);
   }
 }

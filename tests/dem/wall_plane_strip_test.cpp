@@ -107,7 +107,8 @@ TEST(PlaneStripWall, SphereRollsDownAnInclinedStrip) {
   const double R = 1e-3, rho = 2500, mass = rho * 4.0 / 3.0 * std::numbers::pi * R * R * R;
   const double g = kStandardGravity;
   const double y_star = 1.0 / (2.0 * (1.0 - 0.3 * 0.3) / 5e7);  // wall and sphere alike
-  const double overlap = std::pow(3.0 * mass * g * std::cos(kAlpha) / (4.0 * y_star * std::sqrt(R)), 2.0 / 3.0);
+  const double overlap =
+      std::pow(3.0 * mass * g * std::cos(kAlpha) / (4.0 * y_star * std::sqrt(R)), 2.0 / 3.0);
   const Vec3 n{-std::sin(kAlpha), 0, std::cos(kAlpha)};
   const Vec3 start = 0.2 * w.direction + (R - overlap) * n;
   sim.particles().Add(start, R, rho, 0);
@@ -117,8 +118,8 @@ TEST(PlaneStripWall, SphereRollsDownAnInclinedStrip) {
   const Vec3 moved = sim.particles().Position(0) - start;
   const double along = -Dot(moved, w.direction);
   const double expected = 0.5 * (5.0 / 7.0) * g * std::sin(kAlpha) * time * time;
-  std::printf("[oracle] rolled %.6g m (rigid-body theory %.6g m), overlap %.4g m (Hertz %.4g m)\n", along,
-              expected, R - Dot(sim.particles().Position(0), n), overlap);
+  std::printf("[oracle] rolled %.6g m (rigid-body theory %.6g m), overlap %.4g m (Hertz %.4g m)\n",
+              along, expected, R - Dot(sim.particles().Position(0), n), overlap);
   EXPECT_NEAR(along, expected, 1e-3 * expected);
   EXPECT_NEAR(R - Dot(sim.particles().Position(0), n), overlap, 1e-2 * overlap);
   EXPECT_NEAR(moved.y, 0.0, 1e-15);
@@ -158,7 +159,8 @@ TEST(PlaneStripWall, SphereRestsBetweenInclinedStrips) {
   sim.Step(200000);
   const Vec3 c = sim.particles().Position(0);
   const double measured = R - (half_b * std::cos(theta) + c.z * std::sin(theta));
-  std::printf("[oracle] resting overlap %.6g m (Hertz with N = m g / (2 sin theta): %.6g m)\n", measured, overlap);
+  std::printf("[oracle] resting overlap %.6g m (Hertz with N = m g / (2 sin theta): %.6g m)\n",
+              measured, overlap);
   EXPECT_NEAR(measured, overlap, 1e-3 * overlap);
   EXPECT_NEAR(c.x, 0.0, 1e-9);
   EXPECT_LT(Norm(sim.particles().Velocity(0)), 1e-6);
@@ -186,7 +188,8 @@ TEST(PlaneStripWall, OutletEdgeAndPlugOfASlot) {
   plug.length = 2 * half_b;
   plug.start_edge = plug.end_edge = false;
   Walls walls;
-  const std::size_t r = walls.Add(right, "right"), l = walls.Add(left, "left"), p = walls.Add(plug, "plug");
+  const std::size_t r = walls.Add(right, "right"), l = walls.Add(left, "left"),
+                    p = walls.Add(plug, "plug");
   walls.Validate();
   const Vec3 centre{half_b - 0.3e-3, 1.234, -0.4e-3};  // below the edge, inside the slot
   EXPECT_FALSE(walls[r].Query(centre, 1e-3).near);

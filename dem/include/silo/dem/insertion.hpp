@@ -35,8 +35,8 @@ struct InsertionOptions {
   std::uint16_t material = 0;
   double clearance = 0.0;  ///< minimum surface gap to other particles [m] (>= 0)
   std::uint64_t seed = 1;
-  int max_attempts = 1000;  ///< candidates per particle before giving up (>= 1)
-  Vec3 velocity;            ///< initial velocity [m/s]
+  int max_attempts = 1000;   ///< candidates per particle before giving up (>= 1)
+  Vec3 velocity;             ///< initial velocity [m/s]
   PeriodicOptions periodic;  ///< the simulation's periodic axes (box regions only)
   /// Read before each particle: set (SIGINT/SIGTERM), the insertion stops early (result.stopped).
   const std::atomic<bool>* stop_requested = nullptr;
@@ -46,7 +46,7 @@ struct InsertionOptions {
 struct InsertionResult {
   std::size_t inserted = 0;
   std::size_t requested = 0;
-  double mass = 0.0;  ///< inserted mass [kg]
+  double mass = 0.0;     ///< inserted mass [kg]
   bool stopped = false;  ///< stopped by options.stop_requested
 };
 

@@ -35,8 +35,23 @@ class PairBatch {
   // index (vector gathers), so the gather loop stores only these 7 values per contact. Outputs:
   // force on i, torques on i and j, overlap / min(R_i, R_j) (the watchdog's ratio).
   enum Column : int {
-    kDx, kDy, kDz, kR2, kH0, kH1, kH2,
-    kFx, kFy, kFz, kTix, kTiy, kTiz, kTjx, kTjy, kTjz, kRatio,
+    kDx,
+    kDy,
+    kDz,
+    kR2,
+    kH0,
+    kH1,
+    kH2,
+    kFx,
+    kFy,
+    kFz,
+    kTix,
+    kTiy,
+    kTiz,
+    kTjx,
+    kTjy,
+    kTjz,
+    kRatio,
     kColumns
   };
 
@@ -51,7 +66,9 @@ class PairBatch {
   PairBatch(PairBatch&&) noexcept = default;
   PairBatch& operator=(PairBatch&&) noexcept = default;
   std::size_t capacity() const { return capacity_; }
-  std::size_t MemoryBytes() const { return capacity_ ? stride_ * kColumns * 8 + capacity_ * 16 : 0; }
+  std::size_t MemoryBytes() const {
+    return capacity_ ? stride_ * kColumns * 8 + capacity_ * 16 : 0;
+  }
   std::size_t size() const { return size_; }
   void Clear() { size_ = 0; }
   /// Grows the columns to hold at least `capacity` contacts (keeps nothing).

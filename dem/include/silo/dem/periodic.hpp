@@ -20,8 +20,8 @@ namespace silo::dem {
 
 struct PeriodicAxis {
   bool enabled = false;
-  double lo = 0.0;  ///< lower bound of the periodic box [m]
-  double hi = 1.0;  ///< upper bound [m] (> lo)
+  double lo = 0.0;                           ///< lower bound of the periodic box [m]
+  double hi = 1.0;                           ///< upper bound [m] (> lo)
   double Length() const { return hi - lo; }  ///< L [m]
 };
 

@@ -189,23 +189,23 @@ class Simulation {
 
   CellList cells_;
   ContactList pairs_, wall_list_;
-  std::vector<double> xb_, yb_, zb_;          // positions at the last build
+  std::vector<double> xb_, yb_, zb_;  // positions at the last build
   // Per chunk of owners: F and T interleaved (6 per particle) over its window of particles
   // [window_[c], + size / 6), the owner ranges (partition_, c + 1 bounds), and statistics.
   std::vector<std::vector<double>> buffers_;
   std::vector<std::size_t> window_;
   std::vector<std::size_t> partition_;
-  struct alignas(64) ThreadSlot {  // a cache line each; [t] per thread, [c] per chunk
-    double max_d2 = 0.0;           // thread: largest squared drift since the build [m^2]
-    bool unstable = false;         // thread: a particle broke a watchdog rule
-    double max_ratio = 0.0;        // chunk: largest overlap / radius [-]
-    std::uint32_t max_id = 0;      // chunk: its particle's id
+  struct alignas(64) ThreadSlot {      // a cache line each; [t] per thread, [c] per chunk
+    double max_d2 = 0.0;               // thread: largest squared drift since the build [m^2]
+    bool unstable = false;             // thread: a particle broke a watchdog rule
+    double max_ratio = 0.0;            // chunk: largest overlap / radius [-]
+    std::uint32_t max_id = 0;          // chunk: its particle's id
     std::size_t pairs = 0, walls = 0;  // chunk: touching contacts
   };
   std::vector<ThreadSlot> slots_;
-  struct ForceBatch {                         // per thread: touching pairs of a run of owners
+  struct ForceBatch {  // per thread: touching pairs of a run of owners
     PairBatch pairs;
-    std::vector<std::uint32_t> owner_end;     // batch end of each owner in the run
+    std::vector<std::uint32_t> owner_end;  // batch end of each owner in the run
   };
   std::vector<ForceBatch> batches_;
   std::vector<std::int32_t> index_of_id_;

@@ -20,11 +20,11 @@
 namespace silo::dem {
 
 struct PlaneStripWall {
-  Vec3 origin;               ///< p0: the start of the strip (s = 0), its y is irrelevant [m]
-  Vec3 direction{1, 0, 0};   ///< u: unit vector in the x-z plane (u.y = 0) [-]
-  double length = 1.0;       ///< extent along u [m] (> 0)
-  bool start_edge = true;    ///< contacts with the edge at s = 0 (the outlet edge of a slot)
-  bool end_edge = true;      ///< contacts with the edge at s = length
+  Vec3 origin;              ///< p0: the start of the strip (s = 0), its y is irrelevant [m]
+  Vec3 direction{1, 0, 0};  ///< u: unit vector in the x-z plane (u.y = 0) [-]
+  double length = 1.0;      ///< extent along u [m] (> 0)
+  bool start_edge = true;   ///< contacts with the edge at s = 0 (the outlet edge of a slot)
+  bool end_edge = true;     ///< contacts with the edge at s = length
   std::uint16_t material = 0;
 
   /// Centre p [m]; near if the distance to the closest strip point is below cutoff [m].
