@@ -9,13 +9,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
-#include <nlohmann/json.hpp>
 
 #include "run_checkpoint.hpp"
-#include "silo/core/atomic_file.hpp"
 #include "silo/core/checkpoint_file.hpp"
 #include "silo/core/constants.hpp"
-#include "silo/core/csv.hpp"
 #include "silo/core/error.hpp"
 #include "silo/hopper/discharge_measurement.hpp"
 #include "silo/hopper/hopper_builder.hpp"
@@ -104,7 +101,7 @@ class HopperRunner {
     if (!stopped && state_.phase == 0) OpenOutlet();
     if (!stopped) stopped = !Discharge(start);
     progress_.Done();
-    measurement_.series().WriteTimeseries(dir_ + "/timeseries.csv");
+    measurement_.WriteTimeseries();
     const double wall =
         state_.wall_time_before + std::chrono::duration<double>(Clock::now() - start).count();
     if (stopped) {
@@ -295,8 +292,7 @@ class HopperRunner {
       }
       if (!RunPending()) return false;
       measurement_.Sample(sim_.time() - state_.t_open, View(sim_.particles()));
-      if (measurement_.series().size() % 50 == 0)
-        measurement_.series().WriteTimeseries(dir_ + "/timeseries.csv");
+      if (measurement_.series().size() % 50 == 0) measurement_.WriteTimeseries();
       progress_.Report("discharge", sim_.time() - state_.t_open, scene_.discharge.max_time,
                        measurement_.discharged_mass(), Rate(start));
       MaybeCheckpoint();

@@ -13,7 +13,6 @@
 
 #include "liggghts_deck_info.hpp"
 #include "silo/core/atomic_file.hpp"
-#include "silo/core/csv.hpp"
 #include "silo/core/error.hpp"
 #include "silo/hopper/discharge_measurement.hpp"
 #include "silo/hopper/hopper_builder.hpp"
@@ -247,7 +246,7 @@ RunSummary ImportLiggghtsRun(const std::string& deck_dir, const std::string& out
   out.end_reason = end;
   out.particles = info.particles;
   const std::string stationary_reason = m.Finish(out);
-  m.series().WriteTimeseries(out_dir + "/timeseries.csv");
+  m.WriteTimeseries();
   out.remaining_mass = TotalMass(frame);
 
   double lig_wall = 0;

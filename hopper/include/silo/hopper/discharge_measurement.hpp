@@ -83,6 +83,8 @@ class DischargeMeasurement {
   /// The steady values (window, flows, porosity, t76), arched; writes radial_profile.csv or
   /// slot_profile.csv. Returns why no stationary window was found ("" when found).
   std::string Finish(RunSummary& out) const;
+  /// timeseries.csv in the run folder: the series so far (written atomically).
+  void WriteTimeseries() const { series_.WriteTimeseries(dir_ + "/timeseries.csv"); }
 
   const DischargeSeries& series() const { return series_; }
   const analysis::OutletZone& zone() const { return zone_; }
