@@ -1,5 +1,6 @@
 # silo::dem - the discrete element solver: contact kernels, particles, walls, neighbour lists,
-# integration, watchdog, insertion, contact curve and benchmark scenes.
+# integration, watchdog, insertion, contact curve and benchmark scenes. The run (Simulation) is a
+# coordinator over contact state, list builder, force evaluator and services (simulation.hpp).
 add_library(silo_dem
   src/material.cpp
   src/particles.cpp
@@ -7,13 +8,16 @@ add_library(silo_dem
   src/kaskas_drag.cpp
   src/contact_history.cpp
   src/neighbor_list.cpp
+  src/contact_list_builder.cpp
   src/periodic.cpp
   src/time_step.cpp
   src/stability_watchdog.cpp
   src/insertion.cpp
   src/pair_batch.cpp
+  src/openmp_force_evaluator.cpp
   src/simulation.cpp
-  src/simulation_forces.cpp
+  src/simulation_checkpoint.cpp
+  src/simulation_diagnostics.cpp
   src/contact_curve.cpp
   src/benchmark_scene.cpp)
 add_library(silo::dem ALIAS silo_dem)

@@ -11,10 +11,18 @@
 // Speed. Verlet half list by persistent id with a skin, rebuilt when a particle has moved more
 // than skin/2; particles sorted into cell order every `sort_interval` rebuilds; one OpenMP
 // parallel region per step (drift, forces, kick; a rebuild leaves it). The force loop
-// (simulation_forces.cpp) cuts the owners into one chunk per thread balanced by list length,
+// (openmp_force_evaluator.hpp) cuts the owners into one chunk per thread balanced by list length,
 // each adding into its own buffer over the particle indices it reaches; the buffers are summed
 // in chunk order: results are bitwise reproducible for a given thread count. The reference backend
 // (ForceBackend::kBruteForce) rebuilds O(N^2) lists without skin every step on one thread.
+//
+// Structure. Simulation is the coordinator of the time loop (simulation.cpp: Initialize, Step,
+// removal). It owns the particle state (Particles), the contact state (ContactState: lists with
+// history, positions at the last build), and the parts that act on them: ContactListBuilder (list
+// builds and history transfer), a ForceEvaluator (force_evaluator.hpp: the seam for force
+// backends; today OpenMpForceEvaluator), StabilityWatchdog (the checks and the last good state).
+// Checkpoints (SaveState, RestoreState) live in simulation_checkpoint.cpp, energies and other
+// diagnostics in simulation_diagnostics.cpp.
 //
 // Periodic boundaries (SimulationOptions::periodic, periodic.hpp): minimum-image pair geometry
 // wherever pairs are evaluated, a wrapping cell list, positions wrapped into the box at every list
@@ -24,17 +32,18 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "silo/core/checkpoint_file.hpp"
 #include "silo/core/constants.hpp"
-#include "silo/dem/contact_history.hpp"
+#include "silo/dem/contact_list_builder.hpp"
 #include "silo/dem/contact_model.hpp"
+#include "silo/dem/contact_state.hpp"
+#include "silo/dem/force_evaluator.hpp"
 #include "silo/dem/kaskas_drag.hpp"
 #include "silo/dem/material.hpp"
-#include "silo/dem/neighbor_list.hpp"
-#include "silo/dem/pair_batch.hpp"
 #include "silo/dem/particles.hpp"
 #include "silo/dem/periodic.hpp"
 #include "silo/dem/stability_watchdog.hpp"
@@ -134,43 +143,22 @@ class Simulation {
   void RestoreState(const CheckpointFile& file);
 
  private:
+  /// New lists (compacting to keep[i] != 0 first, if given), then the evaluator's partition.
   void Rebuild(bool sort, const std::vector<std::uint8_t>* keep = nullptr);
-  /// Key of every entry of a pair list: the partner's persistent id.
-  static std::vector<std::uint32_t> PairKeys(const ContactList& list,
-                                             const std::vector<std::uint32_t>& ids);
-  /// Frees the lists' keys and the id map, which only a build uses (memory per particle).
-  void ReleaseKeys();
   void RemoveEscaped();
-  // The force loop (simulation_forces.cpp).
-  void PickForceKernel();
-  /// Forces, torques and statistics of the current state, outside a parallel region: the force
-  /// loop into the (zero) chunk buffers, then their sum into F and T.
+  ForceInputs Inputs() { return {particles_, contacts_, walls_, materials_}; }
+  /// Forces, torques and statistics of the current state, outside a parallel region.
   void ComputeForces();
-  /// The chunk's owners (thread t's batch) into the chunk's buffer, which must be zero. Inside a
-  /// parallel region of ForceThreads() threads, or alone for one.
-  template <class Model, class Drag, bool kPeriodic>
-  void ForcesOnChunk(int chunk, int t);
-  /// Thread t's chunk (one per thread), then a barrier when there are several.
-  void ForcesOnChunks(int t);
-  /// F and T of particles [begin, end) = the chunks' buffers summed in chunk order; zeroes them
-  /// there. After every chunk is done.
-  void ReduceForces(std::size_t begin, std::size_t end);
-  /// Contact counts and the largest overlap of the threads into statistics().
+  /// The evaluator's contact counts and largest overlap into statistics().
   void FinishForces();
-  int ForceThreads() const {
-    return options_.backend == ForceBackend::kBruteForce ? 1 : options_.threads;
-  }
-  void CheckPeriodicBox(double r_max) const;
-  void WrapPositions();
   /// x_i - x_j, as the minimum image along periodic axes [m].
   Vec3 Separation(std::size_t i, std::size_t j) const {
     return box_.Image(particles_.Position(i) - particles_.Position(j));
   }
-  void CheckStability();
-  /// True if a particle in [begin, end) breaks a per-particle rule of CheckStability().
-  bool AnyUnstable(std::size_t begin, std::size_t end) const;
-  [[noreturn]] void Fail(const std::string& what, std::size_t index, const std::string& cause);
-  void UpdatePartition();
+  void CheckStability() const {
+    watchdog_.Check(particles_, skin_, stats_.max_overlap_fraction, stats_.max_overlap_particle,
+                    step_, time_);
+  }
 
   MaterialTable materials_;
   SimulationOptions options_;
@@ -180,39 +168,20 @@ class Simulation {
   std::int64_t step_ = 0;
   double time_ = 0.0;
   double skin_ = 0.0;
-  double speed_limit_ = 0.0;
-  std::size_t walls_revision_ = 0;
   int history_size_ = 3;
   PeriodicBox box_;
-  void (Simulation::*forces_on_chunk_)(int, int) = nullptr;
-  bool uniform_ = true;  // one material for every particle (set at each build)
 
-  CellList cells_;
-  ContactList pairs_, wall_list_;
-  std::vector<double> xb_, yb_, zb_;  // positions at the last build
-  // Per chunk of owners: F and T interleaved (6 per particle) over its window of particles
-  // [window_[c], + size / 6), the owner ranges (partition_, c + 1 bounds), and statistics.
-  std::vector<std::vector<double>> buffers_;
-  std::vector<std::size_t> window_;
-  std::vector<std::size_t> partition_;
-  struct alignas(64) ThreadSlot {      // a cache line each; [t] per thread, [c] per chunk
-    double max_d2 = 0.0;               // thread: largest squared drift since the build [m^2]
-    bool unstable = false;             // thread: a particle broke a watchdog rule
-    double max_ratio = 0.0;            // chunk: largest overlap / radius [-]
-    std::uint32_t max_id = 0;          // chunk: its particle's id
-    std::size_t pairs = 0, walls = 0;  // chunk: touching contacts
+  ContactState contacts_;                   // lists with history, positions at the last build
+  ContactListBuilder lists_;                // fills contacts_
+  std::unique_ptr<ForceEvaluator> forces_;  // reads contacts_, writes F and T
+  StabilityWatchdog watchdog_;
+  struct alignas(64) StepSlot {  // a cache line per thread of Step()
+    double max_d2 = 0.0;         // largest squared drift since the build [m^2]
+    bool unstable = false;       // a particle broke a watchdog rule
   };
-  std::vector<ThreadSlot> slots_;
-  struct ForceBatch {  // per thread: touching pairs of a run of owners
-    PairBatch pairs;
-    std::vector<std::uint32_t> owner_end;  // batch end of each owner in the run
-  };
-  std::vector<ForceBatch> batches_;
-  std::vector<std::int32_t> index_of_id_;
+  std::vector<StepSlot> slots_;
   SimulationStatistics stats_;
   TimeStepReport time_step_report_;
-  ParticleSnapshot last_good_;
-  bool have_snapshot_ = false;
 };
 
 }  // namespace silo::dem

@@ -1,19 +1,11 @@
-// The DEM force loop of Simulation (simulation.hpp). The owners are cut into one contiguous chunk
-// per thread, balanced by list length at each list build. A chunk gathers the touching pairs of a
-// run of its owners into its thread's PairBatch, evaluates them with the vectorised kernel
-// (pair_batch.hpp) and adds the results owner by owner, in list order, with the walls and body
-// forces of each owner, into its own buffer: F and T interleaved per particle, over only the
-// indices its owners and their partners reach (its window: about n / threads plus a slab of
-// neighbours, not n). ReduceForces() sums the buffers in chunk order into the particle arrays and
-// zeroes them for the next step. For a given thread count the same values are summed in the same
-// order: a run is bitwise reproducible, and bitwise the per-contact loop with one force array per
-// thread summed in thread order (the code before the batches).
+// The CPU force backend; what it does and why: openmp_force_evaluator.hpp.
+#include "silo/dem/openmp_force_evaluator.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
 
 #include "silo/dem/pair_batch.hpp"
-#include "silo/dem/simulation.hpp"
 
 namespace silo::dem {
 
@@ -32,20 +24,21 @@ inline void AddOwner(double* f, const Vec3& force, const Vec3& torque) {
 }
 }  // namespace
 
-void Simulation::PickForceKernel() {
-  const bool drag = options_.drag;
-  const bool periodic = box_.Any();
+void OpenMpForceEvaluator::Configure(const ForceSettings& settings) {
+  settings_ = settings;
+  const bool drag = settings_.drag;
+  const bool periodic = settings_.box.Any();
   auto pick = [&]<class C, class R>() {
     history_size_ = Model<C, R>::kHistorySize;
     if (periodic)
-      forces_on_chunk_ = drag ? &Simulation::ForcesOnChunk<Model<C, R>, KaskasDrag, true>
-                              : &Simulation::ForcesOnChunk<Model<C, R>, NoDrag, true>;
+      forces_on_chunk_ = drag ? &OpenMpForceEvaluator::ForcesOnChunk<Model<C, R>, KaskasDrag, true>
+                              : &OpenMpForceEvaluator::ForcesOnChunk<Model<C, R>, NoDrag, true>;
     else
-      forces_on_chunk_ = drag ? &Simulation::ForcesOnChunk<Model<C, R>, KaskasDrag, false>
-                              : &Simulation::ForcesOnChunk<Model<C, R>, NoDrag, false>;
+      forces_on_chunk_ = drag ? &OpenMpForceEvaluator::ForcesOnChunk<Model<C, R>, KaskasDrag, false>
+                              : &OpenMpForceEvaluator::ForcesOnChunk<Model<C, R>, NoDrag, false>;
   };
   auto pick_rolling = [&]<class C>() {
-    switch (options_.rolling) {
+    switch (settings_.rolling) {
       case RollingChoice::kNone:
         pick.template operator()<C, NoRolling>();
         break;
@@ -57,7 +50,7 @@ void Simulation::PickForceKernel() {
         break;
     }
   };
-  switch (options_.cohesion) {
+  switch (settings_.cohesion) {
     case CohesionChoice::kNone:
       pick_rolling.template operator()<NoCohesion>();
       break;
@@ -70,27 +63,59 @@ void Simulation::PickForceKernel() {
   }
 }
 
-void Simulation::ComputeForces() {
-  const int nt = ForceThreads();
-  const std::size_t n = particles_.size();
-#pragma omp parallel num_threads(nt) if (nt > 1)
-  {
-    const int t = omp_get_thread_num();
-    ForcesOnChunks(t);
-    ReduceForces(n * t / nt, n * (t + 1) / nt);
+void OpenMpForceEvaluator::Prepare(const ForceInputs& in) {
+  const ContactList& pairs = in.contacts.pairs;
+  const int nt = settings_.threads;
+  // One chunk of owners per thread, on that thread. Tried: 4 chunks per thread handed out
+  // dynamically (deterministic too: a chunk's sums do not depend on its thread), so that a
+  // thread slowed by another process would take fewer; on this 2-core machine two threads then
+  // ran slower (bench packing, 20,000: 1.00e7-1.03e7 against 1.2e7 particle-steps/s), and no
+  // faster with a competing process, so it was not kept.
+  const int t = nt;
+  const std::size_t n = in.particles.size();
+  partition_.assign(static_cast<std::size_t>(t) + 1, n);
+  partition_[0] = 0;
+  // Balance owners by work: list entries plus one per particle (body forces, walls).
+  const double total = static_cast<double>(pairs.entries() + n);
+  std::size_t i = 0;
+  for (int k = 1; k < t; ++k) {
+    const double target = total * k / t;
+    while (i < n && static_cast<double>(pairs.offset[i] + i) < target) ++i;
+    partition_[k] = i;
   }
-  FinishForces();
+  // Each chunk gets a buffer over the indices its owners and their partners span (cell order
+  // keeps partners near their owners), not over all n particles.
+  window_.assign(static_cast<std::size_t>(t), 0);
+  buffers_.resize(static_cast<std::size_t>(t));
+  for (int k = 0; k < t; ++k) {
+    std::size_t lo = partition_[k], hi = partition_[k + 1];
+    for (std::uint32_t e = pairs.offset[partition_[k]]; e < pairs.offset[partition_[k + 1]]; ++e) {
+      lo = std::min<std::size_t>(lo, pairs.partner[e]);
+      hi = std::max<std::size_t>(hi, pairs.partner[e] + std::size_t{1});
+    }
+    window_[k] = lo;
+    buffers_[k] = std::vector<double>(6 * (hi - lo), 0.0);  // exact size: no old capacity
+  }
+  slots_.resize(static_cast<std::size_t>(t));
+  // 128 contacts: the batch's 17 columns (18 kB) stay in L1 from the gather through the kernel
+  // to the sums. At 512 (70 kB) they did not: callgrind, bench packing, 20,000 particles, 20
+  // steps: L1 read misses 14.8e6 -> 8.3e6, write misses 7.5e6 -> 1.4e6, instructions +0.4 %.
+  constexpr std::size_t kBatchContacts = 128;
+  if (batches_.size() < static_cast<std::size_t>(nt))
+    batches_.resize(static_cast<std::size_t>(nt), ForceBatch{PairBatch(kBatchContacts), {}});
+  const Particles& p = in.particles;
+  uniform_ = std::all_of(p.material.begin(), p.material.end(),
+                         [&](std::uint16_t m) { return m == p.material[0]; });
 }
 
-void Simulation::ForcesOnChunks(int t) {
-  (this->*forces_on_chunk_)(t, t);  // one chunk per thread (UpdatePartition)
+void OpenMpForceEvaluator::Compute(int t, const ForceInputs& in) {
+  (this->*forces_on_chunk_)(t, t, in);  // one chunk per thread (Prepare)
   if (partition_.size() > 2) {
 #pragma omp barrier
   }
 }
 
-void Simulation::ReduceForces(std::size_t begin, std::size_t end) {
-  Particles& p = particles_;
+void OpenMpForceEvaluator::Reduce(Particles& p, std::size_t begin, std::size_t end) {
   double* const out[6] = {p.fx.data(), p.fy.data(), p.fz.data(),
                           p.tx.data(), p.ty.data(), p.tz.data()};
   // F and T in chunk order: chunk 0's value, then + chunk 1's, ... Outside its window a chunk's
@@ -116,36 +141,48 @@ void Simulation::ReduceForces(std::size_t begin, std::size_t end) {
   }
 }
 
-void Simulation::FinishForces() {
-  stats_.max_overlap_fraction = 0.0;
-  stats_.pair_contacts = stats_.wall_contacts = 0;
+ForceStatistics OpenMpForceEvaluator::Statistics() const {
+  ForceStatistics stats;
   for (std::size_t c = 0; c + 1 < partition_.size(); ++c) {
-    const ThreadSlot& s = slots_[c];
-    if (s.max_ratio > stats_.max_overlap_fraction) {
-      stats_.max_overlap_fraction = s.max_ratio;
-      stats_.max_overlap_particle = s.max_id;
+    const ChunkSlot& s = slots_[c];
+    if (s.max_ratio > stats.max_overlap_fraction) {
+      stats.max_overlap_fraction = s.max_ratio;
+      stats.max_overlap_particle = s.max_id;
     }
-    stats_.pair_contacts += s.pairs;
-    stats_.wall_contacts += s.walls;
+    stats.pair_contacts += s.pairs;
+    stats.wall_contacts += s.walls;
   }
+  return stats;
+}
+
+std::size_t OpenMpForceEvaluator::MemoryBytes() const {
+  std::size_t b =
+      (partition_.capacity() + window_.capacity()) * 8 + slots_.capacity() * sizeof(ChunkSlot);
+  for (const auto& buf : buffers_) b += buf.capacity() * 8;
+  for (const auto& fb : batches_) b += fb.pairs.MemoryBytes() + fb.owner_end.capacity() * 4;
+  return b;
 }
 
 template <class M, class Drag, bool kPeriodic>
-void Simulation::ForcesOnChunk(int chunk, int t) {
-  Particles& p = particles_;
-  const double dt = options_.time_step;
-  const ContactSettings settings = options_.contact;
-  const FluidOptions fluid = options_.fluid;
-  const Vec3 g = options_.gravity;
+void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in) {
+  Particles& p = in.particles;
+  ContactList& pairs = in.contacts.pairs;
+  ContactList& wall_list = in.contacts.walls;
+  const Walls& walls = in.walls;
+  const MaterialTable& materials = in.materials;
+  const double dt = settings_.time_step;
+  const ContactSettings settings = settings_.contact;
+  const FluidOptions fluid = settings_.fluid;
+  const Vec3 g = settings_.gravity;
   const int hs = history_size_;
-  const PeriodicBox box = box_;
+  const PeriodicBox box = settings_.box;
   constexpr bool kRolling = M::RollingModel::kEnabled;
-  const std::size_t n_materials = materials_.size();
+  const std::size_t n_materials = materials.size();
   // One material for every particle (the usual case, uniform_ set at each build): the kernel
   // reads one parameter set.
   const PairParameters* params = uniform_ && p.size() > 0
-                                     ? &materials_.Pair(p.material[0], p.material[0])
-                                     : &materials_.Pair(0, 0);
+                                     ? &materials.Pair(p.material[0], p.material[0])
+                                     : &materials.Pair(0, 0);
   // The chunk adds into its buffer: F and T of particle q interleaved at 6 (q - lo), so that the
   // reaction on a partner touches one or two cache lines instead of six.
   double* const f6 = buffers_[chunk].data();
@@ -167,10 +204,10 @@ void Simulation::ForcesOnChunk(int chunk, int t) {
   // contacts, so the sums are bitwise those of the per-contact loop.
   auto flush = [&](std::size_t last) {
     if constexpr (kRolling)
-      EvaluatePairBatchScalar<M>(batch, view, params, uniform_, settings, dt, pairs_.history.data(),
+      EvaluatePairBatchScalar<M>(batch, view, params, uniform_, settings, dt, pairs.history.data(),
                                  hs);
     else
-      EvaluatePairBatch(options_.cohesion, uniform_, batch, view, params, settings, dt);
+      EvaluatePairBatch(settings_.cohesion, uniform_, batch, view, params, settings, dt);
     const std::size_t count = batch.size();
     const std::uint32_t* b_owner = batch.owner();
     // The tangential history back into the list, in a pass of its own: the force loop below then
@@ -181,7 +218,7 @@ void Simulation::ForcesOnChunk(int chunk, int t) {
       const double* __restrict h1 = batch.col(PairBatch::kH1);
       const double* __restrict h2 = batch.col(PairBatch::kH2);
       const std::uint32_t* __restrict entry = batch.entry();
-      double* __restrict hist = pairs_.history.data();
+      double* __restrict hist = pairs.history.data();
       for (std::size_t k = 0; k < count; ++k) {
         double* h = hist + static_cast<std::size_t>(entry[k]) * 3;
         h[0] = h0[k];
@@ -238,7 +275,7 @@ void Simulation::ForcesOnChunk(int chunk, int t) {
         my_max = ratio_max;
         my_id = p.id[i];
       }
-      const std::uint32_t w_begin = wall_list_.offset[i], w_end = wall_list_.offset[i + 1];
+      const std::uint32_t w_begin = wall_list.offset[i], w_end = wall_list.offset[i + 1];
       if (w_begin == w_end && !Drag::kEnabled && !fluid.buoyancy) {
         AddOwner(f6 + 6 * (i - lo), fi, ti);
         continue;
@@ -247,8 +284,8 @@ void Simulation::ForcesOnChunk(int chunk, int t) {
       const Vec3 vi{p.vx[i], p.vy[i], p.vz[i]};
       const double ri = p.radius[i], mi = p.mass[i];
       for (std::uint32_t e = w_begin; e < w_end; ++e) {
-        const Wall& wall = walls_[wall_list_.partner[e]];
-        double* h = wall_list_.History(e);
+        const Wall& wall = walls[wall_list.partner[e]];
+        double* h = wall_list.History(e);
         const WallProximity q = wall.Query(xi, ri);
         if (!q.near) {
           for (int c = 0; c < hs; ++c) h[c] = 0.0;
@@ -258,7 +295,7 @@ void Simulation::ForcesOnChunk(int chunk, int t) {
         geo.velocity_rel = vi;
         geo.omega_i = Vec3{p.wx[i], p.wy[i], p.wz[i]};
         const ContactResult res =
-            M::Evaluate(geo, materials_.Pair(p.material[i], wall.material()), settings, dt, h);
+            M::Evaluate(geo, materials.Pair(p.material[i], wall.material()), settings, dt, h);
         fi += res.force;
         ti += res.torque_i;
         const double ratio = geo.overlap / ri;
@@ -290,11 +327,11 @@ void Simulation::ForcesOnChunk(int chunk, int t) {
   const double* __restrict z = p.z.data();
   const double* __restrict rad = p.radius.data();
   const std::uint16_t* __restrict mat = p.material.data();
-  const std::uint32_t* __restrict partner = pairs_.partner.data();
-  double* __restrict hist = pairs_.history.data();
+  const std::uint32_t* __restrict partner = pairs.partner.data();
+  double* __restrict hist = pairs.history.data();
   std::size_t k = 0;  // filled slots of the batch
   for (std::size_t i = partition_[chunk]; i < partition_[chunk + 1]; ++i) {
-    const std::uint32_t e_begin = pairs_.offset[i], e_end = pairs_.offset[i + 1];
+    const std::uint32_t e_begin = pairs.offset[i], e_end = pairs.offset[i + 1];
     if (k + (e_end - e_begin) > batch.capacity() || i - first == batch.capacity()) {
       batch.Resize(k);
       flush(i);
@@ -341,7 +378,7 @@ void Simulation::ForcesOnChunk(int chunk, int t) {
   }
   batch.Resize(k);
   flush(partition_[chunk + 1]);
-  ThreadSlot& slot = slots_[chunk];
+  ChunkSlot& slot = slots_[chunk];
   slot.max_ratio = my_max;
   slot.max_id = my_id;
   slot.pairs = my_pairs;

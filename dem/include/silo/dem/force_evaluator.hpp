@@ -1,0 +1,97 @@
+// The seam between the DEM time loop (Simulation) and the code that computes contact forces: a
+// force evaluator turns the particle state and the contact lists into the force F [N] and torque
+// T [N m] on every particle, updating the contacts' tangential (and rolling) history.
+//
+// Contract. Configure() once at Simulation::Initialize() (it picks the composed contact model of
+// contact_model.hpp: Hertz + Tsuji, Mindlin + Coulomb, cohesion, rolling; and the drag and
+// periodic variants), Prepare() after every list build or checkpoint restore, then per step:
+// Compute(t) on each of threads() threads inside one OpenMP parallel region (or alone for one
+// thread; it ends with a barrier when there are several), Reduce() over disjoint particle ranges
+// after that barrier (it writes F and T), and Statistics() once after the region. The virtual
+// calls happen once per thread per step (Reduce once per 1024-particle block), never per contact.
+// For a given thread count an evaluator must form every sum from the same values in the same order
+// on every run: restarts and runs are bitwise reproducible (tests/dem, tests/hopper/restart_test).
+//
+// Implementations. OpenMpForceEvaluator (openmp_force_evaluator.hpp): the CPU backend, batched
+// pair kernel on OpenMP threads; it also serves the reference backend (ForceBackend::kBruteForce:
+// O(N^2) lists without skin, rebuilt every step, contact_list_builder.hpp) on one thread.
+//
+// Room for a CUDA backend (not written). It would implement the same five calls: Prepare() copies
+// (or maps) the lists to the device, Compute() launches the pair and wall kernels (one thread per
+// contact writing its force and torques into per-contact arrays, then one thread per particle
+// summing its contacts, as owner and as partner, in a fixed order: deterministic sums without
+// atomics), Reduce() copies F and T back. The data it needs is plain arrays only:
+// the Particles columns (x, y, z, vx.., wx.., radius, mass, material, id: structure of arrays
+// already), the compressed-row ContactList columns (offset, partner, history) of ContactState, the
+// MaterialTable's pair parameters as a dense n_materials^2 array, and the walls as one plain array
+// per wall type instead of the std::variant that Wall::Query visits per contact on the CPU (a
+// device cannot visit a variant; walls.hpp would export, e.g., planes, discs, cones and strips
+// each as their own struct-of-arrays). A device list build would count then fill (one pass
+// counting each owner's neighbours, an exclusive scan into offset, a second pass writing
+// partners), instead of the CPU's per-thread append and join (neighbor_list.cpp).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "silo/dem/contact_model.hpp"
+#include "silo/dem/contact_state.hpp"
+#include "silo/dem/kaskas_drag.hpp"
+#include "silo/dem/material.hpp"
+#include "silo/dem/particles.hpp"
+#include "silo/dem/periodic.hpp"
+#include "silo/dem/walls.hpp"
+
+namespace silo::dem {
+
+/// What stays fixed for a run: the force model and its parameters (from SimulationOptions).
+struct ForceSettings {
+  double time_step = 1e-6;  ///< dt [s] (the tangential spring's increment)
+  Vec3 gravity;             ///< g [m/s^2] (buoyancy is -rho_f V g)
+  CohesionChoice cohesion = CohesionChoice::kSjkr;
+  RollingChoice rolling = RollingChoice::kNone;
+  bool drag = false;  ///< Kaskas air drag, Eqs. (7)-(9)
+  FluidOptions fluid;
+  ContactSettings contact;
+  PeriodicBox box;  ///< minimum-image separations along its periodic axes
+  int threads = 1;  ///< OpenMP threads of Compute() (>= 1)
+};
+
+/// The state an evaluation reads, and the history it writes; the Simulation owns all of it.
+struct ForceInputs {
+  Particles& particles;  ///< reads positions, velocities, radii, masses, materials, ids
+  ContactState& contacts;  ///< reads the lists, writes their history
+  const Walls& walls;
+  const MaterialTable& materials;
+};
+
+/// Contact counts and the largest overlap of the last evaluation.
+struct ForceStatistics {
+  std::size_t pair_contacts = 0;           ///< touching pairs
+  std::size_t wall_contacts = 0;           ///< touching particle-wall contacts
+  double max_overlap_fraction = 0.0;       ///< largest overlap / smaller radius [-]
+  std::uint32_t max_overlap_particle = 0;  ///< its particle's id (meaningless when the max is 0)
+};
+
+class ForceEvaluator {
+ public:
+  virtual ~ForceEvaluator() = default;
+  /// Picks the contact model and the loop variant for `settings`.
+  virtual void Configure(const ForceSettings& settings) = 0;
+  /// Threads of Compute() (every thread of the region calls it).
+  virtual int threads() const = 0;
+  /// History doubles per contact entry of the picked model (ContactList::history_size).
+  virtual int history_size() const = 0;
+  /// After each list build or restore: work partition and buffers for the lists of `in`.
+  virtual void Prepare(const ForceInputs& in) = 0;
+  /// Thread t's share of the forces, into the evaluator's own buffers; ends with a barrier when
+  /// threads() > 1. Inside a parallel region of threads() threads, or alone for one.
+  virtual void Compute(int t, const ForceInputs& in) = 0;
+  /// F and T of particles [begin, end) from the buffers (after every Compute() is done).
+  virtual void Reduce(Particles& p, std::size_t begin, std::size_t end) = 0;
+  virtual ForceStatistics Statistics() const = 0;
+  /// Bytes held by buffers, partitions and batches.
+  virtual std::size_t MemoryBytes() const = 0;
+};
+
+}  // namespace silo::dem

@@ -1,0 +1,61 @@
+// The CPU force backend (force_evaluator.hpp): the batched pair kernel (pair_batch.hpp: Hertz +
+// Tsuji, cohesion, Mindlin + Coulomb: the paper's Eqs. (4)-(5), contact_model.hpp) and the wall,
+// drag and buoyancy forces on OpenMP threads. The owners of the half list are cut into one
+// contiguous chunk per thread, balanced by list length at each build (Prepare). A chunk gathers
+// the touching pairs of a run of its owners into its thread's PairBatch, evaluates them and adds
+// the results owner by owner, in list order, with the walls and body forces of each owner, into
+// its own buffer: F and T interleaved per particle, over only the indices its owners and their
+// partners reach (its window: about n / threads plus a slab of neighbours). Reduce() sums the
+// buffers in chunk order and zeroes them. For a given thread count every sum is formed from the
+// same values in the same order: a run is bitwise reproducible, and bitwise the plain
+// per-contact loop with one force array per thread summed in thread order.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "silo/dem/force_evaluator.hpp"
+#include "silo/dem/pair_batch.hpp"
+
+namespace silo::dem {
+
+class OpenMpForceEvaluator final : public ForceEvaluator {
+ public:
+  void Configure(const ForceSettings& settings) override;
+  int threads() const override { return settings_.threads; }
+  int history_size() const override { return history_size_; }
+  void Prepare(const ForceInputs& in) override;
+  void Compute(int t, const ForceInputs& in) override;
+  void Reduce(Particles& p, std::size_t begin, std::size_t end) override;
+  ForceStatistics Statistics() const override;
+  std::size_t MemoryBytes() const override;
+
+ private:
+  /// The chunk's owners (thread t's batch) into the chunk's buffer, which must be zero.
+  template <class Model, class Drag, bool kPeriodic>
+  void ForcesOnChunk(int chunk, int t, const ForceInputs& in);
+
+  ForceSettings settings_;
+  int history_size_ = 3;
+  void (OpenMpForceEvaluator::*forces_on_chunk_)(int, int, const ForceInputs&) = nullptr;
+  bool uniform_ = true;  // one material for every particle (set at each Prepare)
+  // Per chunk of owners: F and T interleaved (6 per particle) over its window of particles
+  // [window_[c], + size / 6), the owner ranges (partition_, c + 1 bounds), and statistics.
+  std::vector<std::vector<double>> buffers_;
+  std::vector<std::size_t> window_;
+  std::vector<std::size_t> partition_;
+  struct alignas(64) ChunkSlot {       // a cache line each, [c] per chunk
+    double max_ratio = 0.0;            // largest overlap / radius [-]
+    std::uint32_t max_id = 0;          // its particle's id
+    std::size_t pairs = 0, walls = 0;  // touching contacts
+  };
+  std::vector<ChunkSlot> slots_;
+  struct ForceBatch {  // per thread: touching pairs of a run of owners
+    PairBatch pairs;
+    std::vector<std::uint32_t> owner_end;  // batch end of each owner in the run
+  };
+  std::vector<ForceBatch> batches_;
+};
+
+}  // namespace silo::dem
