@@ -15,6 +15,7 @@ add_library(silo_dem
   src/insertion.cpp
   src/pair_batch.cpp
   src/openmp_force_evaluator.cpp
+  src/reference_force_evaluator.cpp
   src/simulation.cpp
   src/simulation_checkpoint.cpp
   src/simulation_diagnostics.cpp

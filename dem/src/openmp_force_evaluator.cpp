@@ -10,9 +10,6 @@
 namespace silo::dem {
 
 namespace {
-template <class Cohesion, class Rolling>
-using Model = ContactModel<Cohesion, Rolling>;
-
 // Owner i's own sum (its pairs, walls and body forces) into its slot of the thread's buffer.
 inline void AddOwner(double* f, const Vec3& force, const Vec3& torque) {
   f[0] += force.x;
@@ -26,41 +23,10 @@ inline void AddOwner(double* f, const Vec3& force, const Vec3& torque) {
 
 void OpenMpForceEvaluator::Configure(const ForceSettings& settings) {
   settings_ = settings;
-  const bool drag = settings_.drag;
-  const bool periodic = settings_.box.Any();
-  auto pick = [&]<class C, class R>() {
-    history_size_ = Model<C, R>::kHistorySize;
-    if (periodic)
-      forces_on_chunk_ = drag ? &OpenMpForceEvaluator::ForcesOnChunk<Model<C, R>, KaskasDrag, true>
-                              : &OpenMpForceEvaluator::ForcesOnChunk<Model<C, R>, NoDrag, true>;
-    else
-      forces_on_chunk_ = drag ? &OpenMpForceEvaluator::ForcesOnChunk<Model<C, R>, KaskasDrag, false>
-                              : &OpenMpForceEvaluator::ForcesOnChunk<Model<C, R>, NoDrag, false>;
-  };
-  auto pick_rolling = [&]<class C>() {
-    switch (settings_.rolling) {
-      case RollingChoice::kNone:
-        pick.template operator()<C, NoRolling>();
-        break;
-      case RollingChoice::kConstantTorque:
-        pick.template operator()<C, RollingConstantTorque>();
-        break;
-      case RollingChoice::kElasticPlastic:
-        pick.template operator()<C, RollingElasticPlastic>();
-        break;
-    }
-  };
-  switch (settings_.cohesion) {
-    case CohesionChoice::kNone:
-      pick_rolling.template operator()<NoCohesion>();
-      break;
-    case CohesionChoice::kSjkr:
-      pick_rolling.template operator()<CohesionSjkr>();
-      break;
-    case CohesionChoice::kSjkr2:
-      pick_rolling.template operator()<CohesionSjkr2>();
-      break;
-  }
+  VisitForceModel(settings_, [&]<class M, class Drag, bool kPeriodic>() {
+    history_size_ = M::kHistorySize;
+    forces_on_chunk_ = &OpenMpForceEvaluator::ForcesOnChunk<M, Drag, kPeriodic>;
+  });
 }
 
 void OpenMpForceEvaluator::Prepare(const ForceInputs& in) {

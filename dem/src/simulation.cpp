@@ -16,6 +16,7 @@
 #include "silo/core/validation.hpp"
 #include "silo/dem/integrator.hpp"
 #include "silo/dem/openmp_force_evaluator.hpp"
+#include "silo/dem/reference_force_evaluator.hpp"
 
 namespace silo::dem {
 
@@ -75,7 +76,10 @@ void Simulation::Initialize() {
                       options_.time_step);
 
   box_ = PeriodicBox(options_.periodic);
-  forces_ = std::make_unique<OpenMpForceEvaluator>();
+  if (brute)
+    forces_ = std::make_unique<ReferenceForceEvaluator>();
+  else
+    forces_ = std::make_unique<OpenMpForceEvaluator>();
   forces_->Configure({options_.time_step, options_.gravity, options_.cohesion, options_.rolling,
                       options_.drag, options_.fluid, options_.contact, box_,
                       brute ? 1 : options_.threads});

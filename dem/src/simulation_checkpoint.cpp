@@ -175,7 +175,8 @@ void Simulation::SaveState(CheckpointFile& f) const {
   scalars[kScalarSkin] = skin_;
   f.PutDoubles("dem.scalars", scalars);
   std::vector<double> xb;
-  for (const auto* a : {&contacts_.xb, &contacts_.yb, &contacts_.zb}) xb.insert(xb.end(), a->begin(), a->end());
+  for (const auto* a : {&contacts_.xb, &contacts_.yb, &contacts_.zb})
+    xb.insert(xb.end(), a->begin(), a->end());
   f.PutDoubles("dem.build_positions", xb);
   f.PutU32("dem.wall_flags", walls_.Flags());
   // Only a periodic run writes its box (a bounded run's checkpoint is unchanged), so a restore
@@ -310,7 +311,7 @@ void Simulation::RestoreState(const CheckpointFile& f) {
   skin_ = sc[kScalarSkin];
   contacts_.xb.assign(xb.begin(), xb.begin() + static_cast<std::ptrdiff_t>(n));
   contacts_.yb.assign(xb.begin() + static_cast<std::ptrdiff_t>(n),
-             xb.begin() + static_cast<std::ptrdiff_t>(2 * n));
+                      xb.begin() + static_cast<std::ptrdiff_t>(2 * n));
   contacts_.zb.assign(xb.begin() + static_cast<std::ptrdiff_t>(2 * n), xb.end());
   walls_.SetFlags(flags);
   contacts_.walls_revision = walls_.revision();  // the saved lists already match these walls

@@ -13,4 +13,5 @@ silo_add_test(dem
     wall_plane_strip_test.cpp
     checkpoint_validation_test.cpp
     pair_batch_test.cpp
+    force_evaluator_test.cpp
   LIBS silo::dem)

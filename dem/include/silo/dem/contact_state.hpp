@@ -16,10 +16,10 @@
 namespace silo::dem {
 
 struct ContactState {
-  ContactList pairs;                  ///< owner = the smaller id; partner = a particle index
-  ContactList walls;                  ///< partner = a wall index
-  std::vector<double> xb, yb, zb;     ///< positions at the last build [m]
-  std::size_t walls_revision = 0;     ///< Walls::revision() at the last build
+  ContactList pairs;               ///< owner = the smaller id; partner = a particle index
+  ContactList walls;               ///< partner = a wall index
+  std::vector<double> xb, yb, zb;  ///< positions at the last build [m]
+  std::size_t walls_revision = 0;  ///< Walls::revision() at the last build
 
   /// Empty lists with `history_size` doubles per entry.
   void Reset(int history_size) {

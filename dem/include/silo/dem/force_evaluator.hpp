@@ -13,8 +13,10 @@
 // on every run: restarts and runs are bitwise reproducible (tests/dem, tests/hopper/restart_test).
 //
 // Implementations. OpenMpForceEvaluator (openmp_force_evaluator.hpp): the CPU backend, batched
-// pair kernel on OpenMP threads; it also serves the reference backend (ForceBackend::kBruteForce:
-// O(N^2) lists without skin, rebuilt every step, contact_list_builder.hpp) on one thread.
+// pair kernel on OpenMP threads. ReferenceForceEvaluator (reference_force_evaluator.hpp): the
+// plain per-contact loop on one thread, with the O(N^2) lists without skin rebuilt every step
+// (contact_list_builder.hpp) the reference backend ForceBackend::kBruteForce, which the fast path
+// is tested against (OpenMM's reference platform plays this part).
 //
 // Room for a CUDA backend (not written). It would implement the same five calls: Prepare() copies
 // (or maps) the lists to the device, Compute() launches the pair and wall kernels (one thread per
@@ -59,7 +61,7 @@ struct ForceSettings {
 
 /// The state an evaluation reads, and the history it writes; the Simulation owns all of it.
 struct ForceInputs {
-  Particles& particles;  ///< reads positions, velocities, radii, masses, materials, ids
+  Particles& particles;    ///< reads positions, velocities, radii, masses, materials, ids
   ContactState& contacts;  ///< reads the lists, writes their history
   const Walls& walls;
   const MaterialTable& materials;
@@ -72,6 +74,50 @@ struct ForceStatistics {
   double max_overlap_fraction = 0.0;       ///< largest overlap / smaller radius [-]
   std::uint32_t max_overlap_particle = 0;  ///< its particle's id (meaningless when the max is 0)
 };
+
+/// Calls visit.template operator()<ContactModel<C, R>, Drag, kPeriodic>() for the cohesion,
+/// rolling, drag and periodic choices of `s`: an evaluator compiles its loop per combination and
+/// keeps a pointer to the one picked, so disabled features cost nothing.
+template <class Visitor>
+void VisitForceModel(const ForceSettings& s, Visitor&& visit) {
+  auto with_model = [&]<class M>() {
+    if (s.box.Any()) {
+      if (s.drag)
+        visit.template operator()<M, KaskasDrag, true>();
+      else
+        visit.template operator()<M, NoDrag, true>();
+    } else {
+      if (s.drag)
+        visit.template operator()<M, KaskasDrag, false>();
+      else
+        visit.template operator()<M, NoDrag, false>();
+    }
+  };
+  auto with_rolling = [&]<class C>() {
+    switch (s.rolling) {
+      case RollingChoice::kNone:
+        with_model.template operator()<ContactModel<C, NoRolling>>();
+        break;
+      case RollingChoice::kConstantTorque:
+        with_model.template operator()<ContactModel<C, RollingConstantTorque>>();
+        break;
+      case RollingChoice::kElasticPlastic:
+        with_model.template operator()<ContactModel<C, RollingElasticPlastic>>();
+        break;
+    }
+  };
+  switch (s.cohesion) {
+    case CohesionChoice::kNone:
+      with_rolling.template operator()<NoCohesion>();
+      break;
+    case CohesionChoice::kSjkr:
+      with_rolling.template operator()<CohesionSjkr>();
+      break;
+    case CohesionChoice::kSjkr2:
+      with_rolling.template operator()<CohesionSjkr2>();
+      break;
+  }
+}
 
 class ForceEvaluator {
  public:

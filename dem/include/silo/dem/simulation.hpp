@@ -14,15 +14,16 @@
 // (openmp_force_evaluator.hpp) cuts the owners into one chunk per thread balanced by list length,
 // each adding into its own buffer over the particle indices it reaches; the buffers are summed
 // in chunk order: results are bitwise reproducible for a given thread count. The reference backend
-// (ForceBackend::kBruteForce) rebuilds O(N^2) lists without skin every step on one thread.
+// (ForceBackend::kBruteForce) rebuilds O(N^2) lists without skin every step and evaluates them
+// with the plain per-contact loop on one thread (reference_force_evaluator.hpp).
 //
 // Structure. Simulation is the coordinator of the time loop (simulation.cpp: Initialize, Step,
 // removal). It owns the particle state (Particles), the contact state (ContactState: lists with
 // history, positions at the last build), and the parts that act on them: ContactListBuilder (list
 // builds and history transfer), a ForceEvaluator (force_evaluator.hpp: the seam for force
-// backends; today OpenMpForceEvaluator), StabilityWatchdog (the checks and the last good state).
-// Checkpoints (SaveState, RestoreState) live in simulation_checkpoint.cpp, energies and other
-// diagnostics in simulation_diagnostics.cpp.
+// backends: OpenMpForceEvaluator, ReferenceForceEvaluator), StabilityWatchdog (the checks and the
+// last good state). Checkpoints (SaveState, RestoreState) live in simulation_checkpoint.cpp,
+// energies and other diagnostics in simulation_diagnostics.cpp.
 //
 // Periodic boundaries (SimulationOptions::periodic, periodic.hpp): minimum-image pair geometry
 // wherever pairs are evaluated, a wrapping cell list, positions wrapped into the box at every list
