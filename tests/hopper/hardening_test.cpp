@@ -3,11 +3,13 @@
 // refused before they narrow or overflow, and a run's checkpoint or packing with a valid checksum
 // but wrong content is refused naming the section. Every refusal here comes before any DEM step.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <functional>
 #include <limits>
 #include <regex>
+#include <string>
 
 #include "silo/core/checkpoint_file.hpp"
 #include "silo/core/error.hpp"
@@ -175,7 +177,10 @@ class RunCheckpoint : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     scene_ = new HopperScene(Parse(kTiny));
-    dir_ = new std::string(testing::OutDir("corrupt_checkpoint"));
+    // A folder of this process's own: ctest runs each test of the suite as a process of its
+    // own, in parallel, and a shared folder let one process's run overwrite the other's.
+    dir_ = new std::string(
+        testing::OutDir("corrupt_checkpoint_" + std::to_string(static_cast<long>(::getpid()))));
     RunOptions o;
     o.out_dir = *dir_;
     o.progress = false;
@@ -184,6 +189,7 @@ class RunCheckpoint : public ::testing::Test {
     good_ = new CheckpointFile(CheckpointFile::Read(*dir_ + "/checkpoint.bin"));
   }
   static void TearDownTestSuite() {
+    std::filesystem::remove_all(std::filesystem::path(*dir_).parent_path());
     delete scene_;
     delete dir_;
     delete good_;

@@ -1,8 +1,8 @@
 // Particle-particle contacts evaluated in batches of structure-of-arrays columns, so that the
 // contact law runs as one vectorised loop (SSE2 / AVX2 / AVX-512 lanes) instead of one call per
-// contact. The force loop (simulation_forces.cpp) gathers the touching pairs of a run of owners
-// into a PairBatch, EvaluatePairBatch() computes every contact's force and torques, and the loop
-// then adds them to the particles in list order, exactly as the per-contact loop did.
+// contact. The force loop (openmp_force_evaluator.cpp) gathers the touching pairs of a run of
+// owners into a PairBatch, EvaluatePairBatch() computes every contact's force and torques, and the
+// loop then adds them to the particles in list order, exactly as the per-contact loop did.
 //
 // Contract: EvaluatePairBatch computes, lane by lane, the same IEEE operations in the same order
 // as MakePairContact + ContactModel<Cohesion, NoRolling>::Evaluate (contact_geometry.hpp,
