@@ -305,6 +305,7 @@ class HopperRunner {
     out.particles = particles_;
     const std::string stationary_reason = measurement_.Finish(out);
     out.steps = sim_.step();
+    out.packing_reused = packing_reused_;
     out.initial_mass = state_.initial_mass;
     out.remaining_mass = sim_.particles().TotalMass();
     out.wall_time_s = wall;

@@ -69,6 +69,10 @@ void Run(const DemRunOptions& o) {
   PrintFlowSummary(s);
   std::cout << fmt::format("  {} particles, {} steps, {:.1f} s wall, {:.3g} particle-steps/s\n",
                            s.particles, s.steps, s.wall_time_s, s.particle_steps_per_second);
+  if (s.packing_reused)
+    std::cout << "  the settled packing came from the cache (an identical fill ran before): its "
+                 "settling steps are counted in the steps, not in the wall time or the "
+                 "particle-steps\n";
   if (scene.geometry.IsSlot())
     std::cout << fmt::format("  mass flow per depth {:.4g} kg/(m s) (slot depth {:.4g} m)\n",
                              s.mass_flow_steady / scene.geometry.depth, scene.geometry.depth);

@@ -88,10 +88,13 @@ TEST(HopperRun, SettledPackingIsReusedByARunWithTheSameFill) {
   RunOptions first;
   first.out_dir = OutDir("packing");
   first.progress = false;
-  RunHopper(scene, first);
+  const RunSummary settled_here = RunHopper(scene, first);
   RunOptions second = first;
   second.out_dir = std::filesystem::path(first.out_dir).parent_path().string() + "/second";
-  RunHopper(scene, second);
+  const RunSummary reused = RunHopper(scene, second);
+  EXPECT_FALSE(settled_here.packing_reused);
+  EXPECT_TRUE(reused.packing_reused);  // what `silo dem run` prints in words
+  EXPECT_LT(reused.particle_steps, settled_here.particle_steps);  // no settling counted
   const auto a = nlohmann::json::parse(ReadFile(first.out_dir + "/summary.json"));
   const auto b = nlohmann::json::parse(ReadFile(second.out_dir + "/summary.json"));
   EXPECT_FALSE(a["packing_reused"].get<bool>());

@@ -51,8 +51,9 @@ struct RunSummary {
   double t76_measured = 0;      ///< time to 76 % of the steady outlet velocity [s]
   double stationary_start = 0, stationary_end = 0;  ///< [s]
   bool stationary_found = false;
-  std::size_t particles = 0;  ///< inserted
-  std::int64_t steps = 0;     ///< all phases
+  std::size_t particles = 0;    ///< inserted
+  std::int64_t steps = 0;       ///< all phases (a reused packing's settling steps included)
+  bool packing_reused = false;  ///< the settled packing came from the cache (not settled here)
   double wall_time_s = 0;
   double particle_steps = 0;             ///< sum over executed steps of the particles present [-]
   double particle_steps_per_second = 0;  ///< particle_steps / wall_time_s [1/s]
