@@ -134,7 +134,6 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
   Particles& p = in.particles;
   ContactList& pairs = in.contacts.pairs;
   ContactList& wall_list = in.contacts.walls;
-  const Walls& walls = in.walls;
   const MaterialTable& materials = in.materials;
   const double dt = settings_.time_step;
   const ContactSettings settings = settings_.contact;
@@ -248,31 +247,11 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
       }
       const Vec3 xi{p.x[i], p.y[i], p.z[i]};
       const Vec3 vi{p.vx[i], p.vy[i], p.vz[i]};
-      const double ri = p.radius[i], mi = p.mass[i];
-      for (std::uint32_t e = w_begin; e < w_end; ++e) {
-        const Wall& wall = walls[wall_list.partner[e]];
-        double* h = wall_list.History(e);
-        const WallProximity q = wall.Query(xi, ri);
-        if (!q.near) {
-          for (int c = 0; c < hs; ++c) h[c] = 0.0;
-          continue;
-        }
-        ContactGeometry geo = MakeWallContact(q.normal, q.distance, ri, mi);
-        geo.velocity_rel = vi;
-        geo.omega_i = Vec3{p.wx[i], p.wy[i], p.wz[i]};
-        const ContactResult res =
-            M::Evaluate(geo, materials.Pair(p.material[i], wall.material()), settings, dt, h);
-        fi += res.force;
-        ti += res.torque_i;
-        const double ratio = geo.overlap / ri;
-        if (ratio > my_max) {
-          my_max = ratio;
-          my_id = p.id[i];
-        }
-        ++my_walls;
-      }
-      if constexpr (Drag::kEnabled) fi += Drag::Force(vi, 2.0 * ri, fluid);
-      if (fluid.buoyancy) fi += (-fluid.density * 4.0 / 3.0 * kPi * ri * ri * ri) * g;
+      const Vec3 wi{p.wx[i], p.wy[i], p.wz[i]};
+      const double ri = p.radius[i];
+      my_walls += AddWallContacts<M>(in, i, xi, vi, wi, ri, p.mass[i], settings, dt, fi, ti,
+                                     &my_max, &my_id);
+      AddBodyForces<Drag>(vi, ri, fluid, g, fi);
       AddOwner(f6 + 6 * (i - lo), fi, ti);
     }
     batch.Clear();

@@ -22,7 +22,6 @@ template <class M, class Drag, bool kPeriodic>
 void ReferenceForceEvaluator::Forces(const ForceInputs& in) {
   Particles& p = in.particles;
   ContactList& pairs = in.contacts.pairs;
-  ContactList& wall_list = in.contacts.walls;
   const std::size_t n = p.size();
   const double dt = settings_.time_step;
   const ContactSettings& settings = settings_.contact;
@@ -67,30 +66,10 @@ void ReferenceForceEvaluator::Forces(const ForceInputs& in) {
       }
       ++stats.pair_contacts;
     }
-    for (std::uint32_t e = wall_list.offset[i]; e < wall_list.offset[i + 1]; ++e) {
-      const Wall& wall = in.walls[wall_list.partner[e]];
-      double* h = wall_list.History(e);
-      const WallProximity q = wall.Query(xi, ri);
-      if (!q.near) {
-        for (int k = 0; k < hs; ++k) h[k] = 0.0;
-        continue;
-      }
-      ContactGeometry geo = MakeWallContact(q.normal, q.distance, ri, mi);
-      geo.velocity_rel = vi;
-      geo.omega_i = wi;
-      const ContactResult res =
-          M::Evaluate(geo, in.materials.Pair(p.material[i], wall.material()), settings, dt, h);
-      fi += res.force;
-      ti += res.torque_i;
-      const double ratio = geo.overlap / ri;
-      if (ratio > stats.max_overlap_fraction) {
-        stats.max_overlap_fraction = ratio;
-        stats.max_overlap_particle = p.id[i];
-      }
-      ++stats.wall_contacts;
-    }
-    if constexpr (Drag::kEnabled) fi += Drag::Force(vi, 2.0 * ri, fluid);
-    if (fluid.buoyancy) fi += (-fluid.density * 4.0 / 3.0 * kPi * ri * ri * ri) * g;
+    stats.wall_contacts +=
+        AddWallContacts<M>(in, i, xi, vi, wi, ri, mi, settings, dt, fi, ti,
+                           &stats.max_overlap_fraction, &stats.max_overlap_particle);
+    AddBodyForces<Drag>(vi, ri, fluid, g, fi);
     p.fx[i] += fi.x;
     p.fy[i] += fi.y;
     p.fz[i] += fi.z;

@@ -36,6 +36,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "silo/core/constants.hpp"
+#include "silo/dem/contact_geometry.hpp"
 #include "silo/dem/contact_model.hpp"
 #include "silo/dem/contact_state.hpp"
 #include "silo/dem/kaskas_drag.hpp"
@@ -117,6 +119,53 @@ void VisitForceModel(const ForceSettings& s, Visitor&& visit) {
       with_rolling.template operator()<CohesionSjkr2>();
       break;
   }
+}
+
+/// Particle i's walls (its entries of the wall list) with model M, shared by every CPU backend so
+/// that they treat walls alike: each touching wall's force and torque are added to fi and ti,
+/// its overlap / R_i raises *max_ratio (then *max_id = i's id), and it is counted; a wall no
+/// longer touching loses its history. xi, vi, wi, ri, mi: i's position [m], velocity [m/s],
+/// angular velocity [1/s], radius [m] and mass [kg]. Returns the touching walls.
+template <class M>
+inline std::size_t AddWallContacts(const ForceInputs& in, std::size_t i, const Vec3& xi,
+                                   const Vec3& vi, const Vec3& wi, double ri, double mi,
+                                   const ContactSettings& settings, double dt, Vec3& fi, Vec3& ti,
+                                   double* max_ratio, std::uint32_t* max_id) {
+  const Particles& p = in.particles;
+  ContactList& wall_list = in.contacts.walls;
+  std::size_t touching = 0;
+  for (std::uint32_t e = wall_list.offset[i]; e < wall_list.offset[i + 1]; ++e) {
+    const Wall& wall = in.walls[wall_list.partner[e]];
+    double* h = wall_list.History(e);
+    const WallProximity q = wall.Query(xi, ri);
+    if (!q.near) {
+      for (int c = 0; c < wall_list.history_size; ++c) h[c] = 0.0;
+      continue;
+    }
+    ContactGeometry geo = MakeWallContact(q.normal, q.distance, ri, mi);
+    geo.velocity_rel = vi;
+    geo.omega_i = wi;
+    const ContactResult res =
+        M::Evaluate(geo, in.materials.Pair(p.material[i], wall.material()), settings, dt, h);
+    fi += res.force;
+    ti += res.torque_i;
+    const double ratio = geo.overlap / ri;
+    if (ratio > *max_ratio) {
+      *max_ratio = ratio;
+      *max_id = p.id[i];
+    }
+    ++touching;
+  }
+  return touching;
+}
+
+/// Adds the body forces of a particle of velocity vi [m/s] and radius ri [m] other than gravity:
+/// air drag (Drag, Kaskas Eqs. (7)-(9)) and buoyancy -rho_f V g [N].
+template <class Drag>
+inline void AddBodyForces(const Vec3& vi, double ri, const FluidOptions& fluid, const Vec3& g,
+                          Vec3& fi) {
+  if constexpr (Drag::kEnabled) fi += Drag::Force(vi, 2.0 * ri, fluid);
+  if (fluid.buoyancy) fi += (-fluid.density * 4.0 / 3.0 * kPi * ri * ri * ri) * g;
 }
 
 class ForceEvaluator {
