@@ -88,6 +88,7 @@ std::unique_ptr<Simulation> MakeBenchmarkScene(const BenchmarkOptions& o) {
   SimulationOptions so;
   so.time_step = o.time_step;
   so.threads = o.threads;
+  so.prefetch = o.prefetch;
   so.skin = 0.25 * d;
   so.cohesion = CohesionChoice::kSjkr;
   so.max_expected_speed = 2.0;
@@ -170,6 +171,7 @@ BenchmarkResult RunBenchmark(const BenchmarkOptions& o) {
       static_cast<double>(sim->statistics().pair_contacts + sim->statistics().wall_contacts) /
       static_cast<double>(std::max<std::size_t>(1, r.particles));
   r.rebuilds = sim->statistics().rebuilds;
+  r.prefetching = sim->statistics().prefetching;
   r.time_step = sim->time_step_report();
   const Particles& p = sim->particles();
   for (std::size_t i = 0; i < p.size(); ++i)

@@ -72,6 +72,9 @@ void OpenMpForceEvaluator::Prepare(const ForceInputs& in) {
   const Particles& p = in.particles;
   uniform_ = std::all_of(p.material.begin(), p.material.end(),
                          [&](std::uint16_t m) { return m == p.material[0]; });
+  prefetch_ = settings_.prefetch == PrefetchPolicy::kAlways ||
+              (settings_.prefetch == PrefetchPolicy::kAuto &&
+               WorkingSet(n, pairs.entries(), history_size_) > kPrefetchWorkingSetBytes);
 }
 
 void OpenMpForceEvaluator::Compute(int t, const ForceInputs& in) {
@@ -109,6 +112,7 @@ void OpenMpForceEvaluator::Reduce(Particles& p, std::size_t begin, std::size_t e
 
 ForceStatistics OpenMpForceEvaluator::Statistics() const {
   ForceStatistics stats;
+  stats.prefetching = prefetch_;
   for (std::size_t c = 0; c + 1 < partition_.size(); ++c) {
     const ChunkSlot& s = slots_[c];
     if (s.max_ratio > stats.max_overlap_fraction) {
@@ -274,6 +278,18 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
   const std::uint16_t* __restrict mat = p.material.data();
   const std::uint32_t* __restrict partner = pairs.partner.data();
   double* __restrict hist = pairs.history.data();
+  // Software prefetching (prefetch_, decided in Prepare). At 200,000 particles a step streams
+  // ~80 MB, and the partners' columns, read at scattered indices about one cell plane apart, miss
+  // the caches on their first touch each step. Touching the lines of the partner kAhead entries
+  // ahead (its 11 columns; ~1 us at this loop's pace, a memory latency or more) and the force
+  // line of the partner the sums below will write hides those misses. The results are bitwise
+  // unchanged: a prefetch only moves data.
+  constexpr std::uint32_t kAhead = 48;
+  const bool prefetch = prefetch_;
+  const std::uint32_t n_entries = static_cast<std::uint32_t>(pairs.entries());
+  const double* const ahead[] = {
+      x,           y,           z,           rad,         p.vx.data(),  p.vy.data(),
+      p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), p.mass.data()};
   std::size_t k = 0;  // filled slots of the batch
   for (std::size_t i = partition_[chunk]; i < partition_[chunk + 1]; ++i) {
     const std::uint32_t e_begin = pairs.offset[i], e_end = pairs.offset[i + 1];
@@ -295,6 +311,13 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
     std::uint32_t* b_pair = batch.pair();
     for (std::uint32_t e = e_begin; e < e_end; ++e) {
       const std::uint32_t j = partner[e];
+      if (prefetch) {
+        if (e + kAhead < n_entries) {
+          const std::uint32_t ja = partner[e + kAhead];
+          for (const double* column : ahead) __builtin_prefetch(column + ja);
+        }
+        __builtin_prefetch(f6 + 6 * (j - lo), 1);
+      }
       Vec3 d{xi - x[j], yi - y[j], zi - z[j]};
       if constexpr (kPeriodic) d = box.Image(d);
       const double r2 = Dot(d, d);

@@ -82,7 +82,7 @@ void Simulation::Initialize() {
     forces_ = std::make_unique<OpenMpForceEvaluator>();
   forces_->Configure({options_.time_step, options_.gravity, options_.cohesion, options_.rolling,
                       options_.drag, options_.fluid, options_.contact, box_,
-                      brute ? 1 : options_.threads});
+                      brute ? 1 : options_.threads, options_.prefetch});
   history_size_ = forces_->history_size();
   lists_.Configure(brute, options_.threads, history_size_, box_);
   lists_.CheckPeriodicBox(r_max, skin_);
@@ -136,6 +136,7 @@ void Simulation::FinishForces() {
   stats_.pair_contacts = f.pair_contacts;
   stats_.wall_contacts = f.wall_contacts;
   stats_.max_overlap_fraction = f.max_overlap_fraction;
+  stats_.prefetching = f.prefetching;
   if (f.max_overlap_fraction > 0.0) stats_.max_overlap_particle = f.max_overlap_particle;
 }
 

@@ -77,11 +77,15 @@ void RunContactCurve(CurveFlags f) {
 struct BenchFlags {
   dem::BenchmarkOptions options;
   std::string scene = "packing";
+  std::string prefetch = "auto";
   std::string liggghts_data;
   bool json = false;
 };
 
 void RunBench(BenchFlags f) {
+  f.options.prefetch = f.prefetch == "on"    ? dem::PrefetchPolicy::kAlways
+                       : f.prefetch == "off" ? dem::PrefetchPolicy::kNever
+                                             : dem::PrefetchPolicy::kAuto;
   f.options.scene = f.scene == "hopper" ? dem::BenchmarkOptions::Scene::kHopper
                                         : dem::BenchmarkOptions::Scene::kPacking;
   std::string error;
@@ -113,6 +117,7 @@ void RunBench(BenchFlags f) {
             {"bytes_per_particle", r.bytes_per_particle},
             {"contacts_per_particle", r.contacts_per_particle},
             {"rebuilds", r.rebuilds},
+            {"prefetch", r.prefetching},
             {"translational_energy", r.translational_energy},
             {"rayleigh_time", r.time_step.rayleigh_time},
             {"hertz_time", r.time_step.hertz_time},
@@ -126,9 +131,9 @@ void RunBench(BenchFlags f) {
                            f.scene, r.particles, r.threads, r.steps);
   std::cout << fmt::format(
       "  {:.4g} particle-steps/s ({:.3g} s), {:.0f} bytes/particle, "
-      "{:.2f} contacts/particle, {} list builds\n",
+      "{:.2f} contacts/particle, {} list builds, prefetch {}\n",
       r.particle_steps_per_second, r.wall_seconds, r.bytes_per_particle, r.contacts_per_particle,
-      r.rebuilds);
+      r.rebuilds, r.prefetching ? "on" : "off");
   std::cout << fmt::format(
       "  dt = {:.3g} s = {:.1f} % of min(Rayleigh {:.3g} s, Hertz {:.3g} s); "
       "k_n at impact {:.3g} N/m\n",
@@ -187,6 +192,10 @@ void RegisterDemCommand(CLI::App& app) {
   b->add_option("--warmup", bench->options.warmup_steps, "untimed steps first (default 20)");
   b->add_option("--scene", bench->scene, "packing or hopper")
       ->check(CLI::IsMember({"packing", "hopper"}));
+  b->add_option("--prefetch", bench->prefetch,
+                "software prefetching in the pair loop: auto (on when the loop's arrays exceed "
+                "32 MiB), on or off; results are bitwise the same (default auto)")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
   b->add_option("--time-step", bench->options.time_step, "time step [s] (default 2e-6)");
   b->add_option("--cohesion", bench->options.cohesion,
                 "cohesion energy density k [J/m^3] (default 1e5)");

@@ -35,6 +35,16 @@ add_test(NAME cli.calibrate_missing_column COMMAND sh -c
 set_tests_properties(cli.calibrate_missing_column PROPERTIES PASS_REGULAR_EXPRESSION
   "no such column; the file has: t, v_outlet")
 
+# silo dem bench --prefetch: the JSON says whether the pair loop prefetched, and prefetching
+# changes no bit of the result (the same energy with on and off, 17 digits).
+if(TARGET silo::dem)
+  add_test(NAME cli.dem_bench_prefetch COMMAND sh -c
+    "a=$(${SILO} dem bench --particles 600 --steps 20 --prefetch on --json) && b=$(${SILO} dem bench --particles 600 --steps 20 --prefetch off --json) && echo \"$a\" | grep -q '\"prefetch\": true' && echo \"$b\" | grep -q '\"prefetch\": false' && ea=$(echo \"$a\" | grep translational_energy) && eb=$(echo \"$b\" | grep translational_energy) && test \"$ea\" = \"$eb\" && echo \"same $ea\"")
+  set_tests_properties(cli.dem_bench_prefetch PROPERTIES PASS_REGULAR_EXPRESSION "same .*translational_energy")
+  add_test(NAME cli.dem_bench_bad_prefetch COMMAND sh -c "${SILO} dem bench --prefetch maybe 2>&1; true")
+  set_tests_properties(cli.dem_bench_bad_prefetch PROPERTIES PASS_REGULAR_EXPRESSION "--prefetch.*maybe")
+endif()
+
 get_property(cli_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${cli_tests} PROPERTIES LABELS cli)
 

@@ -122,6 +122,49 @@ TEST_P(ForceEvaluatorTest, OpenMpBackendMatchesTheReferenceLoop) {
   }
 }
 
+// Software prefetching (PrefetchPolicy) only moves data: forces, torques, history and statistics
+// are bitwise those without it, on one and two threads. kAuto leaves it off for a system whose
+// pair loop fits a last-level cache.
+TEST(OpenMpForceEvaluator, PrefetchingChangesNoBit) {
+  for (int threads : {1, 2}) {
+    ForceSettings settings;
+    settings.time_step = 1e-6;
+    settings.gravity = {0, 0, -9.81};
+    settings.threads = threads;
+    settings.prefetch = PrefetchPolicy::kNever;
+    OpenMpForceEvaluator plain;
+    plain.Configure(settings);
+    Scene ref = MakeScene(plain.history_size());
+    const ForceStatistics rs = Evaluate(plain, ref);
+    EXPECT_FALSE(rs.prefetching);
+    for (PrefetchPolicy policy : {PrefetchPolicy::kAlways, PrefetchPolicy::kAuto}) {
+      settings.prefetch = policy;
+      OpenMpForceEvaluator fast;
+      fast.Configure(settings);
+      Scene s = MakeScene(fast.history_size());
+      const ForceStatistics fs = Evaluate(fast, s);
+      EXPECT_EQ(fs.prefetching, policy == PrefetchPolicy::kAlways);
+      EXPECT_EQ(fs.pair_contacts, rs.pair_contacts);
+      EXPECT_EQ(fs.max_overlap_fraction, rs.max_overlap_fraction);
+      EXPECT_EQ(s.contacts.pairs.history, ref.contacts.pairs.history);
+      EXPECT_EQ(s.particles.fx, ref.particles.fx);
+      EXPECT_EQ(s.particles.fy, ref.particles.fy);
+      EXPECT_EQ(s.particles.fz, ref.particles.fz);
+      EXPECT_EQ(s.particles.tx, ref.particles.tx);
+      EXPECT_EQ(s.particles.ty, ref.particles.ty);
+      EXPECT_EQ(s.particles.tz, ref.particles.tz);
+    }
+  }
+}
+
+// The kAuto rule on the bench packing's sizes (about 8 list entries per particle): 20,000
+// particles stay below the 32 MiB cut (they gain nothing from prefetching), 200,000 are above.
+TEST(OpenMpForceEvaluator, AutoPrefetchCut) {
+  const std::size_t cut = OpenMpForceEvaluator::kPrefetchWorkingSetBytes;
+  EXPECT_LT(OpenMpForceEvaluator::WorkingSet(20000, 160000, 3), cut);
+  EXPECT_GT(OpenMpForceEvaluator::WorkingSet(200000, 1600000, 3), cut);
+}
+
 INSTANTIATE_TEST_SUITE_P(Rolling, ForceEvaluatorTest,
                          ::testing::Values(RollingChoice::kNone, RollingChoice::kElasticPlastic));
 

@@ -20,13 +20,14 @@ namespace silo::dem {
 struct BenchmarkOptions {
   enum class Scene { kPacking, kHopper };
   Scene scene = Scene::kPacking;
-  std::size_t particles = 20000;   ///< N (>= 10)
-  int threads = 1;                 ///< OpenMP threads (>= 1)
-  std::int64_t steps = 200;        ///< timed steps (>= 1)
-  std::int64_t warmup_steps = 20;  ///< untimed steps first (>= 0)
-  double diameter = 1.0e-3;        ///< d [m] (> 0)
-  double time_step = 2.0e-6;       ///< dt [s] (> 0)
-  double cohesion = 1.0e5;         ///< k [J/m^3] (>= 0)
+  std::size_t particles = 20000;                    ///< N (>= 10)
+  int threads = 1;                                  ///< OpenMP threads (>= 1)
+  std::int64_t steps = 200;                         ///< timed steps (>= 1)
+  std::int64_t warmup_steps = 20;                   ///< untimed steps first (>= 0)
+  double diameter = 1.0e-3;                         ///< d [m] (> 0)
+  double time_step = 2.0e-6;                        ///< dt [s] (> 0)
+  double cohesion = 1.0e5;                          ///< k [J/m^3] (>= 0)
+  PrefetchPolicy prefetch = PrefetchPolicy::kAuto;  ///< SimulationOptions::prefetch
   bool IsValid(std::string* error) const;
 };
 
@@ -41,6 +42,7 @@ struct BenchmarkResult {
   std::int64_t rebuilds = 0;
   TimeStepReport time_step;           ///< bounds and derived stiffness of the scene
   double translational_energy = 0.0;  ///< sum m v^2/2 at the end [J] (LIGGGHTS' thermo KinEng)
+  bool prefetching = false;           ///< the pair loop prefetched (at the last step)
 };
 
 /// Builds the scene (initialised, not yet stepped).

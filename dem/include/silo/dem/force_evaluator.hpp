@@ -48,6 +48,11 @@
 
 namespace silo::dem {
 
+/// Software prefetching of the partners' data in the CPU backend's pair loop
+/// (openmp_force_evaluator.cpp): kAuto turns it on when the arrays that loop reads per step
+/// exceed a last-level cache (OpenMpForceEvaluator::kPrefetchWorkingSetBytes).
+enum class PrefetchPolicy : std::uint8_t { kAuto, kAlways, kNever };
+
 /// What stays fixed for a run: the force model and its parameters (from SimulationOptions).
 struct ForceSettings {
   double time_step = 1e-6;  ///< dt [s] (the tangential spring's increment)
@@ -59,6 +64,7 @@ struct ForceSettings {
   ContactSettings contact;
   PeriodicBox box;  ///< minimum-image separations along its periodic axes
   int threads = 1;  ///< OpenMP threads of Compute() (>= 1)
+  PrefetchPolicy prefetch = PrefetchPolicy::kAuto;
 };
 
 /// The state an evaluation reads, and the history it writes; the Simulation owns all of it.
@@ -75,6 +81,7 @@ struct ForceStatistics {
   std::size_t wall_contacts = 0;           ///< touching particle-wall contacts
   double max_overlap_fraction = 0.0;       ///< largest overlap / smaller radius [-]
   std::uint32_t max_overlap_particle = 0;  ///< its particle's id (meaningless when the max is 0)
+  bool prefetching = false;                ///< software prefetching was on (PrefetchPolicy)
 };
 
 /// Calls visit.template operator()<ContactModel<C, R>, Drag, kPeriodic>() for the cohesion,

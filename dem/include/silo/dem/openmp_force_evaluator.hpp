@@ -22,6 +22,19 @@ namespace silo::dem {
 
 class OpenMpForceEvaluator final : public ForceEvaluator {
  public:
+  /// PrefetchPolicy::kAuto prefetches when the bytes the pair loop reads per step (WorkingSet)
+  /// exceed this: 32 MiB, the last-level cache of one EPYC core complex (and more than most
+  /// desktop L3s). Measured on this machine (docs/dem.md, "Software prefetching"): 200,000
+  /// particles (~80 MB) gain 10-14 %, 20,000 (~7 MB, cache-resident) lose ~6 % to the extra
+  /// instructions.
+  static constexpr std::size_t kPrefetchWorkingSetBytes = std::size_t{32} << 20;
+  /// Bytes the pair loop touches per step: per particle the 11 columns it reads at a partner
+  /// (x, y, z, radius, v, omega, mass) and its 6 force and torque sums; per list entry the
+  /// partner index and the history.
+  static std::size_t WorkingSet(std::size_t particles, std::size_t entries, int history_size) {
+    return particles * 17 * 8 + entries * (4 + 8 * static_cast<std::size_t>(history_size));
+  }
+
   void Configure(const ForceSettings& settings) override;
   int threads() const override { return settings_.threads; }
   int history_size() const override { return history_size_; }
@@ -39,7 +52,8 @@ class OpenMpForceEvaluator final : public ForceEvaluator {
   ForceSettings settings_;
   int history_size_ = 3;
   void (OpenMpForceEvaluator::*forces_on_chunk_)(int, int, const ForceInputs&) = nullptr;
-  bool uniform_ = true;  // one material for every particle (set at each Prepare)
+  bool uniform_ = true;    // one material for every particle (set at each Prepare)
+  bool prefetch_ = false;  // software prefetching on (PrefetchPolicy, decided at each Prepare)
   // Per chunk of owners: F and T interleaved (6 per particle) over its window of particles
   // [window_[c], + size / 6), the owner ranges (partition_, c + 1 bounds), and statistics.
   std::vector<std::vector<double>> buffers_;

@@ -77,6 +77,9 @@ struct SimulationOptions {
   FluidOptions fluid;
   ContactSettings contact;
   ForceBackend backend = ForceBackend::kVerletList;
+  /// Software prefetching in the CPU pair loop: a speed setting only, results are bitwise the
+  /// same either way (force_evaluator.hpp).
+  PrefetchPolicy prefetch = PrefetchPolicy::kAuto;
   bool allow_initial_overlap = false;
   double max_expected_speed = 1.0;  ///< v_max for the Hertz time bound [m/s] (> 0)
   bool force_time_step = false;     ///< accept a step above 100 % of the bound
@@ -97,6 +100,7 @@ struct SimulationStatistics {
   std::size_t wall_contacts = 0;           ///< touching particle-wall contacts
   double max_overlap_fraction = 0.0;       ///< largest overlap / smaller radius [-]
   std::uint32_t max_overlap_particle = 0;  ///< id of the particle with that overlap
+  bool prefetching = false;  ///< the last force evaluation prefetched (PrefetchPolicy)
 };
 
 class Simulation {
