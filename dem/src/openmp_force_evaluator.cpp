@@ -172,6 +172,35 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
   // [first, last) in list order: the same additions in the same order as one loop over
   // contacts, so the sums are bitwise those of the per-contact loop.
   auto flush = [&](std::size_t last) {
+    if constexpr (!kRolling) {
+      // The touching contacts' tangential history into the batch, and the entries between them
+      // (open contacts) lose theirs: walked in list order, so a gap's zeroing is a short loop
+      // per contact instead of a branch per entry.
+      const std::uint32_t* __restrict entry = batch.entry();
+      double* __restrict c0 = batch.col(PairBatch::kH0);
+      double* __restrict c1 = batch.col(PairBatch::kH1);
+      double* __restrict c2 = batch.col(PairBatch::kH2);
+      double* __restrict hist = pairs.history.data();
+      std::size_t gap = pairs.offset[first];  // first entry not yet seen
+      for (std::size_t q = 0; q < batch.size(); ++q) {
+        const std::size_t e = entry[q];
+        for (; gap < e; ++gap) {
+          hist[3 * gap] = 0.0;
+          hist[3 * gap + 1] = 0.0;
+          hist[3 * gap + 2] = 0.0;
+        }
+        gap = e + 1;
+        const double* h = hist + e * 3;
+        c0[q] = h[0];
+        c1[q] = h[1];
+        c2[q] = h[2];
+      }
+      for (const std::size_t end = pairs.offset[last]; gap < end; ++gap) {
+        hist[3 * gap] = 0.0;
+        hist[3 * gap + 1] = 0.0;
+        hist[3 * gap + 2] = 0.0;
+      }
+    }
     if constexpr (kRolling)
       EvaluatePairBatchScalar<M>(batch, view, params, uniform_, settings, dt, pairs.history.data(),
                                  hs);
@@ -322,25 +351,25 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
       if constexpr (kPeriodic) d = box.Image(d);
       const double r2 = Dot(d, d);
       const double rsum = ri + rad[j];
-      double* h = hist + static_cast<std::size_t>(e) * hs;
-      if (r2 >= rsum * rsum) {
-        for (int c = 0; c < hs; ++c) h[c] = 0.0;  // contact open: history reset
-        continue;
-      }
+      // Branch-free: every entry is written to slot k, and only a touching one advances k.
+      // Whether a listed pair touches is unpredictable in a flowing hopper (about 40 % of the
+      // entries within the skin do), and a branch on it, mispredicted, made this loop 44 % of the
+      // hopper's time (perf, 20,000 particles). The history is read, and an open contact's
+      // reset, in flush().
+      const bool touching = r2 < rsum * rsum;
       col[PairBatch::kDx][k] = d.x;
       col[PairBatch::kDy][k] = d.y;
       col[PairBatch::kDz][k] = d.z;
       col[PairBatch::kR2][k] = r2;
-      if constexpr (!kRolling) {
-        col[PairBatch::kH0][k] = h[0];
-        col[PairBatch::kH1][k] = h[1];
-        col[PairBatch::kH2][k] = h[2];
-      }
       b_owner[k] = static_cast<std::uint32_t>(i);
       b_entry[k] = e;
       b_partner[k] = j;
       b_pair[k] = static_cast<std::uint32_t>(pair_row + mat[j]);
-      ++k;
+      if constexpr (kRolling) {  // the scalar kernel keeps its history in the list
+        if (!touching)
+          for (int c = 0; c < hs; ++c) hist[static_cast<std::size_t>(e) * hs + c] = 0.0;
+      }
+      k += touching;
     }
     owner_end[i - first] = static_cast<std::uint32_t>(k);
   }
