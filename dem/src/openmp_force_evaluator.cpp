@@ -338,6 +338,16 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
     std::uint32_t* b_owner = batch.owner();
     std::uint32_t* b_partner = batch.partner();
     std::uint32_t* b_pair = batch.pair();
+    // The owner's history lines, which flush() reads about one batch later: the history (24 B
+    // per entry) outgrows L2 already at 20,000 particles, and touched only at the touching
+    // entries it is a stream with gaps that the hardware prefetcher follows poorly (packing,
+    // 20,000: +4 %, 200,000: +5 %, hopper +1 %; paired runs, docs/dem.md).
+    if constexpr (!kRolling) {
+      const double* h_end = hist + std::size_t{3} * e_end;
+      for (const double* h = hist + std::size_t{3} * e_begin; h < h_end; h += 8)
+        __builtin_prefetch(h, 1);
+      if (e_end > e_begin) __builtin_prefetch(h_end - 1, 1);
+    }
     for (std::uint32_t e = e_begin; e < e_end; ++e) {
       const std::uint32_t j = partner[e];
       if (prefetch) {
