@@ -23,6 +23,7 @@ inline void AddOwner(double* f, const Vec3& force, const Vec3& torque) {
 
 void OpenMpForceEvaluator::Configure(const ForceSettings& settings) {
   settings_ = settings;
+  lanes_ = PairBatchLanes();
   VisitForceModel(settings_, [&]<class M, class Drag, bool kPeriodic>() {
     history_size_ = M::kHistorySize;
     forces_on_chunk_ = &OpenMpForceEvaluator::ForcesOnChunk<M, Drag, kPeriodic>;
@@ -204,8 +205,15 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
     if constexpr (kRolling)
       EvaluatePairBatchScalar<M>(batch, view, params, uniform_, settings, dt, pairs.history.data(),
                                  hs);
-    else
+    else {
+      // Padded to the kernel's vector width with copies of the last contact (scratch lanes):
+      // the AVX-512 loop then needs no scalar epilogue, which took ~4 % of the kernel for the
+      // 0-7 contacts left of each batch (packing, 20,000: +5 %, paired runs; docs/dem.md).
+      const std::size_t count = batch.size();
+      batch.Resize(batch.PadTo(lanes_));
       EvaluatePairBatch(settings_.cohesion, uniform_, batch, view, params, settings, dt);
+      batch.Resize(count);
+    }
     const std::size_t count = batch.size();
     const std::uint32_t* b_owner = batch.owner();
     // The tangential history back into the list, in a pass of its own: the force loop below then

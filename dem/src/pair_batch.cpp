@@ -25,6 +25,19 @@ void Dispatch(bool uniform, PairBatch& b, const PairBatchParticles& q, const Pai
 }
 }  // namespace
 
+std::size_t PairBatchLanes() {
+#if defined(SILO_DEM_DISPATCH) && defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  // The loader's choice for target_clones("arch=x86-64-v4", ...): AVX-512 F, BW, CD, DQ, VL.
+  __builtin_cpu_init();
+  const bool v4 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                  __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512dq") &&
+                  __builtin_cpu_supports("avx512vl");
+  return v4 ? 8 : 1;
+#else
+  return 1;
+#endif
+}
+
 SILO_DEM_CLONES
 void EvaluatePairBatch(CohesionChoice cohesion, bool uniform, PairBatch& b,
                        const PairBatchParticles& q, const PairParameters* params,

@@ -89,7 +89,7 @@ void CheckExact(CohesionChoice choice, bool uniform, const ContactSettings& sett
     }
     return c;
   };
-  PairBatch reference = copy(), sticking = copy();
+  PairBatch reference = copy(), sticking = copy(), padded = copy();
   EvaluatePairBatch(choice, uniform, batch, view, params, settings, 1e-6);
   EvaluatePairBatchScalar<ContactModel<Cohesion, NoRolling>>(reference, view, params, uniform,
                                                              settings, 1e-6, history.data(), 3);
@@ -110,6 +110,26 @@ void CheckExact(CohesionChoice choice, bool uniform, const ContactSettings& sett
   }
   EXPECT_GT(sliding, kCount / 10);
   EXPECT_LT(sliding, kCount - kCount / 10);
+  // Padding (PadTo, as the force loop pads to the vector width): the last real contact copied
+  // into the scratch slots, the real contacts' results unchanged bit for bit.
+  const std::size_t real = kCount - 3;
+  padded.Resize(real);
+  ASSERT_EQ(padded.PadTo(1), real);
+  const std::size_t n = padded.PadTo(8);
+  ASSERT_EQ(n % 8, 0u);
+  ASSERT_GT(n, real);
+  ASSERT_EQ(padded.size(), real);
+  for (std::size_t q = real; q < n; ++q) {
+    ASSERT_EQ(padded.partner()[q], padded.partner()[real - 1]);
+    ASSERT_EQ(padded.col(PairBatch::kDx)[q], padded.col(PairBatch::kDx)[real - 1]);
+  }
+  padded.Resize(n);
+  EvaluatePairBatch(choice, uniform, padded, view, params, settings, 1e-6);
+  for (std::size_t k = 0; k < real; ++k)
+    for (int c = PairBatch::kH0; c < PairBatch::kColumns; ++c)
+      ASSERT_EQ(padded.col(static_cast<PairBatch::Column>(c))[k],
+                batch.col(static_cast<PairBatch::Column>(c))[k])
+          << "padded batch, contact " << k << " column " << c;
 }
 
 TEST(PairBatch, VectorisedKernelIsBitwiseTheScalarKernel) {

@@ -97,6 +97,23 @@ class PairBatch {
   std::size_t Push() { return size_++; }
   /// Sets the number of filled slots (<= capacity), for loops that fill the columns directly.
   void Resize(std::size_t size) { size_ = size; }
+  /// Copies the last contact into the slots up to the next multiple of `lanes` (<= capacity,
+  /// which is a multiple of 8) and returns that count; size() is unchanged. A vector loop over
+  /// the padded count has no remainder; the copies' results are scratch.
+  std::size_t PadTo(std::size_t lanes) {
+    if (size_ == 0 || lanes <= 1) return size_;
+    const std::size_t padded = std::min(capacity_, (size_ + lanes - 1) / lanes * lanes);
+    const std::size_t last = size_ - 1;
+    for (std::size_t q = size_; q < padded; ++q) {
+      for (int c = 0; c < kColumns; ++c)
+        col(static_cast<Column>(c))[q] = col(static_cast<Column>(c))[last];
+      entry_[q] = entry_[last];
+      owner_[q] = owner_[last];
+      partner_[q] = partner_[last];
+      pair_[q] = pair_[last];
+    }
+    return padded;
+  }
 
  private:
   struct AlignedDelete {
@@ -254,6 +271,10 @@ inline void EvaluatePairBatchScalar(PairBatch& b, const PairBatchParticles& q,
     b.col(PairBatch::kRatio)[k] = g.overlap / std::min(q.radius[i], q.radius[j]);
   }
 }
+
+/// Lanes of the EvaluatePairBatch variant the loader picks on this CPU: 8 for AVX-512 (the only
+/// variant GCC vectorises), else 1 (pair_batch.cpp).
+std::size_t PairBatchLanes();
 
 /// The vectorised kernel for the compositions without rolling resistance, compiled for several
 /// instruction sets and picked at run time (pair_batch.cpp); `uniform`: params[0] for all.
