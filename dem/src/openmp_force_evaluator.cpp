@@ -263,13 +263,22 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
     const double* __restrict btjy = batch.col(PairBatch::kTjy);
     const double* __restrict btjz = batch.col(PairBatch::kTjz);
     const std::uint32_t* __restrict partner = batch.partner();
+    // Copies in locals of what the loop reads per owner: the wall call below is opaque, and
+    // after it the compiler reloaded every captured reference for each owner (perf: the loads
+    // of the wall offsets and of the window start took ~10 % of this lambda, packing 20,000).
+    double* const f6_chunk = f6;
+    const std::size_t lo_chunk = lo;
+    const std::uint32_t* const wall_offset = wall_list.offset.data();
+    const std::uint32_t* const owner_ends = owner_end.data();
+    constexpr bool kDrag = Drag::kEnabled;
+    const bool body_forces = kDrag || fluid.buoyancy;
     std::size_t k = 0;
     for (std::size_t i = first; i < last; ++i) {
       Vec3 fi, ti;
-      for (const std::size_t k_end = owner_end[i - first]; k < k_end; ++k) {
+      for (const std::size_t k_end = owner_ends[i - first]; k < k_end; ++k) {
         fi += Vec3{bfx[k], bfy[k], bfz[k]};
         ti += Vec3{btix[k], btiy[k], btiz[k]};
-        double* const fj = f6 + 6 * (partner[k] - lo);
+        double* const fj = f6_chunk + 6 * (partner[k] - lo_chunk);
         fj[0] -= bfx[k];
         fj[1] -= bfy[k];
         fj[2] -= bfz[k];
@@ -281,9 +290,8 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
         my_max = ratio_max;
         my_id = p.id[i];
       }
-      const std::uint32_t w_begin = wall_list.offset[i], w_end = wall_list.offset[i + 1];
-      if (w_begin == w_end && !Drag::kEnabled && !fluid.buoyancy) {
-        AddOwner(f6 + 6 * (i - lo), fi, ti);
+      if (wall_offset[i] == wall_offset[i + 1] && !body_forces) {
+        AddOwner(f6_chunk + 6 * (i - lo_chunk), fi, ti);
         continue;
       }
       const Vec3 xi{p.x[i], p.y[i], p.z[i]};
@@ -293,7 +301,7 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
       my_walls += AddWallContacts<M>(in, i, xi, vi, wi, ri, p.mass[i], settings, dt, fi, ti,
                                      &my_max, &my_id);
       AddBodyForces<Drag>(vi, ri, fluid, g, fi);
-      AddOwner(f6 + 6 * (i - lo), fi, ti);
+      AddOwner(f6_chunk + 6 * (i - lo_chunk), fi, ti);
     }
     batch.Clear();
     first = last;
