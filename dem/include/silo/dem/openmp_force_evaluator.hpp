@@ -24,9 +24,9 @@ class OpenMpForceEvaluator final : public ForceEvaluator {
  public:
   /// PrefetchPolicy::kAuto prefetches when the bytes the pair loop reads per step (WorkingSet)
   /// exceed this: 32 MiB, the last-level cache of one EPYC core complex (and more than most
-  /// desktop L3s). Measured on this machine (docs/dem.md, "Software prefetching"): 200,000
-  /// particles (~80 MB) gain 10-14 %, 20,000 (~7 MB, cache-resident) lose ~6 % to the extra
-  /// instructions.
+  /// desktop L3s). Measured on this machine (docs/dem.md, "Fourth pass"; paired runs): 200,000
+  /// particles (~80 MB) gain 7-14 %, 60,000 (~22 MB) are even, 20,000 (~7 MB) lose 8 % to the
+  /// extra instructions.
   static constexpr std::size_t kPrefetchWorkingSetBytes = std::size_t{32} << 20;
   /// Bytes the pair loop touches per step: per particle the 11 columns it reads at a partner
   /// (x, y, z, radius, v, omega, mass) and its 6 force and torque sums; per list entry the
