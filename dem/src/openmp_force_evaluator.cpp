@@ -307,8 +307,9 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
     first = last;
   };
 
-  // Gathers the touching pairs of consecutive owners into the batch (open contacts lose their
-  // history here), flushing whenever the next owner might not fit. Column pointers are held in
+  // Gathers the touching pairs of consecutive owners into the batch (their history, and the
+  // reset of the open contacts', follow in flush()), flushing whenever the next owner might not
+  // fit. Column pointers are held in
   // locals, and the particle arrays are restrict (nothing writes them here), so that the stores
   // into the batch do not force reloads.
   double* col[PairBatch::kH2 + 1];
