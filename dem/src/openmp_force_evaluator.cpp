@@ -309,9 +309,8 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
 
   // Gathers the touching pairs of consecutive owners into the batch (their history, and the
   // reset of the open contacts', follow in flush()), flushing whenever the next owner might not
-  // fit. Column pointers are held in
-  // locals, and the particle arrays are restrict (nothing writes them here), so that the stores
-  // into the batch do not force reloads.
+  // fit. Column pointers are held in locals, and the particle arrays are restrict (nothing writes
+  // them here), so that the stores into the batch do not force reloads.
   double* col[PairBatch::kH2 + 1];
   auto bind = [&] {
     for (int c = 0; c <= PairBatch::kH2; ++c) col[c] = batch.col(static_cast<PairBatch::Column>(c));
