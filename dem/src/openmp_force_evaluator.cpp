@@ -173,6 +173,7 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
   // [first, last) in list order: the same additions in the same order as one loop over
   // contacts, so the sums are bitwise those of the per-contact loop.
   auto flush = [&](std::size_t last) {
+    const std::size_t count = batch.size();
     if constexpr (!kRolling) {
       // The touching contacts' tangential history into the batch, and the entries between them
       // (open contacts) lose theirs: walked in list order, so a gap's zeroing is a short loop
@@ -182,25 +183,24 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
       double* __restrict c1 = batch.col(PairBatch::kH1);
       double* __restrict c2 = batch.col(PairBatch::kH2);
       double* __restrict hist = pairs.history.data();
-      std::size_t gap = pairs.offset[first];  // first entry not yet seen
-      for (std::size_t q = 0; q < batch.size(); ++q) {
-        const std::size_t e = entry[q];
-        for (; gap < e; ++gap) {
+      std::size_t gap = pairs.offset[first];     // first entry not yet seen
+      auto reset_up_to = [&](std::size_t end) {  // open contacts [gap, end) lose their history
+        for (; gap < end; ++gap) {
           hist[3 * gap] = 0.0;
           hist[3 * gap + 1] = 0.0;
           hist[3 * gap + 2] = 0.0;
         }
+      };
+      for (std::size_t q = 0; q < count; ++q) {
+        const std::size_t e = entry[q];
+        reset_up_to(e);
         gap = e + 1;
         const double* h = hist + e * 3;
         c0[q] = h[0];
         c1[q] = h[1];
         c2[q] = h[2];
       }
-      for (const std::size_t end = pairs.offset[last]; gap < end; ++gap) {
-        hist[3 * gap] = 0.0;
-        hist[3 * gap + 1] = 0.0;
-        hist[3 * gap + 2] = 0.0;
-      }
+      reset_up_to(pairs.offset[last]);
     }
     if constexpr (kRolling)
       EvaluatePairBatchScalar<M>(batch, view, params, uniform_, settings, dt, pairs.history.data(),
@@ -209,12 +209,10 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
       // Padded to the kernel's vector width with copies of the last contact (scratch lanes):
       // the AVX-512 loop then needs no scalar epilogue, which took ~4 % of the kernel for the
       // 0-7 contacts left of each batch (packing, 20,000: +5 %, paired runs; docs/dem.md).
-      const std::size_t count = batch.size();
       batch.Resize(batch.PadTo(lanes_));
       EvaluatePairBatch(settings_.cohesion, uniform_, batch, view, params, settings, dt);
       batch.Resize(count);
     }
-    const std::size_t count = batch.size();
     const std::uint32_t* b_owner = batch.owner();
     // The tangential history back into the list, in a pass of its own: the force loop below then
     // holds fewer pointers (they spilled to the stack when this was part of it).
@@ -270,8 +268,7 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
     const std::size_t lo_chunk = lo;
     const std::uint32_t* const wall_offset = wall_list.offset.data();
     const std::uint32_t* const owner_ends = owner_end.data();
-    constexpr bool kDrag = Drag::kEnabled;
-    const bool body_forces = kDrag || fluid.buoyancy;
+    const bool body_forces = Drag::kEnabled || fluid.buoyancy;
     std::size_t k = 0;
     for (std::size_t i = first; i < last; ++i) {
       Vec3 fi, ti;
