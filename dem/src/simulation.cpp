@@ -189,13 +189,11 @@ void Simulation::Step(std::int64_t steps) {
         const int t = omp_get_thread_num();
         slots_[t].max_d2 = KickDrift(p, n * t / nt, n * (t + 1) / nt, dt, g, xb, yb, zb);
 #pragma omp barrier
-        double max_d2 = 0.0;
-        for (int u = 0; u < nt; ++u) max_d2 = std::max(max_d2, slots_[u].max_d2);
-        if (!needs_rebuild(max_d2)) forces_and_kick(t);
+        bool any = false;  // per thread's maximum: a NaN one (a NaN position) must count
+        for (int u = 0; u < nt; ++u) any = any || needs_rebuild(slots_[u].max_d2);
+        if (!any) forces_and_kick(t);
       }
-      double max_d2 = 0.0;
-      for (int u = 0; u < nt; ++u) max_d2 = std::max(max_d2, slots_[u].max_d2);
-      rebuild = needs_rebuild(max_d2);
+      for (int u = 0; u < nt; ++u) rebuild = rebuild || needs_rebuild(slots_[u].max_d2);
     }
     if (rebuild) {
       // A non-finite position must stop the run here: binning it into cells is undefined.

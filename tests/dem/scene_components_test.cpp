@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 
 #include "dem_test_util.hpp"
 #include "silo/core/csv.hpp"
@@ -198,6 +199,31 @@ TEST(ContactCurve, BranchesAndCohesionOrdering) {
   EXPECT_GT(curve[100 + 49].normal_force, curve[200 + 49].normal_force);
   o.speed = 0.0;
   for (const auto& p : ComputeContactCurve(o)) EXPECT_EQ(p.damping_force, 0.0);
+}
+
+// With the watchdog off, a position that turns NaN still stops the run (Step's displacement check
+// forces a rebuild, which refuses non-finite positions) instead of continuing with NaN.
+TEST(Watchdog, NanPositionStopsRunWithoutWatchdog) {
+  const Material m = MakeMaterial(5e7, 0.3, 2500);
+  for (int threads : {1, 2})
+    for (std::size_t bad : {std::size_t{0}, std::size_t{4}, std::size_t{9}}) {
+      MaterialTable t = testing::MakeTable(m, m, MakePair(0.9, 0.5), MakePair(0.9, 0.5));
+      SimulationOptions o;
+      o.time_step = 0.1 * RayleighTime(0.5e-3, m);
+      o.watchdog.enabled = false;
+      o.threads = threads;
+      Simulation sim(std::move(t), o);
+      for (int i = 0; i < 10; ++i) sim.particles().Add({i * 1.2e-3, 0, 0}, 0.5e-3, 2500, 0, {});
+      sim.Initialize();
+      sim.Step(3);
+      sim.particles().vx[bad] = std::numeric_limits<double>::quiet_NaN();
+      try {
+        sim.Step(3);
+        ADD_FAILURE() << "a NaN position went on, threads " << threads << ", particle " << bad;
+      } catch (const StabilityError& e) {
+        EXPECT_NE(std::string(e.what()).find("NaN"), std::string::npos) << e.what();
+      }
+    }
 }
 
 }  // namespace

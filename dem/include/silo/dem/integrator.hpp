@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 
 #include "silo/dem/particles.hpp"
 
@@ -24,11 +25,14 @@ inline void KickOne(Particles& p, std::size_t i, double h, const Vec3& g) {
 }
 
 /// v += dt/2 (F/m + g), w += dt/2 T/J, x += dt v for particles [begin, end). Returns the largest
-/// squared displacement since (xb, yb, zb), the positions at the last neighbour-list build [m^2].
+/// squared displacement since (xb, yb, zb), the positions at the last neighbour-list build [m^2],
+/// or NaN when a position is NaN (a plain running maximum would drop it: NaN > m is false), so
+/// that the step's rebuild check stops the run rather than carry the NaN on.
 inline double KickDrift(Particles& p, std::size_t begin, std::size_t end, double dt, const Vec3& g,
                         const double* xb, const double* yb, const double* zb) {
   const double h = 0.5 * dt;
   double max_d2 = 0.0;
+  bool nan = false;
   for (std::size_t i = begin; i < end; ++i) {
     KickOne(p, i, h, g);
     p.x[i] += dt * p.vx[i];
@@ -37,8 +41,9 @@ inline double KickDrift(Particles& p, std::size_t begin, std::size_t end, double
     const double dx = p.x[i] - xb[i], dy = p.y[i] - yb[i], dz = p.z[i] - zb[i];
     const double d2 = dx * dx + dy * dy + dz * dz;
     max_d2 = d2 > max_d2 ? d2 : max_d2;
+    nan = nan || d2 != d2;
   }
-  return max_d2;
+  return nan ? std::numeric_limits<double>::quiet_NaN() : max_d2;
 }
 
 /// v += dt/2 (F/m + g), w += dt/2 T/J for particles [begin, end).
