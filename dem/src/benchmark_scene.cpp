@@ -89,6 +89,7 @@ std::unique_ptr<Simulation> MakeBenchmarkScene(const BenchmarkOptions& o) {
   so.time_step = o.time_step;
   so.threads = o.threads;
   so.prefetch = o.prefetch;
+  so.adapt_threads = o.adapt_threads;
   so.skin = 0.25 * d;
   so.cohesion = CohesionChoice::kSjkr;
   so.max_expected_speed = 2.0;
@@ -172,6 +173,8 @@ BenchmarkResult RunBenchmark(const BenchmarkOptions& o) {
       static_cast<double>(std::max<std::size_t>(1, r.particles));
   r.rebuilds = sim->statistics().rebuilds;
   r.prefetching = sim->statistics().prefetching;
+  r.step_threads = sim->statistics().step_threads;
+  r.thread_switches = sim->statistics().thread_switches;
   r.time_step = sim->time_step_report();
   const Particles& p = sim->particles();
   for (std::size_t i = 0; i < p.size(); ++i)

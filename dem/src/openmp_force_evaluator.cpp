@@ -79,8 +79,14 @@ void OpenMpForceEvaluator::Prepare(const ForceInputs& in) {
 }
 
 void OpenMpForceEvaluator::Compute(int t, const ForceInputs& in) {
-  (this->*forces_on_chunk_)(t, t, in);  // one chunk per thread (Prepare)
-  if (partition_.size() > 2) {
+  // One chunk per thread (Prepare), or, when the step runs on fewer threads than the chunks
+  // (Simulation's adapt_threads), each thread its share of them in order. A chunk's sums go to
+  // its own buffer and statistics slot, so the result does not depend on the count.
+  const int chunks = static_cast<int>(partition_.size()) - 1;
+  const int active = omp_in_parallel() ? omp_get_num_threads() : 1;
+  for (int c = chunks * t / active; c < chunks * (t + 1) / active; ++c)
+    (this->*forces_on_chunk_)(c, t, in);
+  if (active > 1) {
 #pragma omp barrier
   }
 }

@@ -87,6 +87,7 @@ void Simulation::Initialize() {
   lists_.Configure(brute, options_.threads, history_size_, box_);
   lists_.CheckPeriodicBox(r_max, skin_);
   slots_.assign(static_cast<std::size_t>(forces_->threads()), StepSlot{});
+  thread_adapter_.Reset(forces_->threads(), options_.adapt_threads);
 
   contacts_.Reset(history_size_);
   initialized_ = true;
@@ -154,7 +155,10 @@ void Simulation::Step(std::int64_t steps) {
   };
   for (std::int64_t s = 0; s < steps; ++s) {
     const std::size_t n = p.size();
-    const int nt = forces.threads();
+    // The step's threads: the backend's count or, while it runs faster, one (thread_adapter.hpp;
+    // the result is bitwise the same, the backend's chunks stay as they are).
+    const int nt = thread_adapter_.Next();
+    const double step_start = omp_get_wtime();
     const double* xb = contacts_.xb.data();
     const double* yb = contacts_.yb.data();
     const double* zb = contacts_.zb.data();
@@ -209,6 +213,9 @@ void Simulation::Step(std::int64_t steps) {
       forces_and_kick(omp_get_thread_num());
     }
     FinishForces();
+    thread_adapter_.Record(omp_get_wtime() - step_start, rebuild);
+    stats_.step_threads = nt;
+    stats_.thread_switches = thread_adapter_.switches();
     bool unstable = false;
     for (int u = 0; u < nt; ++u) unstable = unstable || slots_[u].unstable;
     ++step_;

@@ -78,6 +78,7 @@ struct BenchFlags {
   dem::BenchmarkOptions options;
   std::string scene = "packing";
   std::string prefetch = "auto";
+  std::string adapt_threads = "on";
   std::string liggghts_data;
   bool json = false;
 };
@@ -86,6 +87,7 @@ void RunBench(BenchFlags f) {
   f.options.prefetch = f.prefetch == "on"    ? dem::PrefetchPolicy::kAlways
                        : f.prefetch == "off" ? dem::PrefetchPolicy::kNever
                                              : dem::PrefetchPolicy::kAuto;
+  f.options.adapt_threads = f.adapt_threads == "on";
   f.options.scene = f.scene == "hopper" ? dem::BenchmarkOptions::Scene::kHopper
                                         : dem::BenchmarkOptions::Scene::kPacking;
   std::string error;
@@ -118,6 +120,9 @@ void RunBench(BenchFlags f) {
             {"contacts_per_particle", r.contacts_per_particle},
             {"rebuilds", r.rebuilds},
             {"prefetch", r.prefetching},
+            {"adapt_threads", f.options.adapt_threads},
+            {"step_threads", r.step_threads},
+            {"thread_switches", r.thread_switches},
             {"translational_energy", r.translational_energy},
             {"rayleigh_time", r.time_step.rayleigh_time},
             {"hertz_time", r.time_step.hertz_time},
@@ -196,6 +201,10 @@ void RegisterDemCommand(CLI::App& app) {
                 "software prefetching in the pair loop: auto (on when the loop's arrays exceed "
                 "32 MiB), on or off; results are bitwise the same (default auto)")
       ->check(CLI::IsMember({"auto", "on", "off"}));
+  b->add_option("--adapt-threads", bench->adapt_threads,
+                "with --threads > 1, run steps on one thread while that is faster (another "
+                "process holding a core); results are bitwise the same (default on)")
+      ->check(CLI::IsMember({"on", "off"}));
   b->add_option("--time-step", bench->options.time_step, "time step [s] (default 2e-6)");
   b->add_option("--cohesion", bench->options.cohesion,
                 "cohesion energy density k [J/m^3] (default 1e5)");

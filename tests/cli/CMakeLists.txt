@@ -43,6 +43,13 @@ if(TARGET silo::dem)
   set_tests_properties(cli.dem_bench_prefetch PROPERTIES PASS_REGULAR_EXPRESSION "same .*translational_energy")
   add_test(NAME cli.dem_bench_bad_prefetch COMMAND sh -c "${SILO} dem bench --prefetch maybe 2>&1; true")
   set_tests_properties(cli.dem_bench_bad_prefetch PROPERTIES PASS_REGULAR_EXPRESSION "--prefetch.*maybe")
+  # --adapt-threads: off holds two threads on every step; on (600 particles, 900 steps: one
+  # thread is faster here) moves steps to one thread. The energies are the same to 17 digits.
+  add_test(NAME cli.dem_bench_adapt_threads COMMAND sh -c
+    "a=$(${SILO} dem bench --particles 600 --steps 900 --threads 2 --adapt-threads on --json) && b=$(${SILO} dem bench --particles 600 --steps 900 --threads 2 --adapt-threads off --json) && echo \"$a\" | grep -q '\"adapt_threads\": true' && echo \"$b\" | grep -q '\"step_threads\": 2' && echo \"$b\" | grep -q '\"thread_switches\": 0' && ea=$(echo \"$a\" | grep translational_energy) && eb=$(echo \"$b\" | grep translational_energy) && test \"$ea\" = \"$eb\" && echo \"same $ea\"")
+  set_tests_properties(cli.dem_bench_adapt_threads PROPERTIES PASS_REGULAR_EXPRESSION "same .*translational_energy")
+  add_test(NAME cli.dem_bench_bad_adapt_threads COMMAND sh -c "${SILO} dem bench --adapt-threads maybe 2>&1; true")
+  set_tests_properties(cli.dem_bench_bad_adapt_threads PROPERTIES PASS_REGULAR_EXPRESSION "--adapt-threads.*maybe")
 endif()
 
 get_property(cli_tests DIRECTORY PROPERTY TESTS)

@@ -14,4 +14,5 @@ silo_add_test(dem
     checkpoint_validation_test.cpp
     pair_batch_test.cpp
     force_evaluator_test.cpp
+    thread_adapter_test.cpp
   LIBS silo::dem)

@@ -157,6 +157,42 @@ TEST(OpenMpForceEvaluator, PrefetchingChangesNoBit) {
   }
 }
 
+// Simulation's adapt_threads runs the steps of a two-thread backend on one thread while that is
+// faster: one thread then computes both chunks, into their own buffers, summed in the same order.
+// Forces, torques, history and statistics must be bitwise those of two threads.
+TEST(OpenMpForceEvaluator, FewerThreadsThanChunksChangeNoBit) {
+  ForceSettings settings;
+  settings.time_step = 1e-6;
+  settings.gravity = {0, 0, -9.81};
+  settings.threads = 2;
+  OpenMpForceEvaluator two;
+  two.Configure(settings);
+  Scene ref = MakeScene(two.history_size());
+  const ForceStatistics rs = Evaluate(two, ref);
+  OpenMpForceEvaluator one;  // the same two chunks, run by one thread
+  one.Configure(settings);
+  Scene s = MakeScene(one.history_size());
+  const ForceInputs in{s.particles, s.contacts, s.walls, s.materials};
+  one.Prepare(in);
+  for (int round = 0; round < 3; ++round) {
+    one.Compute(0, in);  // outside a parallel region: one thread
+    one.Reduce(s.particles, 0, s.particles.size());
+  }
+  const ForceStatistics fs = one.Statistics();
+  EXPECT_EQ(fs.pair_contacts, rs.pair_contacts);
+  EXPECT_EQ(fs.wall_contacts, rs.wall_contacts);
+  EXPECT_EQ(fs.max_overlap_fraction, rs.max_overlap_fraction);
+  EXPECT_EQ(fs.max_overlap_particle, rs.max_overlap_particle);
+  EXPECT_EQ(s.contacts.pairs.history, ref.contacts.pairs.history);
+  EXPECT_EQ(s.contacts.walls.history, ref.contacts.walls.history);
+  EXPECT_EQ(s.particles.fx, ref.particles.fx);
+  EXPECT_EQ(s.particles.fy, ref.particles.fy);
+  EXPECT_EQ(s.particles.fz, ref.particles.fz);
+  EXPECT_EQ(s.particles.tx, ref.particles.tx);
+  EXPECT_EQ(s.particles.ty, ref.particles.ty);
+  EXPECT_EQ(s.particles.tz, ref.particles.tz);
+}
+
 // The kAuto rule on the bench packing's sizes (about 8 list entries per particle): 20,000
 // particles stay below the 32 MiB cut (they gain nothing from prefetching), 200,000 are above.
 TEST(OpenMpForceEvaluator, AutoPrefetchCut) {

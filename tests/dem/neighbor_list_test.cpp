@@ -17,8 +17,8 @@ using testing::MakePair;
 
 // A random polydisperse packing in a cone-frustum hopper closed by a disc plug; friction,
 // cohesion (sjkr, particle-wall k separate) and gravity.
-Simulation RandomPacking(ForceBackend backend, int threads, int sort_interval,
-                         double skin = 0.2e-3) {
+Simulation RandomPacking(ForceBackend backend, int threads, int sort_interval, double skin = 0.2e-3,
+                         bool adapt_threads = true) {
   const Material m = MakeMaterial(5e7, 0.3, 2500);
   MaterialTable t = testing::MakeTable(m, MakeMaterial(7e7, 0.25, 7800), MakePair(0.6, 0.5, 3e5),
                                        MakePair(0.5, 0.3, 1e5));
@@ -30,6 +30,7 @@ Simulation RandomPacking(ForceBackend backend, int threads, int sort_interval,
   o.skin = skin;
   o.max_expected_speed = 1.0;
   o.allow_initial_overlap = true;
+  o.adapt_threads = adapt_threads;
   Simulation sim(std::move(t), o);
   // A jittered cubic lattice with slight overlaps (< 5 % of R) and random velocities, resting on
   // the plug inside the cone: a dense contact network from the first step.
@@ -121,6 +122,31 @@ TEST(NeighborList, DeterministicForGivenThreadCount) {
     ASSERT_EQ(a.particles().vz[i], b.particles().vz[i]);
     ASSERT_EQ(a.particles().wx[i], b.particles().wx[i]);
   }
+}
+
+// adapt_threads moves steps between two threads and one by timing (thread_adapter.hpp); the
+// backend keeps its two chunks, so the run is bitwise the same as with the count held at two,
+// whichever steps ran on one thread. 1,500 steps hold at least two probes (at 400 and ~1,220).
+TEST(NeighborList, AdaptingTheThreadCountChangesNoBit) {
+  Simulation held = RandomPacking(ForceBackend::kVerletList, 2, 3, 0.2e-3, false);
+  Simulation adapted = RandomPacking(ForceBackend::kVerletList, 2, 3, 0.2e-3, true);
+  int one_thread_steps = 0;
+  for (int s = 0; s < 1500; ++s) {
+    held.Step(1);
+    adapted.Step(1);
+    EXPECT_EQ(held.statistics().step_threads, 2);
+    one_thread_steps += adapted.statistics().step_threads == 1;
+  }
+  std::printf("[oracle] adapted run: %d of 1500 steps on one thread, %d switches\n",
+              one_thread_steps, adapted.statistics().thread_switches);
+  EXPECT_GE(one_thread_steps, 2 * ThreadAdapter::kProbe);  // the probes, at least
+  ASSERT_EQ(held.particles().size(), adapted.particles().size());
+  EXPECT_EQ(held.particles().x, adapted.particles().x);
+  EXPECT_EQ(held.particles().y, adapted.particles().y);
+  EXPECT_EQ(held.particles().z, adapted.particles().z);
+  EXPECT_EQ(held.particles().vx, adapted.particles().vx);
+  EXPECT_EQ(held.particles().wz, adapted.particles().wz);
+  EXPECT_EQ(held.TouchingContacts(), adapted.TouchingContacts());
 }
 
 // Tangential history survives rebuilds and sorting: the same settling packing run with a skin so

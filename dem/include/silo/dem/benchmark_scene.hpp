@@ -28,6 +28,7 @@ struct BenchmarkOptions {
   double time_step = 2.0e-6;                        ///< dt [s] (> 0)
   double cohesion = 1.0e5;                          ///< k [J/m^3] (>= 0)
   PrefetchPolicy prefetch = PrefetchPolicy::kAuto;  ///< SimulationOptions::prefetch
+  bool adapt_threads = true;                        ///< SimulationOptions::adapt_threads
   bool IsValid(std::string* error) const;
 };
 
@@ -43,6 +44,8 @@ struct BenchmarkResult {
   TimeStepReport time_step;           ///< bounds and derived stiffness of the scene
   double translational_energy = 0.0;  ///< sum m v^2/2 at the end [J] (LIGGGHTS' thermo KinEng)
   bool prefetching = false;           ///< the pair loop prefetched (at the last step)
+  int step_threads = 0;               ///< threads of the last step (adapt_threads)
+  int thread_switches = 0;            ///< times adapt_threads changed the count
 };
 
 /// Builds the scene (initialised, not yet stepped).

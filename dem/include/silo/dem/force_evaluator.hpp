@@ -187,7 +187,9 @@ class ForceEvaluator {
   /// After each list build or restore: work partition and buffers for the lists of `in`.
   virtual void Prepare(const ForceInputs& in) = 0;
   /// Thread t's share of the forces, into the evaluator's own buffers; ends with a barrier when
-  /// threads() > 1. Inside a parallel region of threads() threads, or alone for one.
+  /// it runs on more than one thread. Inside a parallel region of threads() threads, or of fewer
+  /// (one thread then computes several threads' shares; the result is bitwise the same), or
+  /// alone.
   virtual void Compute(int t, const ForceInputs& in) = 0;
   /// F and T of particles [begin, end) from the buffers (after every Compute() is done).
   virtual void Reduce(Particles& p, std::size_t begin, std::size_t end) = 0;

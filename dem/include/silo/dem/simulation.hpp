@@ -48,6 +48,7 @@
 #include "silo/dem/particles.hpp"
 #include "silo/dem/periodic.hpp"
 #include "silo/dem/stability_watchdog.hpp"
+#include "silo/dem/thread_adapter.hpp"
 #include "silo/dem/time_step.hpp"
 #include "silo/dem/walls.hpp"
 
@@ -80,6 +81,10 @@ struct SimulationOptions {
   /// Software prefetching in the CPU pair loop: a speed setting only, results are bitwise the
   /// same either way (force_evaluator.hpp).
   PrefetchPolicy prefetch = PrefetchPolicy::kAuto;
+  /// With threads > 1: probe now and then whether one thread runs the steps faster (another
+  /// process holding a core) and use it while it does (thread_adapter.hpp). A speed setting
+  /// only: the steps' results are bitwise the same on 1 thread as on `threads`.
+  bool adapt_threads = true;
   bool allow_initial_overlap = false;
   double max_expected_speed = 1.0;  ///< v_max for the Hertz time bound [m/s] (> 0)
   bool force_time_step = false;     ///< accept a step above 100 % of the bound
@@ -101,6 +106,8 @@ struct SimulationStatistics {
   double max_overlap_fraction = 0.0;       ///< largest overlap / smaller radius [-]
   std::uint32_t max_overlap_particle = 0;  ///< id of the particle with that overlap
   bool prefetching = false;  ///< the last force evaluation prefetched (PrefetchPolicy)
+  int step_threads = 1;      ///< threads the last step ran on (adapt_threads)
+  int thread_switches = 0;   ///< times adapt_threads changed the count
 };
 
 class Simulation {
@@ -185,6 +192,7 @@ class Simulation {
     bool unstable = false;       // a particle broke a watchdog rule
   };
   std::vector<StepSlot> slots_;
+  ThreadAdapter thread_adapter_;  // threads of each step (adapt_threads)
   SimulationStatistics stats_;
   TimeStepReport time_step_report_;
 };
