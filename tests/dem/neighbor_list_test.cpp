@@ -126,7 +126,7 @@ TEST(NeighborList, DeterministicForGivenThreadCount) {
 
 // adapt_threads moves steps between two threads and one by timing (thread_adapter.hpp); the
 // backend keeps its two chunks, so the run is bitwise the same as with the count held at two,
-// whichever steps ran on one thread. 1,500 steps hold at least two probes (at 400 and ~1,220).
+// whichever steps ran on one thread. 1,500 steps hold at least the first probe.
 TEST(NeighborList, AdaptingTheThreadCountChangesNoBit) {
   Simulation held = RandomPacking(ForceBackend::kVerletList, 2, 3, 0.2e-3, false);
   Simulation adapted = RandomPacking(ForceBackend::kVerletList, 2, 3, 0.2e-3, true);
@@ -139,7 +139,10 @@ TEST(NeighborList, AdaptingTheThreadCountChangesNoBit) {
   }
   std::printf("[oracle] adapted run: %d of 1500 steps on one thread, %d switches\n",
               one_thread_steps, adapted.statistics().thread_switches);
-  EXPECT_GE(one_thread_steps, 2 * ThreadAdapter::kProbe);  // the probes, at least
+  // At least the first probe (after 400 timed steps; steps with a rebuild are not timed) ran on
+  // one thread, whichever count the machine favours.
+  EXPECT_GE(one_thread_steps, ThreadAdapter::kProbe);
+  EXPECT_GT(adapted.statistics().rebuilds, 5);
   ASSERT_EQ(held.particles().size(), adapted.particles().size());
   EXPECT_EQ(held.particles().x, adapted.particles().x);
   EXPECT_EQ(held.particles().y, adapted.particles().y);
