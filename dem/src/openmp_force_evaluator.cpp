@@ -83,7 +83,7 @@ void OpenMpForceEvaluator::Compute(int t, const ForceInputs& in) {
   // (Simulation's adapt_threads), each thread its share of them in order. A chunk's sums go to
   // its own buffer and statistics slot, so the result does not depend on the count.
   const int chunks = static_cast<int>(partition_.size()) - 1;
-  const int active = omp_in_parallel() ? omp_get_num_threads() : 1;
+  const int active = omp_get_num_threads();  // 1 outside a parallel region
   for (int c = chunks * t / active; c < chunks * (t + 1) / active; ++c)
     (this->*forces_on_chunk_)(c, t, in);
   if (active > 1) {

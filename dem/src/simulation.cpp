@@ -153,6 +153,13 @@ void Simulation::Step(std::int64_t steps) {
   auto needs_rebuild = [&](double max_d2) {  // NaN positions also force a rebuild
     return brute || !(max_d2 <= half_skin2) || walls_.revision() != contacts_.walls_revision;
   };
+  // Over the threads' maxima one by one, not over their maximum: a NaN one (a NaN position)
+  // must count, and a running maximum would drop it.
+  auto any_needs_rebuild = [&](int threads) {
+    for (int u = 0; u < threads; ++u)
+      if (needs_rebuild(slots_[u].max_d2)) return true;
+    return false;
+  };
   for (std::int64_t s = 0; s < steps; ++s) {
     const std::size_t n = p.size();
     // The step's threads: the backend's count or, while it runs faster, one (thread_adapter.hpp;
@@ -193,11 +200,9 @@ void Simulation::Step(std::int64_t steps) {
         const int t = omp_get_thread_num();
         slots_[t].max_d2 = KickDrift(p, n * t / nt, n * (t + 1) / nt, dt, g, xb, yb, zb);
 #pragma omp barrier
-        bool any = false;  // per thread's maximum: a NaN one (a NaN position) must count
-        for (int u = 0; u < nt; ++u) any = any || needs_rebuild(slots_[u].max_d2);
-        if (!any) forces_and_kick(t);
+        if (!any_needs_rebuild(nt)) forces_and_kick(t);
       }
-      for (int u = 0; u < nt; ++u) rebuild = rebuild || needs_rebuild(slots_[u].max_d2);
+      rebuild = any_needs_rebuild(nt);
     }
     if (rebuild) {
       // A non-finite position must stop the run here: binning it into cells is undefined.

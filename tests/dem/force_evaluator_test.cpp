@@ -77,6 +77,17 @@ ForceStatistics Evaluate(ForceEvaluator& f, Scene& s) {
   return f.Statistics();
 }
 
+// Pair history, forces and torques of `s` bitwise those of `ref`.
+void ExpectSameForcesAndHistory(const Scene& s, const Scene& ref) {
+  EXPECT_EQ(s.contacts.pairs.history, ref.contacts.pairs.history);
+  EXPECT_EQ(s.particles.fx, ref.particles.fx);
+  EXPECT_EQ(s.particles.fy, ref.particles.fy);
+  EXPECT_EQ(s.particles.fz, ref.particles.fz);
+  EXPECT_EQ(s.particles.tx, ref.particles.tx);
+  EXPECT_EQ(s.particles.ty, ref.particles.ty);
+  EXPECT_EQ(s.particles.tz, ref.particles.tz);
+}
+
 class ForceEvaluatorTest : public ::testing::TestWithParam<RollingChoice> {};
 
 TEST_P(ForceEvaluatorTest, OpenMpBackendMatchesTheReferenceLoop) {
@@ -146,13 +157,7 @@ TEST(OpenMpForceEvaluator, PrefetchingChangesNoBit) {
       EXPECT_EQ(fs.prefetching, policy == PrefetchPolicy::kAlways);
       EXPECT_EQ(fs.pair_contacts, rs.pair_contacts);
       EXPECT_EQ(fs.max_overlap_fraction, rs.max_overlap_fraction);
-      EXPECT_EQ(s.contacts.pairs.history, ref.contacts.pairs.history);
-      EXPECT_EQ(s.particles.fx, ref.particles.fx);
-      EXPECT_EQ(s.particles.fy, ref.particles.fy);
-      EXPECT_EQ(s.particles.fz, ref.particles.fz);
-      EXPECT_EQ(s.particles.tx, ref.particles.tx);
-      EXPECT_EQ(s.particles.ty, ref.particles.ty);
-      EXPECT_EQ(s.particles.tz, ref.particles.tz);
+      ExpectSameForcesAndHistory(s, ref);
     }
   }
 }
@@ -183,14 +188,8 @@ TEST(OpenMpForceEvaluator, FewerThreadsThanChunksChangeNoBit) {
   EXPECT_EQ(fs.wall_contacts, rs.wall_contacts);
   EXPECT_EQ(fs.max_overlap_fraction, rs.max_overlap_fraction);
   EXPECT_EQ(fs.max_overlap_particle, rs.max_overlap_particle);
-  EXPECT_EQ(s.contacts.pairs.history, ref.contacts.pairs.history);
+  ExpectSameForcesAndHistory(s, ref);
   EXPECT_EQ(s.contacts.walls.history, ref.contacts.walls.history);
-  EXPECT_EQ(s.particles.fx, ref.particles.fx);
-  EXPECT_EQ(s.particles.fy, ref.particles.fy);
-  EXPECT_EQ(s.particles.fz, ref.particles.fz);
-  EXPECT_EQ(s.particles.tx, ref.particles.tx);
-  EXPECT_EQ(s.particles.ty, ref.particles.ty);
-  EXPECT_EQ(s.particles.tz, ref.particles.tz);
 }
 
 // The kAuto rule on the bench packing's sizes (about 8 list entries per particle): 20,000
