@@ -27,12 +27,20 @@ void Dispatch(bool uniform, PairBatch& b, const PairBatchParticles& q, const Pai
 
 std::size_t PairBatchLanes() {
 #if defined(SILO_DEM_DISPATCH) && defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-  // The loader's choice for target_clones("arch=x86-64-v4", ...): AVX-512 F, BW, CD, DQ, VL.
+  // The loader's choice for target_clones("arch=x86-64-v4", "avx2", "default"): AVX-512 F, BW,
+  // CD, DQ, VL gives 8 doubles per vector, AVX2 4, the baseline (SSE2) 2.
   __builtin_cpu_init();
   const bool v4 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
                   __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512dq") &&
                   __builtin_cpu_supports("avx512vl");
-  return v4 ? 8 : 1;
+  if (v4) return 8;
+  return __builtin_cpu_supports("avx2") ? 4 : 2;
+#elif defined(__AVX512F__)
+  return 8;
+#elif defined(__AVX__)
+  return 4;
+#elif defined(__SSE2__) || defined(__aarch64__)
+  return 2;
 #else
   return 1;
 #endif

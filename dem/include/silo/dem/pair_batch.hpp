@@ -272,8 +272,8 @@ inline void EvaluatePairBatchScalar(PairBatch& b, const PairBatchParticles& q,
   }
 }
 
-/// Lanes of the EvaluatePairBatch variant the loader picks on this CPU: 8 for AVX-512 (the only
-/// variant GCC vectorises), else 1 (pair_batch.cpp).
+/// Doubles per vector of the EvaluatePairBatch variant the loader picks on this CPU: 8 for
+/// AVX-512, 4 for AVX2, 2 for the baseline (pair_batch.cpp); batches are padded to a multiple.
 std::size_t PairBatchLanes();
 
 /// The vectorised kernel for the compositions without rolling resistance, compiled for several
