@@ -4,6 +4,8 @@
 // the host's vector width. SILO_DEM_DISPATCH=OFF (CMake) builds the baseline only. Every variant
 // computes bitwise the same results: IEEE +, -, *, /, sqrt lane by lane and no fused
 // multiply-adds (-ffp-contract=off on silo_dem), which tests/dem/pair_batch_test.cpp checks.
+// This file is built with -fno-trapping-math (dem/CMakeLists.txt): without it GCC if-converts
+// the kernel's selects only under AVX-512 masks, and the AVX2 and baseline variants ran scalar.
 #include "silo/dem/pair_batch.hpp"
 
 #if defined(SILO_DEM_DISPATCH) && defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
