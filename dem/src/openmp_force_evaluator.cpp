@@ -212,9 +212,10 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
       EvaluatePairBatchScalar<M>(batch, view, params, uniform_, settings, dt, pairs.history.data(),
                                  hs);
     else {
-      // Padded to the kernel's vector width with copies of the last contact (scratch lanes):
-      // the AVX-512 loop then needs no scalar epilogue, which took ~4 % of the kernel for the
-      // 0-7 contacts left of each batch (packing, 20,000: +5 %, paired runs; docs/dem.md).
+      // Padded to the kernel's vector width (PairBatchLanes: 8, 4 or 2) with copies of the last
+      // contact (scratch lanes): the vector loop then needs no scalar epilogue, which took ~4 %
+      // of the AVX-512 kernel for the 0-7 contacts left of each batch (packing, 20,000: +5 %,
+      // paired runs; docs/dem.md).
       batch.Resize(batch.PadTo(lanes_));
       EvaluatePairBatch(settings_.cohesion, uniform_, batch, view, params, settings, dt);
       batch.Resize(count);
