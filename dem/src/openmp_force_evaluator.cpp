@@ -220,7 +220,7 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
       EvaluatePairBatch(settings_.cohesion, uniform_, batch, view, params, settings, dt);
       batch.Resize(count);
     }
-    const std::uint32_t* b_owner = batch.owner();
+    const PairBatch::Index* b_owner = batch.owner();
     // The tangential history back into the list, in a pass of its own: the force loop below then
     // holds fewer pointers (they spilled to the stack when this was part of it).
     if constexpr (!kRolling) {
@@ -267,7 +267,7 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
     const double* __restrict btjx = batch.col(PairBatch::kTjx);
     const double* __restrict btjy = batch.col(PairBatch::kTjy);
     const double* __restrict btjz = batch.col(PairBatch::kTjz);
-    const std::uint32_t* __restrict partner = batch.partner();
+    const PairBatch::Index* __restrict partner = batch.partner();
     // Copies in locals of what the loop reads per owner: the wall call below is opaque, and
     // after it the compiler reloaded every captured reference for each owner (perf: the loads
     // of the wall offsets and of the window start took ~10 % of this lambda, packing 20,000).
@@ -355,9 +355,9 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
     const double xi = x[i], yi = y[i], zi = z[i], ri = rad[i];
     const std::size_t pair_row = static_cast<std::size_t>(mat[i]) * n_materials;
     std::uint32_t* b_entry = batch.entry();
-    std::uint32_t* b_owner = batch.owner();
-    std::uint32_t* b_partner = batch.partner();
-    std::uint32_t* b_pair = batch.pair();
+    PairBatch::Index* b_owner = batch.owner();
+    PairBatch::Index* b_partner = batch.partner();
+    PairBatch::Index* b_pair = batch.pair();
     // The owner's history lines, which flush() reads about one batch later: the history (24 B
     // per entry) outgrows L2 already at 20,000 particles, and touched only at the touching
     // entries it is a stream with gaps that the hardware prefetcher follows poorly (packing,
@@ -391,10 +391,10 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
       col[PairBatch::kDy][k] = d.y;
       col[PairBatch::kDz][k] = d.z;
       col[PairBatch::kR2][k] = r2;
-      b_owner[k] = static_cast<std::uint32_t>(i);
+      b_owner[k] = i;
       b_entry[k] = e;
       b_partner[k] = j;
-      b_pair[k] = static_cast<std::uint32_t>(pair_row + mat[j]);
+      b_pair[k] = pair_row + mat[j];
       if constexpr (kRolling) {  // the scalar kernel keeps its history in the list
         if (!touching)
           for (int c = 0; c < hs; ++c) hist[static_cast<std::size_t>(e) * hs + c] = 0.0;

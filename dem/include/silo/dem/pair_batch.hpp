@@ -30,6 +30,11 @@ namespace silo::dem {
 
 class PairBatch {
  public:
+  // Particle and parameter indices as wide as the kernel's doubles: GCC takes a loop's vector
+  // length from its narrowest type, and with 32-bit indices it chose twice the doubles' width
+  // (AVX2: 8 contacts per iteration, every value in two registers, a third of the instructions
+  // spills; and batches padded to 4 still ran an epilogue). With 64-bit ones it is 8, 4 or 2.
+  using Index = std::uint64_t;
   // Inputs: separation x_i - x_j (minimum image) and its square, tangential history (updated in
   // place); the kernel reads radii, masses and velocities of i and j from the particle arrays by
   // index (vector gathers), so the gather loop stores only these 7 values per contact. Outputs:
@@ -82,17 +87,17 @@ class PairBatch {
     data_.reset(static_cast<double*>(
         ::operator new[](sizeof(double) * kColumns * stride_, std::align_val_t{64})));
     entry_.reset(new std::uint32_t[capacity_]);
-    owner_.reset(new std::uint32_t[capacity_]);
-    partner_.reset(new std::uint32_t[capacity_]);
-    pair_.reset(new std::uint32_t[capacity_]);
+    owner_.reset(new Index[capacity_]);
+    partner_.reset(new Index[capacity_]);
+    pair_.reset(new Index[capacity_]);
     size_ = 0;
   }
   double* col(Column c) { return data_.get() + static_cast<std::size_t>(c) * stride_; }
   const double* col(Column c) const { return data_.get() + static_cast<std::size_t>(c) * stride_; }
-  std::uint32_t* entry() { return entry_.get(); }      ///< list entry of each contact
-  std::uint32_t* owner() { return owner_.get(); }      ///< index i of each contact
-  std::uint32_t* partner() { return partner_.get(); }  ///< index j of each contact
-  std::uint32_t* pair() { return pair_.get(); }        ///< index into the PairParameters table
+  std::uint32_t* entry() { return entry_.get(); }  ///< list entry of each contact
+  Index* owner() { return owner_.get(); }          ///< index i of each contact
+  Index* partner() { return partner_.get(); }      ///< index j of each contact
+  Index* pair() { return pair_.get(); }            ///< index into the PairParameters table
   /// Appends one slot and returns its index (capacity must suffice).
   std::size_t Push() { return size_++; }
   /// Sets the number of filled slots (<= capacity), for loops that fill the columns directly.
@@ -120,7 +125,8 @@ class PairBatch {
     void operator()(double* p) const { ::operator delete[](p, std::align_val_t{64}); }
   };
   std::unique_ptr<double[], AlignedDelete> data_;
-  std::unique_ptr<std::uint32_t[]> entry_, owner_, partner_, pair_;
+  std::unique_ptr<std::uint32_t[]> entry_;
+  std::unique_ptr<Index[]> owner_, partner_, pair_;
   std::size_t capacity_ = 0, stride_ = 0, size_ = 0;
 };
 
@@ -142,8 +148,8 @@ inline void EvaluatePairBatchSimd(PairBatch& b, const PairBatchParticles& q,
   const double* __restrict dy = b.col(PairBatch::kDy);
   const double* __restrict dz = b.col(PairBatch::kDz);
   const double* __restrict r2 = b.col(PairBatch::kR2);
-  const std::uint32_t* __restrict own = b.owner();
-  const std::uint32_t* __restrict par = b.partner();
+  const PairBatch::Index* __restrict own = b.owner();
+  const PairBatch::Index* __restrict par = b.partner();
   const double* __restrict vx = q.vx;
   const double* __restrict vy = q.vy;
   const double* __restrict vz = q.vz;
@@ -165,82 +171,113 @@ inline void EvaluatePairBatchSimd(PairBatch& b, const PairBatchParticles& q,
   double* __restrict tjy = b.col(PairBatch::kTjy);
   double* __restrict tjz = b.col(PairBatch::kTjz);
   double* __restrict ratio = b.col(PairBatch::kRatio);
-  const std::uint32_t* __restrict pair = b.pair();
+  const PairBatch::Index* __restrict pair = b.pair();
+  // Two loops per block of kBlock contacts, the geometry and normal force, then the tangential
+  // force: the same operations in the same order as one loop (bitwise the same), but each loop
+  // body is about half as long, so that the out-of-order window holds more than one vector
+  // iteration of the long sqrt/div chains, and fewer values spill from the 16 AVX2 registers.
+  // The 12 values passed between the loops stay in L1 (3 kB on the stack).
+  constexpr std::size_t kBlock = 32;
+  alignas(64) double t_nx[kBlock], t_ny[kBlock], t_nz[kBlock], t_vtx[kBlock], t_vty[kBlock],
+      t_vtz[kBlock], t_fn[kBlock], t_fc[kBlock], t_srd[kBlock], t_meff[kBlock], t_li[kBlock],
+      t_lj[kBlock];
+  for (std::size_t k0 = 0; k0 < count; k0 += kBlock) {
+    const std::size_t n = std::min(kBlock, count - k0);
 #pragma omp simd
-  for (std::size_t k = 0; k < count; ++k) {
-    const PairParameters& p = params[kUniform ? 0 : pair[k]];
-    const std::uint32_t i = own[k], j = par[k];
-    // MakePairContact (contact_geometry.hpp), term by term.
-    const double r = std::sqrt(r2[k]);
-    const double inv_r = 1.0 / r;
-    const double nx = dx[k] * inv_r, ny = dy[k] * inv_r, nz = dz[k] * inv_r;
-    const double Ri = rad[i], Rj = rad[j];
-    const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j], dvz = vz[i] - vz[j];
-    const double overlap = Ri + Rj - r;
-    const double plane_distance = 0.5 * (r * r + Ri * Ri - Rj * Rj) * inv_r;
-    const double radius_eff = Ri * Rj / (Ri + Rj);
-    const double mass_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
-    const double lever_i = Ri - 0.5 * overlap;
-    const double lever_j = Rj - 0.5 * overlap;
-    // ContactModel::Evaluate: normal (NormalHertzTsuji::Evaluate).
-    const double v_n = dvx * nx + dvy * ny + dvz * nz;
-    const double sqrt_rd = std::sqrt(radius_eff * overlap);
-    const double s_n = 2.0 * p.youngs_eff * sqrt_rd;
-    const double k_n = (4.0 / 3.0) * p.youngs_eff * sqrt_rd;
-    const double gamma_n = -2.0 * kSqrtFiveSixths * p.beta * std::sqrt(s_n * mass_eff);
-    const double elastic = k_n * overlap;
-    double f_n = elastic - gamma_n * v_n;
-    f_n = (no_tension && f_n < 0.0) ? 0.0 : f_n;
-    double f_coulomb = std::abs(f_n);
-    if constexpr (Cohesion::kEnabled) {
-      ContactGeometry g;
-      g.overlap = overlap;
-      g.plane_distance = plane_distance;
-      g.radius_i = Ri;
-      g.radius_eff = radius_eff;
-      f_n -= Cohesion::Force(g, p.cohesion);
-      f_coulomb = net_basis ? std::abs(f_n) : f_coulomb;
+    for (std::size_t m = 0; m < n; ++m) {
+      const std::size_t k = k0 + m;
+      const PairParameters& p = params[kUniform ? 0 : pair[k]];
+      const std::size_t i = own[k], j = par[k];
+      // MakePairContact (contact_geometry.hpp), term by term.
+      const double r = std::sqrt(r2[k]);
+      const double inv_r = 1.0 / r;
+      const double nx = dx[k] * inv_r, ny = dy[k] * inv_r, nz = dz[k] * inv_r;
+      const double Ri = rad[i], Rj = rad[j];
+      const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j], dvz = vz[i] - vz[j];
+      const double overlap = Ri + Rj - r;
+      const double plane_distance = 0.5 * (r * r + Ri * Ri - Rj * Rj) * inv_r;
+      const double radius_eff = Ri * Rj / (Ri + Rj);
+      const double mass_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
+      const double lever_i = Ri - 0.5 * overlap;
+      const double lever_j = Rj - 0.5 * overlap;
+      // ContactModel::Evaluate: normal (NormalHertzTsuji::Evaluate).
+      const double v_n = dvx * nx + dvy * ny + dvz * nz;
+      const double sqrt_rd = std::sqrt(radius_eff * overlap);
+      const double s_n = 2.0 * p.youngs_eff * sqrt_rd;
+      const double k_n = (4.0 / 3.0) * p.youngs_eff * sqrt_rd;
+      const double gamma_n = -2.0 * kSqrtFiveSixths * p.beta * std::sqrt(s_n * mass_eff);
+      const double elastic = k_n * overlap;
+      double f_n = elastic - gamma_n * v_n;
+      f_n = (no_tension && f_n < 0.0) ? 0.0 : f_n;
+      double f_coulomb = std::abs(f_n);
+      if constexpr (Cohesion::kEnabled) {
+        ContactGeometry g;
+        g.overlap = overlap;
+        g.plane_distance = plane_distance;
+        g.radius_i = Ri;
+        g.radius_eff = radius_eff;
+        f_n -= Cohesion::Force(g, p.cohesion);
+        f_coulomb = net_basis ? std::abs(f_n) : f_coulomb;
+      }
+      // Contact-point velocity: v_t = v_rel - v_n n - (lever_i w_i + lever_j w_j) x n.
+      const double wlx = lever_i * wx[i] + lever_j * wx[j];
+      const double wly = lever_i * wy[i] + lever_j * wy[j];
+      const double wlz = lever_i * wz[i] + lever_j * wz[j];
+      t_vtx[m] = dvx - v_n * nx - (wly * nz - wlz * ny);
+      t_vty[m] = dvy - v_n * ny - (wlz * nx - wlx * nz);
+      t_vtz[m] = dvz - v_n * nz - (wlx * ny - wly * nx);
+      t_nx[m] = nx;
+      t_ny[m] = ny;
+      t_nz[m] = nz;
+      t_fn[m] = f_n;
+      t_fc[m] = f_coulomb;
+      t_srd[m] = sqrt_rd;
+      t_meff[m] = mass_eff;
+      t_li[m] = lever_i;
+      t_lj[m] = lever_j;
+      ratio[k] = overlap / std::min(Ri, Rj);
     }
-    // Contact-point velocity: v_t = v_rel - v_n n - (lever_i w_i + lever_j w_j) x n.
-    const double wlx = lever_i * wx[i] + lever_j * wx[j];
-    const double wly = lever_i * wy[i] + lever_j * wy[j];
-    const double wlz = lever_i * wz[i] + lever_j * wz[j];
-    const double vtx = dvx - v_n * nx - (wly * nz - wlz * ny);
-    const double vty = dvy - v_n * ny - (wlz * nx - wlx * nz);
-    const double vtz = dvz - v_n * nz - (wlx * ny - wly * nx);
-    // TangentialMindlinHistory::Evaluate, both branches computed, one selected.
-    double sx = h0[k] + vtx * dt, sy = h1[k] + vty * dt, sz = h2[k] + vtz * dt;
-    const double sn = sx * nx + sy * ny + sz * nz;
-    sx -= sn * nx;
-    sy -= sn * ny;
-    sz -= sn * nz;
-    const double k_t = 8.0 * p.shear_eff * sqrt_rd;
-    const double ex = -k_t * sx, ey = -k_t * sy, ez = -k_t * sz;
-    const double f_shear2 = k_t * k_t * (sx * sx + sy * sy + sz * sz);
-    const double f_limit = p.friction * f_coulomb;
-    const bool slip = f_shear2 > f_limit * f_limit;  // then f_shear2 > 0
-    const double scale = f_limit / std::sqrt(f_shear2);
-    const double gx = ex * scale, gy = ey * scale, gz = ez * scale;
-    const double inv_kt = -1.0 / k_t;
-    const double gamma_t = -2.0 * kSqrtFiveSixths * p.beta * std::sqrt(k_t * mass_eff);
-    const double ftx = slip ? gx : ex - gamma_t * vtx;
-    const double fty = slip ? gy : ey - gamma_t * vty;
-    const double ftz = slip ? gz : ez - gamma_t * vtz;
-    h0[k] = slip ? inv_kt * gx : sx;
-    h1[k] = slip ? inv_kt * gy : sy;
-    h2[k] = slip ? inv_kt * gz : sz;
-    // Result: force f_n n + f_t on i; torques -lever (n x f_t).
-    fx[k] = f_n * nx + ftx;
-    fy[k] = f_n * ny + fty;
-    fz[k] = f_n * nz + ftz;
-    const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
-    tix[k] = -lever_i * cx;
-    tiy[k] = -lever_i * cy;
-    tiz[k] = -lever_i * cz;
-    tjx[k] = -lever_j * cx;
-    tjy[k] = -lever_j * cy;
-    tjz[k] = -lever_j * cz;
-    ratio[k] = overlap / std::min(Ri, Rj);
+#pragma omp simd
+    for (std::size_t m = 0; m < n; ++m) {
+      const std::size_t k = k0 + m;
+      const PairParameters& p = params[kUniform ? 0 : pair[k]];
+      const double nx = t_nx[m], ny = t_ny[m], nz = t_nz[m];
+      const double vtx = t_vtx[m], vty = t_vty[m], vtz = t_vtz[m];
+      const double sqrt_rd = t_srd[m], f_n = t_fn[m];
+      // TangentialMindlinHistory::Evaluate, both branches computed, one selected.
+      double sx = h0[k] + vtx * dt, sy = h1[k] + vty * dt, sz = h2[k] + vtz * dt;
+      const double sn = sx * nx + sy * ny + sz * nz;
+      sx -= sn * nx;
+      sy -= sn * ny;
+      sz -= sn * nz;
+      const double k_t = 8.0 * p.shear_eff * sqrt_rd;
+      const double ex = -k_t * sx, ey = -k_t * sy, ez = -k_t * sz;
+      const double f_shear2 = k_t * k_t * (sx * sx + sy * sy + sz * sz);
+      const double f_limit = p.friction * t_fc[m];
+      const bool slip = f_shear2 > f_limit * f_limit;  // then f_shear2 > 0
+      const double scale = f_limit / std::sqrt(f_shear2);
+      const double gx = ex * scale, gy = ey * scale, gz = ez * scale;
+      const double inv_kt = -1.0 / k_t;
+      const double gamma_t = -2.0 * kSqrtFiveSixths * p.beta * std::sqrt(k_t * t_meff[m]);
+      const double ftx = slip ? gx : ex - gamma_t * vtx;
+      const double fty = slip ? gy : ey - gamma_t * vty;
+      const double ftz = slip ? gz : ez - gamma_t * vtz;
+      h0[k] = slip ? inv_kt * gx : sx;
+      h1[k] = slip ? inv_kt * gy : sy;
+      h2[k] = slip ? inv_kt * gz : sz;
+      // Result: force f_n n + f_t on i; torques -lever (n x f_t).
+      fx[k] = f_n * nx + ftx;
+      fy[k] = f_n * ny + fty;
+      fz[k] = f_n * nz + ftz;
+      const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
+      const double lever_i = t_li[m], lever_j = t_lj[m];
+      tix[k] = -lever_i * cx;
+      tiy[k] = -lever_i * cy;
+      tiz[k] = -lever_i * cz;
+      tjx[k] = -lever_j * cx;
+      tjy[k] = -lever_j * cy;
+      tjz[k] = -lever_j * cz;
+    }
   }
 }
 
@@ -252,7 +289,7 @@ inline void EvaluatePairBatchScalar(PairBatch& b, const PairBatchParticles& q,
                                     const ContactSettings& s, double dt, double* history,
                                     int history_size) {
   for (std::size_t k = 0; k < b.size(); ++k) {
-    const std::uint32_t i = b.owner()[k], j = b.partner()[k];
+    const std::size_t i = b.owner()[k], j = b.partner()[k];
     const double r = std::sqrt(b.col(PairBatch::kR2)[k]);
     ContactGeometry g = MakePairContact(
         {b.col(PairBatch::kDx)[k], b.col(PairBatch::kDy)[k], b.col(PairBatch::kDz)[k]}, r,
