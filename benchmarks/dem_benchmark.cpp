@@ -73,13 +73,13 @@ void BM_PairBatchKernel(benchmark::State& state) {
     batch.pair()[s] = 0;
   }
   for (auto _ : state) {
-    EvaluatePairBatch(CohesionChoice::kSjkr, true, batch, view, &t.Pair(0, 0), ContactSettings{},
-                      1e-6);
+    EvaluatePairBatch(CohesionChoice::kSjkr, true, state.range(0) != 0, batch, view, &t.Pair(0, 0),
+                      ContactSettings{}, 1e-6);
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kContacts));
 }
-BENCHMARK(BM_PairBatchKernel);
+BENCHMARK(BM_PairBatchKernel)->Arg(0)->Arg(1);  // 1: the monodisperse variant
 
 void RunScene(benchmark::State& state, BenchmarkOptions::Scene scene) {
   BenchmarkOptions o;

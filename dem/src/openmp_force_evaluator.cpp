@@ -73,6 +73,10 @@ void OpenMpForceEvaluator::Prepare(const ForceInputs& in) {
   const Particles& p = in.particles;
   uniform_ = std::all_of(p.material.begin(), p.material.end(),
                          [&](std::uint16_t m) { return m == p.material[0]; });
+  // One radius and one mass (the paper's scenes): the kernel then reads neither per contact.
+  monodisperse_ =
+      std::all_of(p.radius.begin(), p.radius.end(), [&](double r) { return r == p.radius[0]; }) &&
+      std::all_of(p.mass.begin(), p.mass.end(), [&](double m) { return m == p.mass[0]; });
   prefetch_ = settings_.prefetch == PrefetchPolicy::kAlways ||
               (settings_.prefetch == PrefetchPolicy::kAuto &&
                WorkingSet(n, pairs.entries(), history_size_) > kPrefetchWorkingSetBytes);
@@ -217,7 +221,8 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
       // of the AVX-512 kernel for the 0-7 contacts left of each batch (packing, 20,000: +5 %,
       // paired runs; docs/dem.md).
       batch.Resize(batch.PadTo(lanes_));
-      EvaluatePairBatch(settings_.cohesion, uniform_, batch, view, params, settings, dt);
+      EvaluatePairBatch(settings_.cohesion, uniform_, monodisperse_, batch, view, params, settings,
+                        dt);
       batch.Resize(count);
     }
     const PairBatch::Index* b_owner = batch.owner();

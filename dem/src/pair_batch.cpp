@@ -18,10 +18,14 @@ namespace silo::dem {
 
 namespace {
 template <class Cohesion>
-void Dispatch(bool uniform, PairBatch& b, const PairBatchParticles& q, const PairParameters* params,
-              const ContactSettings& s, double dt) {
-  if (uniform)
+void Dispatch(bool uniform, bool monodisperse, PairBatch& b, const PairBatchParticles& q,
+              const PairParameters* params, const ContactSettings& s, double dt) {
+  if (uniform && monodisperse)
+    EvaluatePairBatchSimd<Cohesion, true, true>(b, q, params, s, dt);
+  else if (uniform)
     EvaluatePairBatchSimd<Cohesion, true>(b, q, params, s, dt);
+  else if (monodisperse)
+    EvaluatePairBatchSimd<Cohesion, false, true>(b, q, params, s, dt);
   else
     EvaluatePairBatchSimd<Cohesion, false>(b, q, params, s, dt);
 }
@@ -49,18 +53,18 @@ std::size_t PairBatchLanes() {
 }
 
 SILO_DEM_CLONES
-void EvaluatePairBatch(CohesionChoice cohesion, bool uniform, PairBatch& b,
+void EvaluatePairBatch(CohesionChoice cohesion, bool uniform, bool monodisperse, PairBatch& b,
                        const PairBatchParticles& q, const PairParameters* params,
                        const ContactSettings& s, double dt) {
   switch (cohesion) {
     case CohesionChoice::kNone:
-      Dispatch<NoCohesion>(uniform, b, q, params, s, dt);
+      Dispatch<NoCohesion>(uniform, monodisperse, b, q, params, s, dt);
       break;
     case CohesionChoice::kSjkr:
-      Dispatch<CohesionSjkr>(uniform, b, q, params, s, dt);
+      Dispatch<CohesionSjkr>(uniform, monodisperse, b, q, params, s, dt);
       break;
     case CohesionChoice::kSjkr2:
-      Dispatch<CohesionSjkr2>(uniform, b, q, params, s, dt);
+      Dispatch<CohesionSjkr2>(uniform, monodisperse, b, q, params, s, dt);
       break;
   }
 }

@@ -1,7 +1,8 @@
 // The batched, vectorised pair kernel (pair_batch.hpp) against the scalar reference
 // (MakePairContact + ContactModel::Evaluate): on random contacts covering sticking and sliding,
 // new and loaded history, one and several material pairs, every cohesion model and both Coulomb
-// bases, forces, torques, overlap and the updated history must be bitwise equal. Exact equality is
+// bases, polydisperse and monodisperse (the kernel's variant that reads one radius and mass),
+// forces, torques, overlap and the updated history must be bitwise equal. Exact equality is
 // the contract (the same IEEE operations in the same order, no fused multiply-adds), so the
 // batched force loop reproduces the per-contact loop's runs bit for bit on every instruction set.
 #include "silo/dem/pair_batch.hpp"
@@ -32,7 +33,8 @@ MaterialTable TwoMaterials(double friction_scale = 1.0) {
 }
 
 template <class Cohesion>
-void CheckExact(CohesionChoice choice, bool uniform, const ContactSettings& settings) {
+void CheckExact(CohesionChoice choice, bool uniform, bool monodisperse,
+                const ContactSettings& settings) {
   const MaterialTable table = TwoMaterials();
   const PairParameters* params = &table.Pair(0, 0);
   std::mt19937_64 rng(42);
@@ -44,8 +46,8 @@ void CheckExact(CohesionChoice choice, bool uniform, const ContactSettings& sett
   for (std::size_t q = 0; q < 2 * kCount; ++q) {
     for (int c = 0; c < 3; ++c) v[c][q] = 0.05 * u(rng);
     for (int c = 3; c < 6; ++c) v[c][q] = 25 * u(rng);
-    v[6][q] = 5e-4 * (1.0 + 0.5 * u(rng));
-    v[7][q] = 1e-6 * (1.5 + u(rng));
+    v[6][q] = monodisperse ? 5e-4 : 5e-4 * (1.0 + 0.5 * u(rng));
+    v[7][q] = monodisperse ? 1.3e-6 : 1e-6 * (1.5 + u(rng));
   }
   const PairBatchParticles view{v[0].data(), v[1].data(), v[2].data(), v[3].data(),
                                 v[4].data(), v[5].data(), v[6].data(), v[7].data()};
@@ -90,12 +92,13 @@ void CheckExact(CohesionChoice choice, bool uniform, const ContactSettings& sett
     return c;
   };
   PairBatch reference = copy(), sticking = copy(), padded = copy();
-  EvaluatePairBatch(choice, uniform, batch, view, params, settings, 1e-6);
+  EvaluatePairBatch(choice, uniform, monodisperse, batch, view, params, settings, 1e-6);
   EvaluatePairBatchScalar<ContactModel<Cohesion, NoRolling>>(reference, view, params, uniform,
                                                              settings, 1e-6, history.data(), 3);
   // With friction x 1e6 nothing slides: the contacts whose force differs are the sliding ones.
   const MaterialTable rough = TwoMaterials(1e6);
-  EvaluatePairBatch(choice, uniform, sticking, view, &rough.Pair(0, 0), settings, 1e-6);
+  EvaluatePairBatch(choice, uniform, monodisperse, sticking, view, &rough.Pair(0, 0), settings,
+                    1e-6);
   std::size_t sliding = 0;
   for (std::size_t k = 0; k < kCount; ++k) {
     for (int c = PairBatch::kFx; c < PairBatch::kColumns; ++c)
@@ -124,7 +127,7 @@ void CheckExact(CohesionChoice choice, bool uniform, const ContactSettings& sett
     ASSERT_EQ(padded.col(PairBatch::kDx)[q], padded.col(PairBatch::kDx)[real - 1]);
   }
   padded.Resize(n);
-  EvaluatePairBatch(choice, uniform, padded, view, params, settings, 1e-6);
+  EvaluatePairBatch(choice, uniform, monodisperse, padded, view, params, settings, 1e-6);
   for (std::size_t k = 0; k < real; ++k)
     for (int c = PairBatch::kH0; c < PairBatch::kColumns; ++c)
       ASSERT_EQ(padded.col(static_cast<PairBatch::Column>(c))[k],
@@ -134,14 +137,17 @@ void CheckExact(CohesionChoice choice, bool uniform, const ContactSettings& sett
 
 TEST(PairBatch, VectorisedKernelIsBitwiseTheScalarKernel) {
   for (bool uniform : {true, false}) {
-    for (CoulombBasis basis : {CoulombBasis::kRepulsiveForce, CoulombBasis::kNetNormalForce}) {
-      for (bool no_tension : {false, true}) {
-        ContactSettings s;
-        s.coulomb_basis = basis;
-        s.no_tension = no_tension;
-        CheckExact<NoCohesion>(CohesionChoice::kNone, uniform, s);
-        CheckExact<CohesionSjkr>(CohesionChoice::kSjkr, uniform, s);
-        CheckExact<CohesionSjkr2>(CohesionChoice::kSjkr2, uniform, s);
+    // mono: every particle of one radius and mass, the kernel's kMonodisperse variant.
+    for (bool mono : {false, true}) {
+      for (CoulombBasis basis : {CoulombBasis::kRepulsiveForce, CoulombBasis::kNetNormalForce}) {
+        for (bool no_tension : {false, true}) {
+          ContactSettings s;
+          s.coulomb_basis = basis;
+          s.no_tension = no_tension;
+          CheckExact<NoCohesion>(CohesionChoice::kNone, uniform, mono, s);
+          CheckExact<CohesionSjkr>(CohesionChoice::kSjkr, uniform, mono, s);
+          CheckExact<CohesionSjkr2>(CohesionChoice::kSjkr2, uniform, mono, s);
+        }
       }
     }
   }

@@ -52,9 +52,10 @@ class OpenMpForceEvaluator final : public ForceEvaluator {
   ForceSettings settings_;
   int history_size_ = 3;
   void (OpenMpForceEvaluator::*forces_on_chunk_)(int, int, const ForceInputs&) = nullptr;
-  bool uniform_ = true;    // one material for every particle (set at each Prepare)
-  bool prefetch_ = false;  // software prefetching on (PrefetchPolicy, decided at each Prepare)
-  std::size_t lanes_ = 1;  // the batched kernel's vector width (PairBatchLanes)
+  bool uniform_ = true;        // one material for every particle (set at each Prepare)
+  bool monodisperse_ = false;  // one radius and one mass for every particle (each Prepare)
+  bool prefetch_ = false;      // software prefetching on (PrefetchPolicy, decided at each Prepare)
+  std::size_t lanes_ = 1;      // the batched kernel's vector width (PairBatchLanes)
   // Per chunk of owners: F and T interleaved (6 per particle) over its window of particles
   // [window_[c], + size / 6), the owner ranges (partition_, c + 1 bounds), and statistics.
   std::vector<std::vector<double>> buffers_;

@@ -136,8 +136,11 @@ struct PairBatchParticles {
 };
 
 /// Vectorised kernel: ContactModel<Cohesion, NoRolling> on every contact of `b`. `params` is the
-/// PairParameters table indexed by b.pair(); with kUniform every contact uses params[0].
-template <class Cohesion, bool kUniform>
+/// PairParameters table indexed by b.pair(); with kUniform every contact uses params[0]. With
+/// kMonodisperse every particle has the radius and the mass of particle 0 (the caller checks):
+/// the kernel then reads neither per contact, and the effective radius and mass are computed
+/// once, by the same operations on the same values, so the results are bitwise the same.
+template <class Cohesion, bool kUniform, bool kMonodisperse = false>
 inline void EvaluatePairBatchSimd(PairBatch& b, const PairBatchParticles& q,
                                   const PairParameters* params, const ContactSettings& s,
                                   double dt) {
@@ -178,6 +181,11 @@ inline void EvaluatePairBatchSimd(PairBatch& b, const PairBatchParticles& q,
   // iteration of the long sqrt/div chains, and fewer values spill from the 16 AVX2 registers.
   // The 12 values passed between the loops stay in L1 (3 kB on the stack).
   constexpr std::size_t kBlock = 32;
+  // Monodisperse: the one radius and mass, and their effective values, outside the loops.
+  const double R0 = kMonodisperse && count > 0 ? rad[0] : 0.0;
+  const double m0 = kMonodisperse && count > 0 ? mass[0] : 0.0;
+  const double radius_eff0 = R0 * R0 / (R0 + R0);
+  const double mass_eff0 = m0 * m0 / (m0 + m0);
   alignas(64) double t_nx[kBlock], t_ny[kBlock], t_nz[kBlock], t_vtx[kBlock], t_vty[kBlock],
       t_vtz[kBlock], t_fn[kBlock], t_fc[kBlock], t_srd[kBlock], t_meff[kBlock], t_li[kBlock],
       t_lj[kBlock];
@@ -192,12 +200,12 @@ inline void EvaluatePairBatchSimd(PairBatch& b, const PairBatchParticles& q,
       const double r = std::sqrt(r2[k]);
       const double inv_r = 1.0 / r;
       const double nx = dx[k] * inv_r, ny = dy[k] * inv_r, nz = dz[k] * inv_r;
-      const double Ri = rad[i], Rj = rad[j];
+      const double Ri = kMonodisperse ? R0 : rad[i], Rj = kMonodisperse ? R0 : rad[j];
       const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j], dvz = vz[i] - vz[j];
       const double overlap = Ri + Rj - r;
       const double plane_distance = 0.5 * (r * r + Ri * Ri - Rj * Rj) * inv_r;
-      const double radius_eff = Ri * Rj / (Ri + Rj);
-      const double mass_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
+      const double radius_eff = kMonodisperse ? radius_eff0 : Ri * Rj / (Ri + Rj);
+      const double mass_eff = kMonodisperse ? mass_eff0 : mass[i] * mass[j] / (mass[i] + mass[j]);
       const double lever_i = Ri - 0.5 * overlap;
       const double lever_j = Rj - 0.5 * overlap;
       // ContactModel::Evaluate: normal (NormalHertzTsuji::Evaluate).
@@ -314,8 +322,9 @@ inline void EvaluatePairBatchScalar(PairBatch& b, const PairBatchParticles& q,
 std::size_t PairBatchLanes();
 
 /// The vectorised kernel for the compositions without rolling resistance, compiled for several
-/// instruction sets and picked at run time (pair_batch.cpp); `uniform`: params[0] for all.
-void EvaluatePairBatch(CohesionChoice cohesion, bool uniform, PairBatch& b,
+/// instruction sets and picked at run time (pair_batch.cpp); `uniform`: params[0] for all;
+/// `monodisperse`: every particle has the radius and mass of particle 0 (kMonodisperse above).
+void EvaluatePairBatch(CohesionChoice cohesion, bool uniform, bool monodisperse, PairBatch& b,
                        const PairBatchParticles& q, const PairParameters* params,
                        const ContactSettings& s, double dt);
 
