@@ -184,8 +184,8 @@ inline void EvaluatePairBatchSimd(PairBatch& b, const PairBatchParticles& q,
   // Monodisperse: the one radius and mass, and their effective values, outside the loops.
   const double R0 = kMonodisperse && count > 0 ? rad[0] : 0.0;
   const double m0 = kMonodisperse && count > 0 ? mass[0] : 0.0;
-  const double radius_eff0 = R0 * R0 / (R0 + R0);
-  const double mass_eff0 = m0 * m0 / (m0 + m0);
+  const double radius_eff0 = kMonodisperse && count > 0 ? R0 * R0 / (R0 + R0) : 0.0;
+  const double mass_eff0 = kMonodisperse && count > 0 ? m0 * m0 / (m0 + m0) : 0.0;
   alignas(64) double t_nx[kBlock], t_ny[kBlock], t_nz[kBlock], t_vtx[kBlock], t_vty[kBlock],
       t_vtz[kBlock], t_fn[kBlock], t_fc[kBlock], t_srd[kBlock], t_meff[kBlock], t_li[kBlock],
       t_lj[kBlock];
