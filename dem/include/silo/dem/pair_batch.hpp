@@ -176,10 +176,10 @@ inline void EvaluatePairBatchSimd(PairBatch& b, const PairBatchParticles& q,
   double* __restrict ratio = b.col(PairBatch::kRatio);
   const PairBatch::Index* __restrict pair = b.pair();
   // Two loops per block of kBlock contacts, the geometry and normal force, then the tangential
-  // force: the same operations in the same order as one loop (bitwise the same), but each loop
-  // body is about half as long, so that the out-of-order window holds more than one vector
-  // iteration of the long sqrt/div chains, and fewer values spill from the 16 AVX2 registers.
-  // The 12 values passed between the loops stay in L1 (3 kB on the stack).
+  // force: the same operations in the same order as one loop (bitwise the same), each loop body
+  // about half as long, with fewer spills from the 16 AVX2 registers; measured 1.13-1.17x on
+  // BM_PairBatchKernel (Zen 3; blocks of 16 and 64 no better, a third loop slower; docs/dem.md,
+  // seventh pass). The 12 values passed between the loops stay in L1 (3 kB on the stack).
   constexpr std::size_t kBlock = 32;
   // Monodisperse: the one radius and mass, and their effective values, outside the loops.
   const double R0 = kMonodisperse && count > 0 ? rad[0] : 0.0;
