@@ -18,12 +18,18 @@ namespace {
 
 using namespace silo::dem;
 
-void BM_ContactKernel(benchmark::State& state) {
+// The default material with sjkr cohesion k = 1e5 J/m^3, as in the bench scenes.
+MaterialTable CohesiveMaterial() {
   MaterialTable t;
   PairProperties pp;
   pp.cohesion_energy_density = 1e5;
   t.Add(Material{}, pp);
   t.Finalize();
+  return t;
+}
+
+void BM_ContactKernel(benchmark::State& state) {
+  const MaterialTable t = CohesiveMaterial();
   const PairParameters p = t.Pair(0, 0);
   const double R = 0.5e-3, r = 2 * R - 1e-6;
   ContactGeometry g = MakePairContact({r, 0, 0}, r, R, R, 1e-6, 1e-6);
@@ -39,11 +45,7 @@ void BM_ContactKernel(benchmark::State& state) {
 BENCHMARK(BM_ContactKernel);
 
 void BM_PairBatchKernel(benchmark::State& state) {
-  MaterialTable t;
-  PairProperties pp;
-  pp.cohesion_energy_density = 1e5;
-  t.Add(Material{}, pp);
-  t.Finalize();
+  const MaterialTable t = CohesiveMaterial();
   constexpr std::size_t kContacts = 128;  // the force loop's batch
   constexpr std::size_t kParticles = 64;  // partners repeat, as in a packing
   std::mt19937_64 rng(7);

@@ -71,12 +71,12 @@ void OpenMpForceEvaluator::Prepare(const ForceInputs& in) {
   if (batches_.size() < static_cast<std::size_t>(nt))
     batches_.resize(static_cast<std::size_t>(nt), ForceBatch{PairBatch(kBatchContacts), {}});
   const Particles& p = in.particles;
-  uniform_ = std::all_of(p.material.begin(), p.material.end(),
-                         [&](std::uint16_t m) { return m == p.material[0]; });
+  auto all_equal = [](const auto& v) {
+    return std::all_of(v.begin(), v.end(), [&](const auto& x) { return x == v[0]; });
+  };
+  uniform_ = all_equal(p.material);
   // One radius and one mass (the paper's scenes): the kernel then reads neither per contact.
-  monodisperse_ =
-      std::all_of(p.radius.begin(), p.radius.end(), [&](double r) { return r == p.radius[0]; }) &&
-      std::all_of(p.mass.begin(), p.mass.end(), [&](double m) { return m == p.mass[0]; });
+  monodisperse_ = all_equal(p.radius) && all_equal(p.mass);
   prefetch_ = settings_.prefetch == PrefetchPolicy::kAlways ||
               (settings_.prefetch == PrefetchPolicy::kAuto &&
                WorkingSet(n, pairs.entries(), history_size_) > kPrefetchWorkingSetBytes);

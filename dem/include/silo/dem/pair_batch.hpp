@@ -182,10 +182,10 @@ inline void EvaluatePairBatchSimd(PairBatch& b, const PairBatchParticles& q,
   // seventh pass). The 12 values passed between the loops stay in L1 (3 kB on the stack).
   constexpr std::size_t kBlock = 32;
   // Monodisperse: the one radius and mass, and their effective values, outside the loops.
-  const double R0 = kMonodisperse && count > 0 ? rad[0] : 0.0;
-  const double m0 = kMonodisperse && count > 0 ? mass[0] : 0.0;
-  const double radius_eff0 = kMonodisperse && count > 0 ? R0 * R0 / (R0 + R0) : 0.0;
-  const double mass_eff0 = kMonodisperse && count > 0 ? m0 * m0 / (m0 + m0) : 0.0;
+  const bool one_size = kMonodisperse && count > 0;
+  const double R0 = one_size ? rad[0] : 0.0, m0 = one_size ? mass[0] : 0.0;
+  const double radius_eff0 = one_size ? R0 * R0 / (R0 + R0) : 0.0;
+  const double mass_eff0 = one_size ? m0 * m0 / (m0 + m0) : 0.0;
   alignas(64) double t_nx[kBlock], t_ny[kBlock], t_nz[kBlock], t_vtx[kBlock], t_vty[kBlock],
       t_vtz[kBlock], t_fn[kBlock], t_fc[kBlock], t_srd[kBlock], t_meff[kBlock], t_li[kBlock],
       t_lj[kBlock];
