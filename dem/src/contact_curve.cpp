@@ -55,7 +55,7 @@ std::vector<ContactCurvePoint> Curve(const ContactCurveOptions& o) {
         pt.normal_force = res.normal_force;
         const auto normal =
             NormalHertzTsuji::Evaluate(g.overlap, g.velocity_rel.x, g.radius_eff, g.mass_eff,
-                                       params.youngs_eff, params.beta, false);
+                                       params.youngs_eff, params.damping_normal, false);
         pt.elastic_force = normal.elastic;
         pt.damping_force = normal.force - normal.elastic;
         pt.cohesion_force = Cohesion::Force(g, k);

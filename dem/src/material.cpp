@@ -5,6 +5,7 @@
 #include "silo/core/constants.hpp"
 #include "silo/core/error.hpp"
 #include "silo/core/validation.hpp"
+#include "silo/dem/normal_hertz.hpp"
 
 namespace silo::dem {
 
@@ -100,6 +101,8 @@ void MaterialTable::Finalize() {
       d.shear_eff = EffectiveShearModulus(materials_[a], materials_[b]);
       d.restitution = pp.restitution;
       d.beta = DampingBeta(pp.restitution);
+      d.damping_normal = TsujiDampingConstant(d.beta, 2.0 * d.youngs_eff);
+      d.damping_tangential = TsujiDampingConstant(d.beta, 8.0 * d.shear_eff);
       d.friction = pp.friction;
       d.rolling_friction = pp.rolling_friction;
       d.cohesion = pp.cohesion_energy_density;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "dem_test_util.hpp"
 
@@ -140,7 +141,8 @@ TEST(ContactModel, ElasticForceIsDerivativeOfEnergy) {
     const double fd = (NormalHertzTsuji::ElasticEnergy(delta + h, R, Y) -
                        NormalHertzTsuji::ElasticEnergy(delta - h, R, Y)) /
                       (2 * h);
-    const auto f = NormalHertzTsuji::Evaluate(delta, 0.0, R, 1.0, Y, -0.1, false);
+    const auto f = NormalHertzTsuji::Evaluate(delta, 0.0, R, 1.0, Y,
+                                              TsujiDampingConstant(-0.1, 2.0 * Y), false);
     EXPECT_NEAR(f.elastic, fd, 1e-7 * f.elastic);
     EXPECT_DOUBLE_EQ(f.force, f.elastic);  // no velocity, no damping
   }
@@ -195,6 +197,54 @@ TEST(ContactModel, CoulombLimitAndItsBasis) {
     EXPECT_NEAR(f_t, 0.5 * f_n, 1e-12 * f_n);
     EXPECT_LT(res.force.y, 0.0);  // opposes the sliding
   }
+}
+
+// The damping coefficients are computed as per-pair constants times one shared root q =
+// sqrt(m* sqrt(R* delta)) (normal_hertz.hpp), and the sliding history as the shear times the
+// Coulomb ratio: exact rewrites of LIGGGHTS 3.8's -2 sqrt(5/6) beta sqrt(S_n m*), sqrt(k_t m*)
+// and -F_t/k_t. They differ from those forms only by rounding: each side is a chain of at most
+// 8 correctly rounded operations, so the tolerance is 16 ulp (3.6e-15) of the compared term,
+// over moduli, restitutions, sizes and overlaps spanning the scenes in use.
+TEST(ContactModel, SharedDampingRootIsLiggghtsFormToRounding) {
+  const double eps = std::numeric_limits<double>::epsilon();
+  for (double youngs : {5e6, 5e7, 3e12})
+    for (double e : {0.1, 0.5, 0.85, 0.99})
+      for (double R : {1e-4, 0.5e-3, 5e-3})
+        for (double frac : {1e-7, 1e-4, 1e-2}) {
+          MaterialTable t;
+          t.Add(MakeMaterial(youngs, 0.3, 2500), MakePair(e, 0.5, 0));
+          t.Finalize();
+          const PairParameters p = t.Pair(0, 0);
+          const double mass = 2500 * 4.0 / 3.0 * 3.141592653589793 * R * R * R;
+          const double R_eff = 0.5 * R, m_eff = 0.5 * mass, delta = frac * R;
+          const double v_n = -0.3, sqrt_rd = std::sqrt(R_eff * delta);
+          // LIGGGHTS 3.8 normal_model_hertz.h and tangential_model_history.h as written.
+          const double s_n = 2.0 * p.youngs_eff * sqrt_rd;
+          const double gamma_n = -2.0 * std::sqrt(5.0 / 6.0) * p.beta * std::sqrt(s_n * m_eff);
+          const double k_t = 8.0 * p.shear_eff * sqrt_rd;
+          const double gamma_t = -2.0 * std::sqrt(5.0 / 6.0) * p.beta * std::sqrt(k_t * m_eff);
+          const auto n = NormalHertzTsuji::Evaluate(delta, v_n, R_eff, m_eff, p.youngs_eff,
+                                                    p.damping_normal, false);
+          const double liggghts_n = (4.0 / 3.0) * p.youngs_eff * sqrt_rd * delta - gamma_n * v_n;
+          EXPECT_NEAR(n.force, liggghts_n, 16 * eps * (n.elastic + std::abs(gamma_n * v_n)));
+          EXPECT_GT(std::abs(n.force - n.elastic), 1e-6 * n.elastic);  // damping is seen
+          // Sticking: a fresh contact moving tangentially for one step, far below the limit.
+          const Vec3 normal{1, 0, 0}, v_t{0, 1e-3, 0};
+          const double dt = 1e-7;
+          double shear[3] = {0, 0, 0};
+          const Vec3 f = TangentialMindlinHistory::Evaluate(
+              v_t, normal, sqrt_rd, n.damping_root, p.shear_eff, p.damping_tangential, 0.5,
+              1e30, dt, shear);
+          const double liggghts_y = -k_t * (v_t.y * dt) - gamma_t * v_t.y;
+          EXPECT_NEAR(f.y, liggghts_y, 16 * eps * (k_t * v_t.y * dt + gamma_t * v_t.y));
+          // Sliding: the history after the Coulomb cap, against -F_t / k_t.
+          double slid[3] = {0, 1e-3 * R, 0};
+          const Vec3 g = TangentialMindlinHistory::Evaluate(
+              {0, 0, 0}, normal, sqrt_rd, n.damping_root, p.shear_eff, p.damping_tangential,
+              0.5, 1e-3 * k_t * slid[1], dt, slid);
+          EXPECT_NEAR(slid[1], -g.y / k_t, 16 * eps * std::abs(g.y / k_t));
+          EXPECT_LT(std::abs(g.y), k_t * 1e-3 * R);  // it did slide
+        }
 }
 
 }  // namespace

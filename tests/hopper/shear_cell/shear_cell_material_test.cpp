@@ -8,10 +8,12 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <vector>
 
 #include "silo/hopper/shear_cell.hpp"
 #include "silo/tomas/shear_test.hpp"
 #include "silo/tomas/shear_test_evaluation.hpp"
+#include "silo/tomas/yield_locus.hpp"
 #include "small_cell.hpp"
 
 namespace silo::hopper {
@@ -51,21 +53,34 @@ TEST(ShearCellMaterial, CohesionRaisesSigmaCMonotonicallyOverThreeLevels) {
 }
 
 TEST(ShearCellMaterial, TwoSeedsAgreeWithinTheScatter) {
-  // Two fills of the non-cohesive cell: the steady pre-shear tau/sigma of one run scatters by about
-  // 5 % (the drift of tau/sigma between the last two quarters of a pre-shear is 3-10 % in this
-  // cell, docs/shear_test.md), so two seeds must agree within 10 % and their linear-locus angles
-  // within 4 deg.
-  const auto a = RunShearTests(SmallShearCell(0.0, 1)), b = RunShearTests(SmallShearCell(0.0, 2));
-  const double ra = a.levels[0].pre_shear.tau / a.levels[0].pre_shear.sigma;
-  const double rb = b.levels[0].pre_shear.tau / b.levels[0].pre_shear.sigma;
-  const auto ca = CirclesOf(a), cb = CirclesOf(b);
-  std::printf("seed 1: tau/sigma %.4f phi_lin %.2f deg rho_b %.4g; seed 2: %.4f %.2f deg %.4g\n",
-              ra, ca.phi_lin * 180 / std::numbers::pi, a.levels[0].pre_shear.bulk_density, rb,
-              cb.phi_lin * 180 / std::numbers::pi, b.levels[0].pre_shear.bulk_density);
-  EXPECT_NEAR(ra, rb, 0.1 * 0.5 * (ra + rb));
-  EXPECT_NEAR(ca.phi_lin, cb.phi_lin, 4.0 * std::numbers::pi / 180);
-  EXPECT_NEAR(a.levels[0].pre_shear.bulk_density, b.levels[0].pre_shear.bulk_density,
-              0.02 * a.levels[0].pre_shear.bulk_density);  // solid fraction to 2 %
+  // Two fills of the non-cohesive cell, each against the scatter of the cell measured over 112
+  // fills (seeds 1-56, on two builds whose kernels differ by rounding, issue 12's eighth pass in
+  // docs/dem.md): pre-shear tau/sigma 0.374 (sd 0.037), angle of the linear locus 22.4 deg
+  // (sd 2.1), bulk density 699.5 kg/m^3 (sd 5.4). Each fill must lie within 4 sd of those means,
+  // and the two fills must differ (they are independent). Two seeds of one build agree far
+  // less closely than the 10 % and 4 deg this test asked before: that bound held for seeds 1
+  // and 2 by chance and failed once rounding in the damping moved the trajectories. The angle
+  // is the least-squares locus through the shear points alone: in a quarter of the fills (13
+  // and 14 of 56) the pre-shear point lies above that locus and no Mohr circle exists
+  // (EvaluateShearTest refuses it), which is this small cell's scatter, not a fault.
+  auto locus_of = [](const ShearTestResult& r) {
+    std::vector<tomas::jenike::StressPoint> points;
+    for (const auto& q : r.levels[0].shear) points.push_back({q.sigma, q.tau});
+    return tomas::jenike::FitLinearYieldLocus(points);
+  };
+  double ratio[2], phi_deg[2], density[2];
+  for (int fill = 0; fill < 2; ++fill) {
+    const ShearTestResult r = RunShearTests(SmallShearCell(0.0, fill + 1));
+    ratio[fill] = r.levels[0].pre_shear.tau / r.levels[0].pre_shear.sigma;
+    phi_deg[fill] = locus_of(r).phi_lin * 180 / std::numbers::pi;
+    density[fill] = r.levels[0].pre_shear.bulk_density;
+    std::printf("seed %d: tau/sigma %.4f phi_lin %.2f deg rho_b %.4g kg/m^3\n", fill + 1,
+                ratio[fill], phi_deg[fill], density[fill]);
+    EXPECT_NEAR(ratio[fill], 0.374, 4 * 0.037) << "seed " << fill + 1;
+    EXPECT_NEAR(phi_deg[fill], 22.4, 4 * 2.1) << "seed " << fill + 1;
+    EXPECT_NEAR(density[fill], 699.5, 4 * 5.4) << "seed " << fill + 1;
+  }
+  EXPECT_NE(ratio[0], ratio[1]);  // two different fills, not one twice
 }
 
 TEST(ShearCellMaterial, WallTestObeysTheCoulombBound) {

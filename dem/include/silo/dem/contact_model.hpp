@@ -60,7 +60,7 @@ struct ContactModel {
     const Vec3& n = g.normal;
     const double v_n = Dot(g.velocity_rel, n);
     const auto normal = NormalHertzTsuji::Evaluate(g.overlap, v_n, g.radius_eff, g.mass_eff,
-                                                   p.youngs_eff, p.beta, s.no_tension);
+                                                   p.youngs_eff, p.damping_normal, s.no_tension);
     double f_n = normal.force;
     double f_coulomb = std::abs(f_n);
     if constexpr (Cohesion::kEnabled) {
@@ -71,8 +71,8 @@ struct ContactModel {
     const Vec3 w_lever = g.lever_i * g.omega_i + g.lever_j * g.omega_j;
     const Vec3 v_t = g.velocity_rel - v_n * n - Cross(w_lever, n);
     const Vec3 f_t =
-        TangentialMindlinHistory::Evaluate(v_t, n, normal.sqrt_rd, p.shear_eff, g.mass_eff, p.beta,
-                                           p.friction, f_coulomb, dt, history);
+        TangentialMindlinHistory::Evaluate(v_t, n, normal.sqrt_rd, normal.damping_root, p.shear_eff,
+                                           p.damping_tangential, p.friction, f_coulomb, dt, history);
     ContactResult r;
     r.force = f_n * n + f_t;
     const Vec3 nxf = Cross(n, f_t);

@@ -187,7 +187,7 @@ inline void EvaluatePairBatchSimd(PairBatch& b, const PairBatchParticles& q,
   const double radius_eff0 = one_size ? R0 * R0 / (R0 + R0) : 0.0;
   const double mass_eff0 = one_size ? m0 * m0 / (m0 + m0) : 0.0;
   alignas(64) double t_nx[kBlock], t_ny[kBlock], t_nz[kBlock], t_vtx[kBlock], t_vty[kBlock],
-      t_vtz[kBlock], t_fn[kBlock], t_fc[kBlock], t_srd[kBlock], t_meff[kBlock], t_li[kBlock],
+      t_vtz[kBlock], t_fn[kBlock], t_fc[kBlock], t_srd[kBlock], t_q[kBlock], t_li[kBlock],
       t_lj[kBlock];
   for (std::size_t k0 = 0; k0 < count; k0 += kBlock) {
     const std::size_t n = std::min(kBlock, count - k0);
@@ -211,9 +211,9 @@ inline void EvaluatePairBatchSimd(PairBatch& b, const PairBatchParticles& q,
       // ContactModel::Evaluate: normal (NormalHertzTsuji::Evaluate).
       const double v_n = dvx * nx + dvy * ny + dvz * nz;
       const double sqrt_rd = std::sqrt(radius_eff * overlap);
-      const double s_n = 2.0 * p.youngs_eff * sqrt_rd;
       const double k_n = (4.0 / 3.0) * p.youngs_eff * sqrt_rd;
-      const double gamma_n = -2.0 * kSqrtFiveSixths * p.beta * std::sqrt(s_n * mass_eff);
+      const double damping_root = DampingRoot(mass_eff, sqrt_rd);
+      const double gamma_n = p.damping_normal * damping_root;
       const double elastic = k_n * overlap;
       double f_n = elastic - gamma_n * v_n;
       f_n = (no_tension && f_n < 0.0) ? 0.0 : f_n;
@@ -240,7 +240,7 @@ inline void EvaluatePairBatchSimd(PairBatch& b, const PairBatchParticles& q,
       t_fn[m] = f_n;
       t_fc[m] = f_coulomb;
       t_srd[m] = sqrt_rd;
-      t_meff[m] = mass_eff;
+      t_q[m] = damping_root;
       t_li[m] = lever_i;
       t_lj[m] = lever_j;
       ratio[k] = overlap / std::min(Ri, Rj);
@@ -265,14 +265,13 @@ inline void EvaluatePairBatchSimd(PairBatch& b, const PairBatchParticles& q,
       const bool slip = f_shear2 > f_limit * f_limit;  // then f_shear2 > 0
       const double scale = f_limit / std::sqrt(f_shear2);
       const double gx = ex * scale, gy = ey * scale, gz = ez * scale;
-      const double inv_kt = -1.0 / k_t;
-      const double gamma_t = -2.0 * kSqrtFiveSixths * p.beta * std::sqrt(k_t * t_meff[m]);
+      const double gamma_t = p.damping_tangential * t_q[m];
       const double ftx = slip ? gx : ex - gamma_t * vtx;
       const double fty = slip ? gy : ey - gamma_t * vty;
       const double ftz = slip ? gz : ez - gamma_t * vtz;
-      h0[k] = slip ? inv_kt * gx : sx;
-      h1[k] = slip ? inv_kt * gy : sy;
-      h2[k] = slip ? inv_kt * gz : sz;
+      h0[k] = slip ? sx * scale : sx;
+      h1[k] = slip ? sy * scale : sy;
+      h2[k] = slip ? sz * scale : sz;
       // Result: force f_n n + f_t on i; torques -lever (n x f_t).
       fx[k] = f_n * nx + ftx;
       fy[k] = f_n * ny + fty;
