@@ -232,16 +232,16 @@ TEST(ContactModel, SharedDampingRootIsLiggghtsFormToRounding) {
           const Vec3 normal{1, 0, 0}, v_t{0, 1e-3, 0};
           const double dt = 1e-7;
           double shear[3] = {0, 0, 0};
-          const Vec3 f = TangentialMindlinHistory::Evaluate(
-              v_t, normal, sqrt_rd, n.damping_root, p.shear_eff, p.damping_tangential, 0.5,
-              1e30, dt, shear);
+          const Vec3 f =
+              TangentialMindlinHistory::Evaluate(v_t, normal, sqrt_rd, n.damping_root, p.shear_eff,
+                                                 p.damping_tangential, 0.5, 1e30, dt, shear);
           const double liggghts_y = -k_t * (v_t.y * dt) - gamma_t * v_t.y;
           EXPECT_NEAR(f.y, liggghts_y, 16 * eps * (k_t * v_t.y * dt + gamma_t * v_t.y));
           // Sliding: the history after the Coulomb cap, against -F_t / k_t.
           double slid[3] = {0, 1e-3 * R, 0};
           const Vec3 g = TangentialMindlinHistory::Evaluate(
-              {0, 0, 0}, normal, sqrt_rd, n.damping_root, p.shear_eff, p.damping_tangential,
-              0.5, 1e-3 * k_t * slid[1], dt, slid);
+              {0, 0, 0}, normal, sqrt_rd, n.damping_root, p.shear_eff, p.damping_tangential, 0.5,
+              1e-3 * k_t * slid[1], dt, slid);
           EXPECT_NEAR(slid[1], -g.y / k_t, 16 * eps * std::abs(g.y / k_t));
           EXPECT_LT(std::abs(g.y), k_t * 1e-3 * R);  // it did slide
         }

@@ -70,9 +70,9 @@ struct ContactModel {
     // Relative velocity of the contact points (levers R - delta/2, models.md section 4).
     const Vec3 w_lever = g.lever_i * g.omega_i + g.lever_j * g.omega_j;
     const Vec3 v_t = g.velocity_rel - v_n * n - Cross(w_lever, n);
-    const Vec3 f_t =
-        TangentialMindlinHistory::Evaluate(v_t, n, normal.sqrt_rd, normal.damping_root, p.shear_eff,
-                                           p.damping_tangential, p.friction, f_coulomb, dt, history);
+    const Vec3 f_t = TangentialMindlinHistory::Evaluate(v_t, n, normal.sqrt_rd, normal.damping_root,
+                                                        p.shear_eff, p.damping_tangential,
+                                                        p.friction, f_coulomb, dt, history);
     ContactResult r;
     r.force = f_n * n + f_t;
     const Vec3 nxf = Cross(n, f_t);

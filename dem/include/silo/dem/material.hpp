@@ -10,8 +10,9 @@
 //   1/Y* = (1 - nu_i^2)/Y_i + (1 - nu_j^2)/Y_j
 //   1/G* = 2 (2 - nu_i)(1 + nu_i)/Y_i + 2 (2 - nu_j)(1 + nu_j)/Y_j
 //   beta = ln(e) / sqrt(ln(e)^2 + pi^2)   (Tsuji et al. 1992 damping constant, <= 0)
-//   damping_normal = -2 sqrt(5/6) beta sqrt(2 Y*), damping_tangential = -2 sqrt(5/6) beta sqrt(8 G*)
-//   (the per-pair factors of the damping coefficients, normal_hertz.hpp)
+//   damping_normal = -2 sqrt(5/6) beta sqrt(2 Y*)
+//   damping_tangential = -2 sqrt(5/6) beta sqrt(8 G*)
+//   (the per-pair factors of the two damping coefficients, normal_hertz.hpp)
 #pragma once
 
 #include <cstdint>
@@ -40,15 +41,15 @@ struct PairProperties {
 
 /// Derived parameters of one material pair, read by the contact kernel.
 struct PairParameters {
-  double youngs_eff = 0.0;        ///< Y* [Pa]
-  double shear_eff = 0.0;         ///< G* [Pa]
-  double beta = 0.0;              ///< ln(e)/sqrt(ln(e)^2+pi^2) [-], <= 0
+  double youngs_eff = 0.0;          ///< Y* [Pa]
+  double shear_eff = 0.0;           ///< G* [Pa]
+  double beta = 0.0;                ///< ln(e)/sqrt(ln(e)^2+pi^2) [-], <= 0
   double damping_normal = 0.0;      ///< -2 sqrt(5/6) beta sqrt(2 Y*) [Pa^(1/2)], >= 0
   double damping_tangential = 0.0;  ///< -2 sqrt(5/6) beta sqrt(8 G*) [Pa^(1/2)], >= 0
-  double restitution = 1.0;       ///< e [-]
-  double friction = 0.0;          ///< mu [-]
-  double rolling_friction = 0.0;  ///< mu_r [-]
-  double cohesion = 0.0;          ///< k [J/m^3]
+  double restitution = 1.0;         ///< e [-]
+  double friction = 0.0;            ///< mu [-]
+  double rolling_friction = 0.0;    ///< mu_r [-]
+  double cohesion = 0.0;            ///< k [J/m^3]
 };
 
 double EffectiveYoungsModulus(const Material& a, const Material& b);  ///< Y* [Pa]

@@ -31,8 +31,8 @@ inline double DampingRoot(double mass_eff, double sqrt_rd) { return std::sqrt(ma
 
 struct NormalHertzTsuji {
   struct Result {
-    double force;    ///< F_n [N], positive = repulsive (elastic + damping)
-    double elastic;  ///< k_n delta [N]
+    double force;         ///< F_n [N], positive = repulsive (elastic + damping)
+    double elastic;       ///< k_n delta [N]
     double sqrt_rd;       ///< sqrt(R* delta) [m], reused by the tangential model
     double damping_root;  ///< q = sqrt(m* sqrt(R* delta)) [kg^(1/2) m^(1/2)], reused too
   };
