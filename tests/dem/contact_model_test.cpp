@@ -215,7 +215,7 @@ TEST(ContactModel, SharedDampingRootIsLiggghtsFormToRounding) {
           t.Add(MakeMaterial(youngs, 0.3, 2500), MakePair(e, 0.5, 0));
           t.Finalize();
           const PairParameters p = t.Pair(0, 0);
-          const double mass = 2500 * 4.0 / 3.0 * 3.141592653589793 * R * R * R;
+          const double mass = 2500 * 4.0 / 3.0 * kPi * R * R * R;
           const double R_eff = 0.5 * R, m_eff = 0.5 * mass, delta = frac * R;
           const double v_n = -0.3, sqrt_rd = std::sqrt(R_eff * delta);
           // LIGGGHTS 3.8 normal_model_hertz.h and tangential_model_history.h as written.

@@ -21,11 +21,18 @@ namespace {
 
 using testing::SmallShearCell;
 
+// The (sigma, tau) points of the first level's shears to failure.
+std::vector<tomas::jenike::StressPoint> ShearPointsOf(const ShearTestResult& r) {
+  std::vector<tomas::jenike::StressPoint> points;
+  for (const auto& q : r.levels[0].shear) points.push_back({q.sigma, q.tau});
+  return points;
+}
+
 tomas::jenike::MohrCircles CirclesOf(const ShearTestResult& r) {
   tomas::jenike::ShearTest test;
   tomas::jenike::ConsolidationLevel level;
   level.pre_shear = {r.levels[0].pre_shear.sigma, r.levels[0].pre_shear.tau};
-  for (const auto& q : r.levels[0].shear) level.shear.push_back({q.sigma, q.tau});
+  level.shear = ShearPointsOf(r);
   test.levels.push_back(level);
   return tomas::jenike::EvaluateShearTest(test).levels[0].circles;
 }
@@ -63,16 +70,12 @@ TEST(ShearCellMaterial, TwoSeedsAgreeWithinTheScatter) {
   // is the least-squares locus through the shear points alone: in a quarter of the fills (13
   // and 14 of 56) the pre-shear point lies above that locus and no Mohr circle exists
   // (EvaluateShearTest refuses it), which is this small cell's scatter, not a fault.
-  auto locus_of = [](const ShearTestResult& r) {
-    std::vector<tomas::jenike::StressPoint> points;
-    for (const auto& q : r.levels[0].shear) points.push_back({q.sigma, q.tau});
-    return tomas::jenike::FitLinearYieldLocus(points);
-  };
   double ratio[2], phi_deg[2], density[2];
   for (int fill = 0; fill < 2; ++fill) {
     const ShearTestResult r = RunShearTests(SmallShearCell(0.0, fill + 1));
     ratio[fill] = r.levels[0].pre_shear.tau / r.levels[0].pre_shear.sigma;
-    phi_deg[fill] = locus_of(r).phi_lin * 180 / std::numbers::pi;
+    phi_deg[fill] =
+        tomas::jenike::FitLinearYieldLocus(ShearPointsOf(r)).phi_lin * 180 / std::numbers::pi;
     density[fill] = r.levels[0].pre_shear.bulk_density;
     std::printf("seed %d: tau/sigma %.4f phi_lin %.2f deg rho_b %.4g kg/m^3\n", fill + 1,
                 ratio[fill], phi_deg[fill], density[fill]);
