@@ -175,6 +175,7 @@ BenchmarkResult RunBenchmark(const BenchmarkOptions& o) {
   r.prefetching = sim->statistics().prefetching;
   r.step_threads = sim->statistics().step_threads;
   r.thread_switches = sim->statistics().thread_switches;
+  r.one_thread_steps = sim->statistics().one_thread_steps;
   r.time_step = sim->time_step_report();
   const Particles& p = sim->particles();
   for (std::size_t i = 0; i < p.size(); ++i)

@@ -221,6 +221,7 @@ void Simulation::Step(std::int64_t steps) {
     thread_adapter_.Record(omp_get_wtime() - step_start, rebuild);
     stats_.step_threads = nt;
     stats_.thread_switches = thread_adapter_.switches();
+    stats_.one_thread_steps = thread_adapter_.one_thread_steps();
     bool unstable = false;
     for (int u = 0; u < nt; ++u) unstable = unstable || slots_[u].unstable;
     ++step_;

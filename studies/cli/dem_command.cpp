@@ -123,6 +123,7 @@ void RunBench(BenchFlags f) {
             {"adapt_threads", f.options.adapt_threads},
             {"step_threads", r.step_threads},
             {"thread_switches", r.thread_switches},
+            {"one_thread_steps", r.one_thread_steps},
             {"translational_energy", r.translational_energy},
             {"rayleigh_time", r.time_step.rayleigh_time},
             {"hertz_time", r.time_step.hertz_time},

@@ -139,9 +139,10 @@ TEST(NeighborList, AdaptingTheThreadCountChangesNoBit) {
   }
   std::printf("[oracle] adapted run: %d of 1500 steps on one thread, %d switches\n",
               one_thread_steps, adapted.statistics().thread_switches);
-  // At least the first probe (after 400 timed steps; steps with a rebuild are not timed) ran on
-  // one thread, whichever count the machine favours.
-  EXPECT_GE(one_thread_steps, ThreadAdapter::kProbe);
+  // At least the first probe (after 100 timed steps; steps with a rebuild are not timed) ran on
+  // one thread, whichever count the machine favours, and the statistics count those steps.
+  EXPECT_GE(one_thread_steps, ThreadAdapter::kMinProbe);
+  EXPECT_EQ(adapted.statistics().one_thread_steps, one_thread_steps);
   EXPECT_GT(adapted.statistics().rebuilds, 5);
   ASSERT_EQ(held.particles().size(), adapted.particles().size());
   EXPECT_EQ(held.particles().x, adapted.particles().x);

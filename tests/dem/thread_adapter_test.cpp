@@ -1,6 +1,7 @@
 // ThreadAdapter (thread_adapter.hpp) on scripted step times: it keeps the backend's count while
-// that is as fast, moves to one thread when one thread is clearly faster and back when the
-// machine frees up, ignores list-rebuild steps, and stays put when disabled.
+// that is faster, moves to one thread when one thread is no slower and back when all threads are
+// clearly faster again, does not flip back and forth on a tie, ignores list-rebuild steps, and
+// stays put when disabled.
 #include "silo/dem/thread_adapter.hpp"
 
 #include <gtest/gtest.h>
@@ -30,8 +31,47 @@ TEST(ThreadAdapter, KeepsAllThreadsWhileTheyAreFaster) {
   }
   EXPECT_EQ(a.switches(), 0);
   EXPECT_EQ(a.current(), 2);
-  // Probing costs: 20 steps per stretch, stretches doubling from 400 to 12,800 steps.
-  EXPECT_LT(one_thread_steps, 0.01 * 20000 + 2 * ThreadAdapter::kProbe);
+  // Probing costs: 20 steps per stretch, stretches doubling from 100 to 12,800 steps: probes
+  // at steps 100, 320, 740, 1560, 3180, 6400 and 12820, 140 steps in all.
+  EXPECT_EQ(one_thread_steps, 7 * ThreadAdapter::kProbe);
+  EXPECT_EQ(a.one_thread_steps(), one_thread_steps);
+}
+
+TEST(ThreadAdapter, LongStepsAreProbedForAboutFiftyMilliseconds) {
+  // 40 ms steps: a probe of 20 steps would take 0.8 s on the slower count; it takes
+  // kMinProbe = 5 (0.2 s), the most that kProbeSeconds allows above that floor.
+  ThreadAdapter a;
+  a.Reset(2, true);
+  int one_thread_steps = 0;
+  for (int s = 0; s < 1000; ++s) {
+    const int t = a.Next();
+    one_thread_steps += t == 1;
+    a.Record(t == 2 ? 40e-3 : 64e-3, false);
+  }
+  EXPECT_EQ(a.switches(), 0);
+  EXPECT_EQ(one_thread_steps, 3 * ThreadAdapter::kMinProbe);  // probes at steps 100, 305, 710
+  // 20 ms steps: 3 steps make 50 ms, so the floor of 5 holds; 5 ms steps: 10 steps.
+  for (auto [step, length] : {std::pair{20e-3, 5}, std::pair{5e-3, 10}, std::pair{1e-3, 20}}) {
+    ThreadAdapter b;
+    b.Reset(2, true);
+    int probe = 0;
+    for (int s = 0; s < ThreadAdapter::kFirstPeriod + ThreadAdapter::kProbe; ++s) {
+      const int t = b.Next();
+      probe += t == 1;
+      b.Record(t == 2 ? step : 1.6 * step, false);
+    }
+    EXPECT_EQ(probe, length) << "step " << step << " s";
+  }
+}
+
+TEST(ThreadAdapter, TheFirstProbeComesEarly) {
+  // A competitor that is there from the start: one thread takes over after the first probe.
+  ThreadAdapter a;
+  a.Reset(2, true);
+  RunSteps(a, ThreadAdapter::kFirstPeriod + ThreadAdapter::kProbe,
+           [](int t) { return t == 2 ? 1.1e-3 : 1.0e-3; });
+  EXPECT_EQ(a.current(), 1);
+  EXPECT_EQ(a.switches(), 1);
 }
 
 TEST(ThreadAdapter, MovesToOneThreadUnderACompetitorAndBack) {
@@ -45,11 +85,28 @@ TEST(ThreadAdapter, MovesToOneThreadUnderACompetitorAndBack) {
   EXPECT_EQ(a.switches(), 2);
 }
 
-TEST(ThreadAdapter, NoiseWithinTheMarginDoesNotSwitch) {
+TEST(ThreadAdapter, ATieGoesToOneThreadAndStaysThere) {
+  // Equal step times: one thread wins (it leaves a core free), and all threads, not 10 % faster,
+  // do not win it back, however often they are probed.
   ThreadAdapter a;
   a.Reset(2, true);
-  RunSteps(a, 5000, [](int t) { return t == 2 ? 1.0e-3 : 0.95e-3; });  // 5 %: within the 10 %
+  RunSteps(a, 20000, [](int) { return 1.0e-3; });
+  EXPECT_EQ(a.current(), 1);
+  EXPECT_EQ(a.switches(), 1);
+  ThreadAdapter b;
+  b.Reset(2, true);
+  RunSteps(b, 1000, [](int) { return 1.0e-3; });
+  RunSteps(b, 20000, [](int t) { return t == 2 ? 0.95e-3 : 1.0e-3; });  // 5 %: within the 10 %
+  EXPECT_EQ(b.current(), 1);
+  EXPECT_EQ(b.switches(), 1);
+}
+
+TEST(ThreadAdapter, OneThreadSlightlySlowerKeepsAllThreads) {
+  ThreadAdapter a;
+  a.Reset(2, true);
+  RunSteps(a, 20000, [](int t) { return t == 2 ? 1.0e-3 : 1.03e-3; });
   EXPECT_EQ(a.switches(), 0);
+  EXPECT_EQ(a.current(), 2);
 }
 
 TEST(ThreadAdapter, RebuildStepsAreNotTimed) {

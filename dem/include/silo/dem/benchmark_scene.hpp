@@ -46,6 +46,7 @@ struct BenchmarkResult {
   bool prefetching = false;           ///< the pair loop prefetched (at the last step)
   int step_threads = 0;               ///< threads of the last step (adapt_threads)
   int thread_switches = 0;            ///< times adapt_threads changed the count
+  std::int64_t one_thread_steps = 0;  ///< steps (warm-up included) adapt_threads ran on one thread
 };
 
 /// Builds the scene (initialised, not yet stepped).

@@ -108,6 +108,7 @@ struct SimulationStatistics {
   bool prefetching = false;  ///< the last force evaluation prefetched (PrefetchPolicy)
   int step_threads = 1;      ///< threads the last step ran on (adapt_threads)
   int thread_switches = 0;   ///< times adapt_threads changed the count
+  std::int64_t one_thread_steps = 0;  ///< steps adapt_threads ran on one thread (probes included)
 };
 
 class Simulation {

@@ -7,27 +7,42 @@
 // and can be when another process holds a core, as a step on two threads waits at each barrier
 // for the descheduled thread.
 //
-// Every `period` steps the adapter times kProbe steps on the other count against the last kProbe
-// steps on the current one, and switches when the other count took at most kMargin of the time.
-// The margin is wide (10 %) because a wrong switch on a quiet machine costs a whole period at a
-// fraction of the speed, and 20-step windows on this VM scatter by several per cent. Each probe
-// that keeps the count doubles the period, up to kMaxPeriod, so that the probing costs a long
-// run on a quiet machine well under 1 %. Steps with a list rebuild are not timed (they are
-// slower for another reason). The decisions follow wall time, so they differ from run to run;
-// the results do not.
+// Every `period` steps the adapter times L steps on the other count against the last L steps on
+// the current one. L is kProbe (20) steps, or fewer when steps are long: as many as take about
+// kProbeSeconds (50 ms, some ten scheduler slices when two processes share a CPU), at least
+// kMinProbe. At 200,000 particles a step takes 25-40 ms, and a probe of 20 steps on one thread
+// cost a 220-step bench on a quiet machine about 4 % of its two-thread figure. The two directions
+// have margins of their own:
+// - from all threads to one (kMarginDown = 1.0): one thread takes over as soon as it is no slower.
+//   On a quiet machine one thread is far slower (bench, 20,000 particles: 1.4-1.67x the time of
+//   two), so a 20-step window that scatters by several per cent does not reach the threshold
+//   there. Under a competitor the two counts are about even, and a tie is one thread's to win:
+//   at the same speed it leaves a core to the other process, and a step on two threads is at the
+//   mercy of the descheduled one (sixth pass: 0.90x with the former 10 % margin both ways).
+// - from one thread back to all (kMarginUp = 0.90): all threads must take at most 90 % of the
+//   time, so that a tie does not flip the count back and forth.
+// Each probe that keeps the count doubles the period, up to kMaxPeriod, so that the probing costs
+// a long run on a quiet machine well under 1 %; the first probe comes early (kFirstPeriod), since
+// a competitor is usually there from the start of a run. Steps with a list rebuild are not timed
+// (they are slower for another reason). The decisions follow wall time, so they differ from run
+// to run; the results do not.
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 namespace silo::dem {
 
 class ThreadAdapter {
  public:
-  static constexpr int kFirstPeriod = 400;  ///< steps before the first probe
-  static constexpr int kMaxPeriod = 12800;  ///< longest stretch between probes [steps]
-  static constexpr int kProbe = 20;         ///< steps timed on each count
-  static constexpr double kMargin = 0.90;   ///< the other count must take this fraction or less
+  static constexpr int kFirstPeriod = 100;     ///< steps before the first probe
+  static constexpr int kMaxPeriod = 12800;     ///< longest stretch between probes [steps]
+  static constexpr int kProbe = 20;            ///< most steps timed on each count
+  static constexpr int kMinProbe = 5;          ///< fewest steps timed on each count
+  static constexpr double kProbeSeconds = 0.05;  ///< wall time a probe aims at [s]
+  static constexpr double kMarginDown = 1.00;  ///< one thread wins at this fraction of the time
+  static constexpr double kMarginUp = 0.90;    ///< all threads win back at this fraction
 
   /// `threads`: the backend's count; `enabled` false (or threads == 1) keeps it always.
   void Reset(int threads, bool enabled) {
@@ -40,12 +55,15 @@ class ThreadAdapter {
   int Next() const { return probing_ ? Other() : current_; }
   /// The step just run took `seconds`; `rebuilt`: it built the lists (not timed).
   void Record(double seconds, bool rebuilt) {
-    if (!enabled_ || rebuilt) return;
+    if (!enabled_) return;
+    one_thread_steps_ += Next() == 1;
+    if (rebuilt) return;
     if (probing_) {
       probe_seconds_ += seconds;
-      if (++probe_steps_ < kProbe) return;
-      // The other count wins only when clearly faster over the same number of steps.
-      if (probe_seconds_ < kMargin * recent_seconds_) {
+      if (++probe_steps_ < probe_length_) return;
+      // Over the same number of steps: one thread wins a tie, all threads must be clearly faster.
+      const double margin = Other() == 1 ? kMarginDown : kMarginUp;
+      if (probe_seconds_ <= margin * recent_seconds_) {
         current_ = Other();
         period_ = kFirstPeriod;
         ++switches_;
@@ -54,26 +72,39 @@ class ThreadAdapter {
       }
       probing_ = false;
       steps_ = 0;
-      recent_seconds_ = 0.0;
       return;
     }
+    recent_[steps_ % kProbe] = seconds;  // the last kProbe steps of the stretch
     ++steps_;
-    if (steps_ > period_ - kProbe) recent_seconds_ += seconds;  // the last kProbe of the stretch
-    if (steps_ >= period_) {
-      probing_ = true;
-      probe_steps_ = 0;
-      probe_seconds_ = 0.0;
-    }
+    if (steps_ >= period_) StartProbe();
   }
   int switches() const { return switches_; }  ///< times the count changed
   int current() const { return current_; }
+  /// Steps recorded that ran on one thread (probes included).
+  long long one_thread_steps() const { return one_thread_steps_; }
 
  private:
   int Other() const { return current_ == threads_ ? 1 : threads_; }
+  // The probe's length L from the stretch's last steps, and their last L as the reference.
+  void StartProbe() {
+    const int have = std::min(steps_, kProbe);  // period_ >= kFirstPeriod > kProbe: all of them
+    double sum = 0.0;
+    for (int u = 0; u < have; ++u) sum += recent_[u];
+    const double mean = have > 0 ? sum / have : 0.0;
+    const int wanted = mean > 0.0 ? static_cast<int>(std::ceil(kProbeSeconds / mean)) : kProbe;
+    probe_length_ = std::clamp(wanted, std::min(kMinProbe, have), have);
+    recent_seconds_ = 0.0;
+    for (int u = 1; u <= probe_length_; ++u) recent_seconds_ += recent_[(steps_ - u) % kProbe];
+    probing_ = true;
+    probe_steps_ = 0;
+    probe_seconds_ = 0.0;
+  }
   int threads_ = 1, current_ = 1;
   bool enabled_ = false, probing_ = false;
-  int period_ = kFirstPeriod, steps_ = 0, probe_steps_ = 0, switches_ = 0;
+  int period_ = kFirstPeriod, steps_ = 0, probe_steps_ = 0, probe_length_ = kProbe, switches_ = 0;
+  long long one_thread_steps_ = 0;
   double recent_seconds_ = 0.0, probe_seconds_ = 0.0;
+  double recent_[kProbe] = {};  ///< step times, a ring over the stretch's steps [s]
 };
 
 }  // namespace silo::dem
