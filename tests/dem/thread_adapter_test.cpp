@@ -31,22 +31,23 @@ TEST(ThreadAdapter, KeepsAllThreadsWhileTheyAreFaster) {
   }
   EXPECT_EQ(a.switches(), 0);
   EXPECT_EQ(a.current(), 2);
-  // Probing costs: 20 steps per stretch, stretches doubling from 100 to 12,800 steps: probes
-  // at steps 100, 320, 740, 1560, 3180, 6400 and 12820, 140 steps in all.
-  EXPECT_EQ(one_thread_steps, 7 * ThreadAdapter::kProbe);
+  // Probing costs: stretches doubling from 100 to 12,800 steps, probes at steps 100, 305, 710,
+  // 1515, 3120, 6325 and 12730; one thread is 1.6x slower, so each ends after kMinProbe steps.
+  EXPECT_EQ(one_thread_steps, 7 * ThreadAdapter::kMinProbe);
   EXPECT_EQ(a.one_thread_steps(), one_thread_steps);
 }
 
 TEST(ThreadAdapter, LongStepsAreProbedForAboutFiftyMilliseconds) {
   // 40 ms steps: a probe of 20 steps would take 0.8 s on the slower count; it takes
-  // kMinProbe = 5 (0.2 s), the most that kProbeSeconds allows above that floor.
+  // kMinProbe = 5 (0.2 s), the most that kProbeSeconds allows above that floor. One thread is
+  // 1.1x slower here, within kGiveUp, so every probe runs its full length.
   ThreadAdapter a;
   a.Reset(2, true);
   int one_thread_steps = 0;
   for (int s = 0; s < 1000; ++s) {
     const int t = a.Next();
     one_thread_steps += t == 1;
-    a.Record(t == 2 ? 40e-3 : 64e-3, false);
+    a.Record(t == 2 ? 40e-3 : 44e-3, false);
   }
   EXPECT_EQ(a.switches(), 0);
   EXPECT_EQ(one_thread_steps, 3 * ThreadAdapter::kMinProbe);  // probes at steps 100, 305, 710
@@ -58,10 +59,29 @@ TEST(ThreadAdapter, LongStepsAreProbedForAboutFiftyMilliseconds) {
     for (int s = 0; s < ThreadAdapter::kFirstPeriod + ThreadAdapter::kProbe; ++s) {
       const int t = b.Next();
       probe += t == 1;
-      b.Record(t == 2 ? step : 1.6 * step, false);
+      b.Record(t == 2 ? step : 1.1 * step, false);
     }
     EXPECT_EQ(probe, length) << "step " << step << " s";
   }
+}
+
+TEST(ThreadAdapter, AClearlyLosingProbeEndsEarly) {
+  // Under a competitor two threads take 1.6x the time of one: on one thread, every probe of two
+  // threads ends after kMinProbe steps instead of 20. Then the competitor leaves.
+  ThreadAdapter a;
+  a.Reset(2, true);
+  int two_thread_steps = 0;
+  for (int s = 0; s < 5000; ++s) {
+    const int t = a.Next();
+    two_thread_steps += t == 2;
+    a.Record(t == 2 ? 1.6e-3 : 1.0e-3, false);
+  }
+  EXPECT_EQ(a.current(), 1);
+  EXPECT_EQ(a.switches(), 1);
+  // The first 100 steps, then probes at steps 220, 425, 830, 1635 and 3240.
+  EXPECT_EQ(two_thread_steps, ThreadAdapter::kFirstPeriod + 5 * ThreadAdapter::kMinProbe);
+  RunSteps(a, 2000, [](int t) { return t == 2 ? 0.6e-3 : 1.0e-3; });  // the probe at step 6445
+  EXPECT_EQ(a.current(), 2);
 }
 
 TEST(ThreadAdapter, TheFirstProbeComesEarly) {

@@ -18,10 +18,11 @@
 //   two), so a 20-step window that scatters by several per cent does not reach the threshold
 //   there. Under a competitor the two counts are about even, and a tie is one thread's to win:
 //   at the same speed it leaves a core to the other process, and a step on two threads is at the
-//   mercy of the descheduled one (sixth pass: 0.90x with the former 10 % margin both ways).
+//   mercy of the descheduled one (eighth pass, with a 10 % margin both ways: 0.90x one thread).
 // - from one thread back to all (kMarginUp = 0.90): all threads must take at most 90 % of the
 //   time, so that a tie does not flip the count back and forth.
-// Each probe that keeps the count doubles the period, up to kMaxPeriod, so that the probing costs
+// A probe that is clearly losing (kGiveUp: 25 % slower than the pace that would win) ends after
+// kMinProbe steps. Each probe that keeps the count doubles the period, up to kMaxPeriod, so that the probing costs
 // a long run on a quiet machine well under 1 %; the first probe comes early (kFirstPeriod), since
 // a competitor is usually there from the start of a run. Steps with a list rebuild are not timed
 // (they are slower for another reason). The decisions follow wall time, so they differ from run
@@ -43,6 +44,7 @@ class ThreadAdapter {
   static constexpr double kProbeSeconds = 0.05;  ///< wall time a probe aims at [s]
   static constexpr double kMarginDown = 1.00;  ///< one thread wins at this fraction of the time
   static constexpr double kMarginUp = 0.90;    ///< all threads win back at this fraction
+  static constexpr double kGiveUp = 1.25;      ///< a probe this much slower than a win ends early
 
   /// `threads`: the backend's count; `enabled` false (or threads == 1) keeps it always.
   void Reset(int threads, bool enabled) {
@@ -60,10 +62,17 @@ class ThreadAdapter {
     if (rebuilt) return;
     if (probing_) {
       probe_seconds_ += seconds;
-      if (++probe_steps_ < probe_length_) return;
+      ++probe_steps_;
       // Over the same number of steps: one thread wins a tie, all threads must be clearly faster.
       const double margin = Other() == 1 ? kMarginDown : kMarginUp;
-      if (probe_seconds_ <= margin * recent_seconds_) {
+      // A probe that is clearly losing ends after kMinProbe steps: its pace is kGiveUp times the
+      // pace that would just win. Each probe costs its steps at the slower count's speed (quiet
+      // machine: one thread at 0.6-0.7x of two; with a competitor, two at about 0.6x of one).
+      const bool losing = probe_steps_ >= kMinProbe && probe_steps_ < probe_length_ &&
+                          probe_seconds_ * probe_length_ >
+                              kGiveUp * margin * recent_seconds_ * probe_steps_;
+      if (!losing && probe_steps_ < probe_length_) return;
+      if (!losing && probe_seconds_ <= margin * recent_seconds_) {
         current_ = Other();
         period_ = kFirstPeriod;
         ++switches_;
