@@ -105,9 +105,9 @@ struct SimulationStatistics {
   std::size_t wall_contacts = 0;           ///< touching particle-wall contacts
   double max_overlap_fraction = 0.0;       ///< largest overlap / smaller radius [-]
   std::uint32_t max_overlap_particle = 0;  ///< id of the particle with that overlap
-  bool prefetching = false;  ///< the last force evaluation prefetched (PrefetchPolicy)
-  int step_threads = 1;      ///< threads the last step ran on (adapt_threads)
-  int thread_switches = 0;   ///< times adapt_threads changed the count
+  bool prefetching = false;           ///< the last force evaluation prefetched (PrefetchPolicy)
+  int step_threads = 1;               ///< threads the last step ran on (adapt_threads)
+  int thread_switches = 0;            ///< times adapt_threads changed the count
   std::int64_t one_thread_steps = 0;  ///< steps adapt_threads ran on one thread (probes included)
 };
 

@@ -22,11 +22,11 @@
 // - from one thread back to all (kMarginUp = 0.90): all threads must take at most 90 % of the
 //   time, so that a tie does not flip the count back and forth.
 // A probe that is clearly losing (kGiveUp: 25 % slower than the pace that would win) ends after
-// kMinProbe steps. Each probe that keeps the count doubles the period, up to kMaxPeriod, so that the probing costs
-// a long run on a quiet machine well under 1 %; the first probe comes early (kFirstPeriod), since
-// a competitor is usually there from the start of a run. Steps with a list rebuild are not timed
-// (they are slower for another reason). The decisions follow wall time, so they differ from run
-// to run; the results do not.
+// kMinProbe steps. Each probe that keeps the count doubles the period, up to kMaxPeriod, so that
+// the probing costs a long run on a quiet machine well under 1 %; the first probe comes early
+// (kFirstPeriod), since a competitor is usually there from the start of a run. Steps with a list
+// rebuild are not timed (they are slower for another reason). The decisions follow wall time, so
+// they differ from run to run; the results do not.
 #pragma once
 
 #include <algorithm>
@@ -37,14 +37,14 @@ namespace silo::dem {
 
 class ThreadAdapter {
  public:
-  static constexpr int kFirstPeriod = 100;     ///< steps before the first probe
-  static constexpr int kMaxPeriod = 12800;     ///< longest stretch between probes [steps]
-  static constexpr int kProbe = 20;            ///< most steps timed on each count
-  static constexpr int kMinProbe = 5;          ///< fewest steps timed on each count
+  static constexpr int kFirstPeriod = 100;       ///< steps before the first probe
+  static constexpr int kMaxPeriod = 12800;       ///< longest stretch between probes [steps]
+  static constexpr int kProbe = 20;              ///< most steps timed on each count
+  static constexpr int kMinProbe = 5;            ///< fewest steps timed on each count
   static constexpr double kProbeSeconds = 0.05;  ///< wall time a probe aims at [s]
-  static constexpr double kMarginDown = 1.00;  ///< one thread wins at this fraction of the time
-  static constexpr double kMarginUp = 0.90;    ///< all threads win back at this fraction
-  static constexpr double kGiveUp = 1.25;      ///< a probe this much slower than a win ends early
+  static constexpr double kMarginDown = 1.00;    ///< one thread wins at this fraction of the time
+  static constexpr double kMarginUp = 0.90;      ///< all threads win back at this fraction
+  static constexpr double kGiveUp = 1.25;        ///< a probe this much slower than a win ends early
 
   /// `threads`: the backend's count; `enabled` false (or threads == 1) keeps it always.
   void Reset(int threads, bool enabled) {
@@ -68,9 +68,9 @@ class ThreadAdapter {
       // A probe that is clearly losing ends after kMinProbe steps: its pace is kGiveUp times the
       // pace that would just win. Each probe costs its steps at the slower count's speed (quiet
       // machine: one thread at 0.6-0.7x of two; with a competitor, two at about 0.6x of one).
-      const bool losing = probe_steps_ >= kMinProbe && probe_steps_ < probe_length_ &&
-                          probe_seconds_ * probe_length_ >
-                              kGiveUp * margin * recent_seconds_ * probe_steps_;
+      const bool losing =
+          probe_steps_ >= kMinProbe && probe_steps_ < probe_length_ &&
+          probe_seconds_ * probe_length_ > kGiveUp * margin * recent_seconds_ * probe_steps_;
       if (!losing && probe_steps_ < probe_length_) return;
       if (!losing && probe_seconds_ <= margin * recent_seconds_) {
         current_ = Other();
