@@ -139,7 +139,7 @@ TEST(NeighborList, AdaptingTheThreadCountChangesNoBit) {
   }
   std::printf("[oracle] adapted run: %d of 1500 steps on one thread, %d switches\n",
               one_thread_steps, adapted.statistics().thread_switches);
-  // At least the first probe (after 100 timed steps; steps with a rebuild are not timed) ran on
+  // At least the first probe (after 40 timed steps; steps with a rebuild are not timed) ran on
   // one thread, whichever count the machine favours, and the statistics count those steps.
   EXPECT_GE(one_thread_steps, ThreadAdapter::kMinProbe);
   EXPECT_EQ(adapted.statistics().one_thread_steps, one_thread_steps);

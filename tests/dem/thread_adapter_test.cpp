@@ -31,9 +31,10 @@ TEST(ThreadAdapter, KeepsAllThreadsWhileTheyAreFaster) {
   }
   EXPECT_EQ(a.switches(), 0);
   EXPECT_EQ(a.current(), 2);
-  // Probing costs: stretches doubling from 100 to 12,800 steps, probes at steps 100, 305, 710,
-  // 1515, 3120, 6325 and 12730; one thread is 1.6x slower, so each ends after kMinProbe steps.
-  EXPECT_EQ(one_thread_steps, 7 * ThreadAdapter::kMinProbe);
+  // Probing costs: the first probe at step 40, then stretches doubling from 100 to 12,800 steps,
+  // probes at steps 40, 145, 350, 755, 1560, 3165, 6370 and 12775; one thread is 1.6x slower, so
+  // each ends after kMinProbe steps.
+  EXPECT_EQ(one_thread_steps, 8 * ThreadAdapter::kMinProbe);
   EXPECT_EQ(a.one_thread_steps(), one_thread_steps);
 }
 
@@ -50,13 +51,13 @@ TEST(ThreadAdapter, LongStepsAreProbedForAboutFiftyMilliseconds) {
     a.Record(t == 2 ? 40e-3 : 44e-3, false);
   }
   EXPECT_EQ(a.switches(), 0);
-  EXPECT_EQ(one_thread_steps, 3 * ThreadAdapter::kMinProbe);  // probes at steps 100, 305, 710
+  EXPECT_EQ(one_thread_steps, 4 * ThreadAdapter::kMinProbe);  // probes at 40, 145, 350, 755
   // 20 ms steps: 3 steps make 50 ms, so the floor of 5 holds; 5 ms steps: 10 steps.
   for (auto [step, length] : {std::pair{20e-3, 5}, std::pair{5e-3, 10}, std::pair{1e-3, 20}}) {
     ThreadAdapter b;
     b.Reset(2, true);
     int probe = 0;
-    for (int s = 0; s < ThreadAdapter::kFirstPeriod + ThreadAdapter::kProbe; ++s) {
+    for (int s = 0; s < ThreadAdapter::kFirstProbe + ThreadAdapter::kProbe; ++s) {
       const int t = b.Next();
       probe += t == 1;
       b.Record(t == 2 ? step : 1.1 * step, false);
@@ -66,8 +67,9 @@ TEST(ThreadAdapter, LongStepsAreProbedForAboutFiftyMilliseconds) {
 }
 
 TEST(ThreadAdapter, AClearlyLosingProbeEndsEarly) {
-  // Under a competitor two threads take 1.6x the time of one: on one thread, every probe of two
-  // threads ends after kMinProbe steps instead of 20. Then the competitor leaves.
+  // Under a competitor two threads take 1.6x the time of one: the first probe, of one thread,
+  // wins after kMinProbe steps, and on one thread every probe of two threads ends after kMinProbe
+  // steps instead of 20. Then the competitor leaves.
   ThreadAdapter a;
   a.Reset(2, true);
   int two_thread_steps = 0;
@@ -78,9 +80,9 @@ TEST(ThreadAdapter, AClearlyLosingProbeEndsEarly) {
   }
   EXPECT_EQ(a.current(), 1);
   EXPECT_EQ(a.switches(), 1);
-  // The first 100 steps, then probes at steps 220, 425, 830, 1635 and 3240.
-  EXPECT_EQ(two_thread_steps, ThreadAdapter::kFirstPeriod + 5 * ThreadAdapter::kMinProbe);
-  RunSteps(a, 2000, [](int t) { return t == 2 ? 0.6e-3 : 1.0e-3; });  // the probe at step 6445
+  // The first 40 steps, then probes at steps 145, 350, 755, 1560 and 3165.
+  EXPECT_EQ(two_thread_steps, ThreadAdapter::kFirstProbe + 5 * ThreadAdapter::kMinProbe);
+  RunSteps(a, 2000, [](int t) { return t == 2 ? 0.6e-3 : 1.0e-3; });  // the probe at step 6370
   EXPECT_EQ(a.current(), 2);
 }
 
@@ -88,7 +90,7 @@ TEST(ThreadAdapter, TheFirstProbeComesEarly) {
   // A competitor that is there from the start: one thread takes over after the first probe.
   ThreadAdapter a;
   a.Reset(2, true);
-  RunSteps(a, ThreadAdapter::kFirstPeriod + ThreadAdapter::kProbe,
+  RunSteps(a, ThreadAdapter::kFirstProbe + ThreadAdapter::kProbe,
            [](int t) { return t == 2 ? 1.1e-3 : 1.0e-3; });
   EXPECT_EQ(a.current(), 1);
   EXPECT_EQ(a.switches(), 1);

@@ -5,6 +5,7 @@
 // ~10-20 s per run in Release on one core.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -28,34 +29,38 @@ std::vector<tomas::jenike::StressPoint> ShearPointsOf(const ShearTestResult& r) 
   return points;
 }
 
-tomas::jenike::MohrCircles CirclesOf(const ShearTestResult& r) {
-  tomas::jenike::ShearTest test;
-  tomas::jenike::ConsolidationLevel level;
-  level.pre_shear = {r.levels[0].pre_shear.sigma, r.levels[0].pre_shear.tau};
-  level.shear = ShearPointsOf(r);
-  test.levels.push_back(level);
-  return tomas::jenike::EvaluateShearTest(test).levels[0].circles;
-}
-
 TEST(ShearCellMaterial, CohesionRaisesSigmaCMonotonicallyOverThreeLevels) {
   // k = 0, 0.2 and 0.3 MJ/m^3 at 1 kPa: the sjkr pull-off force at the equilibrium overlap is
   // 0, ~2 and ~3 times the mean load per contact (sigma d^2 = 1e-3 N); 0.5 MJ/m^3 is beyond what
-  // E = 10 MPa holds (the overlap watchdog stops it at 10 % of the radius). Each step must raise
-  // sigma_c by more than the cell's scatter of the intercept (the k = 0 fits give |sigma_c| up to
-  // ~0.07 sigma_1, docs/shear_test.md), so the required rise is 0.1 sigma_1.
+  // E = 10 MPa holds (the overlap watchdog stops it at 10 % of the radius). sigma_c is that of
+  // the linear locus through the shear points (the circle through the origin tangent to it,
+  // UnconfinedYieldStrength, as in the Mohr construction), which needs no pre-shear point: in
+  // about a quarter of this small cell's fills at k = 0 the pre-shear point lies above the locus
+  // and no steady-state circle exists (docs/shear_test.md), so the Mohr construction of one fill
+  // is no basis for a test. Each step must raise sigma_c by more than the cell's scatter of the
+  // intercept (the k = 0 fits give sigma_c up to ~0.07 sigma_1), so the required rise is
+  // 0.12 sigma_pre: 0.1 sigma_1 at this cell's sigma_1 = 1.2-1.5 sigma_pre, the bound this test
+  // had when it took sigma_1 from the Mohr construction (measured 0, 181, 628 Pa then).
   const double levels[] = {0.0, 0.2e6, 0.3e6};
-  double previous = -1, sigma_1 = 0;
+  double previous = 0;
+  bool first = true;
   for (double k : levels) {
-    const auto c = CirclesOf(RunShearTests(SmallShearCell(k)));
+    const ShearTestResult r = RunShearTests(SmallShearCell(k));
+    const tomas::jenike::LinearYieldLocus locus =
+        tomas::jenike::FitLinearYieldLocus(ShearPointsOf(r));
+    // A slightly negative intercept (noise at k = 0) counts as none, as in EvaluateMohrCircles.
+    const double sigma_c =
+        tomas::jenike::UnconfinedYieldStrength(std::max(0.0, locus.tau_c), locus.phi_lin);
+    const double sigma_pre = r.levels[0].pre_shear.sigma;
     std::printf(
-        "k = %.3g J/m^3: tau_c %.4g Pa, phi_lin %.2f deg, sigma_1 %.4g Pa, sigma_c %.4g Pa\n", k,
-        c.tau_c, c.phi_lin * 180 / std::numbers::pi, c.sigma_1, c.sigma_c);
-    RecordProperty("sigma_c_k" + std::to_string(int(k)), std::to_string(c.sigma_c));
-    if (previous >= 0) {
-      EXPECT_GT(c.sigma_c, previous + 0.1 * sigma_1) << "k = " << k;
+        "k = %.3g J/m^3: tau_c %.4g Pa, phi_lin %.2f deg, sigma_pre %.4g Pa, sigma_c %.4g Pa\n", k,
+        locus.tau_c, locus.phi_lin * 180 / std::numbers::pi, sigma_pre, sigma_c);
+    RecordProperty("sigma_c_k" + std::to_string(int(k)), std::to_string(sigma_c));
+    if (!first) {
+      EXPECT_GT(sigma_c, previous + 0.12 * sigma_pre) << "k = " << k;
     }
-    previous = c.sigma_c;
-    sigma_1 = c.sigma_1;
+    previous = sigma_c;
+    first = false;
   }
 }
 

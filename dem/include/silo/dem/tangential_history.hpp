@@ -37,14 +37,10 @@ struct TangentialMindlinHistory {
     Vec3 f = -k_t * s;
     const double f_shear2 = k_t * k_t * Dot(s, s);
     const double f_limit = friction * coulomb_force;
-    if (f_shear2 > f_limit * f_limit) {
-      if (f_shear2 > 0.0) {
-        const double scale = f_limit / std::sqrt(f_shear2);
-        f *= scale;
-        s *= scale;
-      } else {
-        f = {};
-      }
+    if (f_shear2 > f_limit * f_limit) {  // then f_shear2 > 0 (a NaN fails the comparison)
+      const double scale = f_limit / std::sqrt(f_shear2);
+      f *= scale;
+      s *= scale;
     } else {
       const double gamma_t = damping_tangential * damping_root;
       f -= gamma_t * v_t_rel;

@@ -21,10 +21,13 @@
 //   mercy of the descheduled one (eighth pass, with a 10 % margin both ways: 0.90x one thread).
 // - from one thread back to all (kMarginUp = 0.90): all threads must take at most 90 % of the
 //   time, so that a tie does not flip the count back and forth.
-// A probe that is clearly losing (kGiveUp: 25 % slower than the pace that would win) ends after
-// kMinProbe steps. Each probe that keeps the count doubles the period, up to kMaxPeriod, so that
-// the probing costs a long run on a quiet machine well under 1 %; the first probe comes early
-// (kFirstPeriod), since a competitor is usually there from the start of a run. Steps with a list
+// A probe that is clearly decided (kDecided: 25 % slower, or faster, than the pace that would
+// just win) ends after kMinProbe steps. The first probe comes after kFirstProbe (40) steps, since
+// a competitor is usually there from the start of a run and every step on two threads then costs;
+// not sooner, since the first steps after the start are slower (cold caches). After a switch the
+// next probe comes after kPeriod (100) steps, so that a wrong switch is soon undone. Each probe
+// that keeps the count doubles the period, up to kMaxPeriod, so that the probing costs a long run
+// on a quiet machine well under 1 %. Steps with a list
 // rebuild are not timed (they are slower for another reason). The decisions follow wall time, so
 // they differ from run to run; the results do not.
 #pragma once
@@ -37,14 +40,15 @@ namespace silo::dem {
 
 class ThreadAdapter {
  public:
-  static constexpr int kFirstPeriod = 100;       ///< steps before the first probe
+  static constexpr int kFirstProbe = 40;         ///< steps before the first probe
+  static constexpr int kPeriod = 100;            ///< first stretch after a switch [steps]
   static constexpr int kMaxPeriod = 12800;       ///< longest stretch between probes [steps]
   static constexpr int kProbe = 20;              ///< most steps timed on each count
   static constexpr int kMinProbe = 5;            ///< fewest steps timed on each count
   static constexpr double kProbeSeconds = 0.05;  ///< wall time a probe aims at [s]
   static constexpr double kMarginDown = 1.00;    ///< one thread wins at this fraction of the time
   static constexpr double kMarginUp = 0.90;      ///< all threads win back at this fraction
-  static constexpr double kGiveUp = 1.25;        ///< a probe this much slower than a win ends early
+  static constexpr double kDecided = 1.25;       ///< a probe this far from the bar ends early
 
   /// `threads`: the backend's count; `enabled` false (or threads == 1) keeps it always.
   void Reset(int threads, bool enabled) {
@@ -65,19 +69,22 @@ class ThreadAdapter {
       ++probe_steps_;
       // Over the same number of steps: one thread wins a tie, all threads must be clearly faster.
       const double margin = Other() == 1 ? kMarginDown : kMarginUp;
-      // A probe that is clearly losing ends after kMinProbe steps: its pace is kGiveUp times the
-      // pace that would just win. Each probe costs its steps at the slower count's speed (quiet
-      // machine: one thread at 0.6-0.7x of two; with a competitor, two at about 0.6x of one).
-      const bool losing =
-          probe_steps_ >= kMinProbe && probe_steps_ < probe_length_ &&
-          probe_seconds_ * probe_length_ > kGiveUp * margin * recent_seconds_ * probe_steps_;
-      if (!losing && probe_steps_ < probe_length_) return;
-      if (!losing && probe_seconds_ <= margin * recent_seconds_) {
+      // A probe that is clearly decided ends after kMinProbe steps: its pace is kDecided times
+      // slower, or faster, than the pace that would just win. Each probe costs its steps at the
+      // slower count's speed (quiet machine: one thread at 0.6-0.7x of two; with a competitor,
+      // two at about 0.6x of one), and so does every step before a due switch.
+      const double pace = probe_seconds_ * probe_length_;
+      const double bar = margin * recent_seconds_ * probe_steps_;
+      const bool early = probe_steps_ >= kMinProbe && probe_steps_ < probe_length_;
+      const bool losing = early && pace > kDecided * bar;
+      const bool winning = early && kDecided * pace < bar;
+      if (!losing && !winning && probe_steps_ < probe_length_) return;
+      if (winning || (!losing && probe_seconds_ <= margin * recent_seconds_)) {
         current_ = Other();
-        period_ = kFirstPeriod;
+        period_ = kPeriod;
         ++switches_;
       } else {
-        period_ = std::min(2 * period_, kMaxPeriod);
+        period_ = std::clamp(2 * period_, kPeriod, kMaxPeriod);
       }
       probing_ = false;
       steps_ = 0;
@@ -96,7 +103,7 @@ class ThreadAdapter {
   int Other() const { return current_ == threads_ ? 1 : threads_; }
   // The probe's length L from the stretch's last steps, and their last L as the reference.
   void StartProbe() {
-    const int have = std::min(steps_, kProbe);  // period_ >= kFirstPeriod > kProbe: all of them
+    const int have = std::min(steps_, kProbe);  // period_ >= kFirstProbe > kProbe: all of them
     double sum = 0.0;
     for (int u = 0; u < have; ++u) sum += recent_[u];
     const double mean = have > 0 ? sum / have : 0.0;
@@ -110,7 +117,7 @@ class ThreadAdapter {
   }
   int threads_ = 1, current_ = 1;
   bool enabled_ = false, probing_ = false;
-  int period_ = kFirstPeriod, steps_ = 0, probe_steps_ = 0, probe_length_ = kProbe, switches_ = 0;
+  int period_ = kFirstProbe, steps_ = 0, probe_steps_ = 0, probe_length_ = kProbe, switches_ = 0;
   long long one_thread_steps_ = 0;
   double recent_seconds_ = 0.0, probe_seconds_ = 0.0;
   double recent_[kProbe] = {};  ///< step times, a ring over the stretch's steps [s]
