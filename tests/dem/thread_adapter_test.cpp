@@ -1,7 +1,7 @@
 // ThreadAdapter (thread_adapter.hpp) on scripted step times: it keeps the backend's count while
-// that is faster, moves to one thread when one thread is no slower and back when all threads are
-// clearly faster again, does not flip back and forth on a tie, ignores list-rebuild steps, and
-// stays put when disabled.
+// that is faster, also across a short stall, moves to one thread when one thread is no slower and
+// back when all threads are clearly faster again, does not flip back and forth on a tie, ends
+// clearly decided probes early, ignores list-rebuild steps, and stays put when disabled.
 #include "silo/dem/thread_adapter.hpp"
 
 #include <gtest/gtest.h>
@@ -83,6 +83,21 @@ TEST(ThreadAdapter, AClearlyLosingProbeEndsEarly) {
   // The first 40 steps, then probes at steps 145, 350, 755, 1560 and 3165.
   EXPECT_EQ(two_thread_steps, ThreadAdapter::kFirstProbe + 5 * ThreadAdapter::kMinProbe);
   RunSteps(a, 2000, [](int t) { return t == 2 ? 0.6e-3 : 1.0e-3; });  // the probe at step 6370
+  EXPECT_EQ(a.current(), 2);
+}
+
+TEST(ThreadAdapter, AShortStallBeforeAProbeDoesNotSwitch) {
+  // A quiet machine whose host stalls a vCPU in the 5 steps before the first probe (3.5x slower
+  // steps). Over the last 20 steps two threads would look slower than one (1.625 against 1.6 ms
+  // per step); over the reference of the stretch (40 steps here) they are not (1.31 ms).
+  ThreadAdapter a;
+  a.Reset(2, true);
+  for (int s = 0; s < 1000; ++s) {
+    const int t = a.Next();
+    const bool stall = s >= ThreadAdapter::kFirstProbe - 5 && s < ThreadAdapter::kFirstProbe;
+    a.Record(t == 1 ? 1.6e-3 : (stall ? 3.5e-3 : 1.0e-3), false);
+  }
+  EXPECT_EQ(a.switches(), 0);
   EXPECT_EQ(a.current(), 2);
 }
 
