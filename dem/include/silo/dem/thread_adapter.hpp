@@ -44,7 +44,7 @@ namespace silo::dem {
 class ThreadAdapter {
  public:
   static constexpr int kFirstProbe = 40;         ///< steps before the first probe
-  static constexpr int kPeriod = 100;            ///< first stretch after a switch [steps]
+  static constexpr int kPeriod = 100;            ///< stretch after a switch or the first probe
   static constexpr int kMaxPeriod = 12800;       ///< longest stretch between probes [steps]
   static constexpr int kProbe = 20;              ///< most steps timed on the other count
   static constexpr int kReference = 100;         ///< steps of the current count's reference
@@ -76,8 +76,8 @@ class ThreadAdapter {
       // A probe that is clearly decided ends after kMinProbe steps: its pace is kDecided times
       // slower than the pace that would just win, or, for one thread, kDecided times faster.
       // Each probe costs its steps at the slower count's speed (quiet machine: one thread at
-      // 0.6-0.7x of two; with a competitor, two at about 0.6x of one), and so does every step
-      // before a due switch. All threads win back only over the full probe: in a few steps
+      // 0.6-0.7x of two; with a competitor, two at 0.9-1.0x of one, eighth pass), and so does
+      // every step before a due switch. All threads win back only over the full probe: in a few steps
       // under a competitor they may catch a window where the scheduler runs both (measured:
       // a 0.77x run that went back to two threads for 100 steps at a time).
       const double pace = probe_seconds_ / probe_steps_;  // [s per step]
