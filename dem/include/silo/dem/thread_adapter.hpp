@@ -77,8 +77,8 @@ class ThreadAdapter {
       // slower than the pace that would just win, or, for one thread, kDecided times faster.
       // Each probe costs its steps at the slower count's speed (quiet machine: one thread at
       // 0.6-0.7x of two; with a competitor, two at 0.9-1.0x of one, eighth pass), and so does
-      // every step before a due switch. All threads win back only over the full probe: in a few steps
-      // under a competitor they may catch a window where the scheduler runs both (measured:
+      // every step before a due switch. All threads win back only over the full probe: in a few
+      // steps under a competitor they may catch a window where the scheduler runs both (measured:
       // a 0.77x run that went back to two threads for 100 steps at a time).
       const double pace = probe_seconds_ / probe_steps_;  // [s per step]
       const double bar = margin * reference_pace_;
