@@ -41,28 +41,19 @@ TEST(ThreadAdapter, KeepsAllThreadsWhileTheyAreFaster) {
 TEST(ThreadAdapter, LongStepsAreProbedForAboutFiftyMilliseconds) {
   // 40 ms steps: a probe of 20 steps would take 0.8 s on the slower count; it takes
   // kMinProbe = 5 (0.2 s), the most that kProbeSeconds allows above that floor. One thread is
-  // 1.1x slower here, within kGiveUp, so every probe runs its full length.
+  // 1.1x slower here, within kDecided, so every probe runs its full length.
   ThreadAdapter a;
   a.Reset(2, true);
-  int one_thread_steps = 0;
-  for (int s = 0; s < 1000; ++s) {
-    const int t = a.Next();
-    one_thread_steps += t == 1;
-    a.Record(t == 2 ? 40e-3 : 44e-3, false);
-  }
+  RunSteps(a, 1000, [](int t) { return t == 2 ? 40e-3 : 44e-3; });
   EXPECT_EQ(a.switches(), 0);
-  EXPECT_EQ(one_thread_steps, 4 * ThreadAdapter::kMinProbe);  // probes at 40, 145, 350, 755
+  EXPECT_EQ(a.one_thread_steps(), 4 * ThreadAdapter::kMinProbe);  // probes at 40, 145, 350, 755
   // 20 ms steps: 3 steps make 50 ms, so the floor of 5 holds; 5 ms steps: 10 steps.
   for (auto [step, length] : {std::pair{20e-3, 5}, std::pair{5e-3, 10}, std::pair{1e-3, 20}}) {
     ThreadAdapter b;
     b.Reset(2, true);
-    int probe = 0;
-    for (int s = 0; s < ThreadAdapter::kFirstProbe + ThreadAdapter::kProbe; ++s) {
-      const int t = b.Next();
-      probe += t == 1;
-      b.Record(t == 2 ? step : 1.1 * step, false);
-    }
-    EXPECT_EQ(probe, length) << "step " << step << " s";
+    RunSteps(b, ThreadAdapter::kFirstProbe + ThreadAdapter::kProbe,
+             [step = step](int t) { return t == 2 ? step : 1.1 * step; });
+    EXPECT_EQ(b.one_thread_steps(), length) << "step " << step << " s";
   }
 }
 
@@ -72,16 +63,11 @@ TEST(ThreadAdapter, AClearlyLosingProbeEndsEarly) {
   // steps instead of 20. Then the competitor leaves.
   ThreadAdapter a;
   a.Reset(2, true);
-  int two_thread_steps = 0;
-  for (int s = 0; s < 5000; ++s) {
-    const int t = a.Next();
-    two_thread_steps += t == 2;
-    a.Record(t == 2 ? 1.6e-3 : 1.0e-3, false);
-  }
+  RunSteps(a, 5000, [](int t) { return t == 2 ? 1.6e-3 : 1.0e-3; });
   EXPECT_EQ(a.current(), 1);
   EXPECT_EQ(a.switches(), 1);
-  // The first 40 steps, then probes at steps 145, 350, 755, 1560 and 3165.
-  EXPECT_EQ(two_thread_steps, ThreadAdapter::kFirstProbe + 5 * ThreadAdapter::kMinProbe);
+  // On two threads: the first 40 steps, then probes at steps 145, 350, 755, 1560 and 3165.
+  EXPECT_EQ(5000 - a.one_thread_steps(), ThreadAdapter::kFirstProbe + 5 * ThreadAdapter::kMinProbe);
   RunSteps(a, 2000, [](int t) { return t == 2 ? 0.6e-3 : 1.0e-3; });  // the probe at step 6370
   EXPECT_EQ(a.current(), 2);
 }

@@ -13,7 +13,6 @@
 
 #include "silo/hopper/shear_cell.hpp"
 #include "silo/tomas/shear_test.hpp"
-#include "silo/tomas/shear_test_evaluation.hpp"
 #include "silo/tomas/yield_locus.hpp"
 #include "small_cell.hpp"
 

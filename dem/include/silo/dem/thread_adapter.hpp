@@ -71,7 +71,7 @@ class ThreadAdapter {
     if (probing_) {
       probe_seconds_ += seconds;
       ++probe_steps_;
-      // Over the same number of steps: one thread wins a tie, all threads must be clearly faster.
+      // Per step, against the reference: one thread wins a tie, all threads must be clearly faster.
       const double margin = Other() == 1 ? kMarginDown : kMarginUp;
       // A probe that is clearly decided ends after kMinProbe steps: its pace is kDecided times
       // slower than the pace that would just win, or, for one thread, kDecided times faster.
