@@ -185,15 +185,23 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
   auto flush = [&](std::size_t last) {
     const std::size_t count = batch.size();
     if constexpr (!kRolling) {
-      // The touching contacts' tangential history into the batch, and the entries between them
-      // (open contacts) lose theirs: walked in list order, so a gap's zeroing is a short loop
-      // per contact instead of a branch per entry.
+      // The touching contacts' tangential history into the batch; then the open contacts among
+      // these owners' entries lose theirs (the write-back below stores the touching contacts'
+      // new history). Where most entries touch (a packing), the gaps between touching entries
+      // are few and short, and each is zeroed by a loop of its own. Where many do not (a flowing
+      // hopper: about 40 % touch), the gaps' lengths are random and each loop's end was a
+      // mispredicted branch per contact: the owners' whole entry range is zeroed at once
+      // instead (24 B per entry, contiguous), which the write-back then overwrites at the
+      // touching entries. Either way every open contact ends with none, bitwise as before
+      // (flowing hopper, 20,000: 1.07x; docs/dem.md, tenth pass).
       const std::uint32_t* __restrict entry = batch.entry();
       double* __restrict c0 = batch.col(PairBatch::kH0);
       double* __restrict c1 = batch.col(PairBatch::kH1);
       double* __restrict c2 = batch.col(PairBatch::kH2);
       double* __restrict hist = pairs.history.data();
-      std::size_t gap = pairs.offset[first];     // first entry not yet seen
+      const std::size_t e_first = pairs.offset[first], e_last = pairs.offset[last];
+      const bool few_open = 4 * count >= 3 * (e_last - e_first);  // at most 1 in 4 entries
+      std::size_t gap = e_first;                 // first entry not yet seen (few_open)
       auto reset_up_to = [&](std::size_t end) {  // open contacts [gap, end) lose their history
         for (; gap < end; ++gap) {
           hist[3 * gap] = 0.0;
@@ -203,14 +211,19 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
       };
       for (std::size_t q = 0; q < count; ++q) {
         const std::size_t e = entry[q];
-        reset_up_to(e);
-        gap = e + 1;
+        if (few_open) {
+          reset_up_to(e);
+          gap = e + 1;
+        }
         const double* h = hist + e * 3;
         c0[q] = h[0];
         c1[q] = h[1];
         c2[q] = h[2];
       }
-      reset_up_to(pairs.offset[last]);
+      if (few_open)
+        reset_up_to(e_last);
+      else
+        std::fill(hist + 3 * e_first, hist + 3 * e_last, 0.0);
     }
     if constexpr (kRolling)
       EvaluatePairBatchScalar<M>(batch, view, params, uniform_, settings, dt, pairs.history.data(),
