@@ -20,7 +20,9 @@ bool BenchmarkOptions::IsValid(std::string* error) const {
          Check(error, warmup_steps >= 0, "warmup_steps", warmup_steps, "must be >= 0") &&
          Check(error, diameter > 0.0, "diameter", diameter, "must be > 0 [m]") &&
          Check(error, time_step > 0.0, "time_step", time_step, "must be > 0 [s]") &&
-         Check(error, cohesion >= 0.0, "cohesion", cohesion, "must be >= 0 [J/m^3]");
+         Check(error, cohesion >= 0.0, "cohesion", cohesion, "must be >= 0 [J/m^3]") &&
+         Check(error, skin > 0.0 && skin <= diameter, "skin", skin,
+               "must be > 0 and <= the diameter [m]");
 }
 
 namespace {
@@ -90,7 +92,7 @@ std::unique_ptr<Simulation> MakeBenchmarkScene(const BenchmarkOptions& o) {
   so.threads = o.threads;
   so.prefetch = o.prefetch;
   so.adapt_threads = o.adapt_threads;
-  so.skin = 0.25 * d;
+  so.skin = o.skin;
   so.cohesion = CohesionChoice::kSjkr;
   so.max_expected_speed = 2.0;
   so.allow_initial_overlap = true;  // the compressed lattice

@@ -114,6 +114,7 @@ void RunBench(BenchFlags f) {
             {"threads", r.threads},
             {"steps", r.steps},
             {"time_step", f.options.time_step},
+            {"skin", f.options.skin},
             {"wall_seconds", r.wall_seconds},
             {"particle_steps_per_second", r.particle_steps_per_second},
             {"bytes_per_particle", r.bytes_per_particle},
@@ -209,6 +210,8 @@ void RegisterDemCommand(CLI::App& app) {
   b->add_option("--time-step", bench->options.time_step, "time step [s] (default 2e-6)");
   b->add_option("--cohesion", bench->options.cohesion,
                 "cohesion energy density k [J/m^3] (default 1e5)");
+  b->add_option("--skin", bench->options.skin,
+                "Verlet skin [m] (default 2.5e-4 = d/4, as the scenes' automatic skin)");
   b->add_option(
       "--liggghts-data", bench->liggghts_data,
       "also write the scene's initial state as a LIGGGHTS read_data file (and its box and "

@@ -125,6 +125,15 @@ TEST(Validation, BadOptionsNameTheField) {
   o.fluid.viscosity = 0;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("fluid.viscosity"), std::string::npos);
+  // The bench's skin: positive and at most a diameter (a larger one only lengthens the lists).
+  BenchmarkOptions b;
+  for (double skin : {0.0, -1e-4, 1.5e-3}) {
+    b.skin = skin;
+    EXPECT_FALSE(b.IsValid(&error)) << skin;
+    EXPECT_NE(error.find("skin"), std::string::npos) << error;
+  }
+  b.skin = b.diameter;
+  EXPECT_TRUE(b.IsValid(&error)) << error;
   Walls w;
   w.Add(DiscWall{{0, 0, 0}, {0, 0, 1}, 1e-3, 2e-3}, "plate");
   EXPECT_NE(MessageOf([&] { w.Validate(); }).find("wall 'plate'"), std::string::npos);

@@ -5,8 +5,9 @@
 //    the bottom on the same lattice and discharging through the open outlet.
 // Both use Hertz-Mindlin with history and sjkr cohesion (the paper's model): d = 1 mm,
 // rho = 2500 kg/m^3, E = 5e7 Pa, nu = 0.3, e = 0.85, mu = 0.5, k = 1e5 J/m^3, dt = 2e-6 s
-// (about 10 % of the Rayleigh time), skin 0.25 d. WriteLiggghtsData exports the same initial
-// state for LIGGGHTS 3.8 (`read_data`, atom_style granular), so both codes run the same scene.
+// (about 10 % of the Rayleigh time), skin 0.25 d by default (`skin`). WriteLiggghtsData exports the
+// same initial state for LIGGGHTS 3.8 (`read_data`, atom_style granular), so both codes run the
+// same scene.
 #pragma once
 
 #include <cstdint>
@@ -27,6 +28,7 @@ struct BenchmarkOptions {
   double diameter = 1.0e-3;                         ///< d [m] (> 0)
   double time_step = 2.0e-6;                        ///< dt [s] (> 0)
   double cohesion = 1.0e5;                          ///< k [J/m^3] (>= 0)
+  double skin = 2.5e-4;                             ///< Verlet skin [m] (> 0, <= diameter)
   PrefetchPolicy prefetch = PrefetchPolicy::kAuto;  ///< SimulationOptions::prefetch
   bool adapt_threads = true;                        ///< SimulationOptions::adapt_threads
   bool IsValid(std::string* error) const;
