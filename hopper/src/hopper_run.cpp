@@ -132,7 +132,12 @@ class HopperRunner {
   }
   void Advance(std::int64_t steps) {
     state_.particle_steps += double(sim_.particles().size()) * double(steps);
+    // The adapter's counters count from this process's start; the run adds what each call adds.
+    const dem::SimulationStatistics& stats = sim_.statistics();
+    const std::int64_t switches = stats.thread_switches, one_thread = stats.one_thread_steps;
     sim_.Step(steps);
+    state_.thread_switches += stats.thread_switches - switches;
+    state_.one_thread_steps += stats.one_thread_steps - one_thread;
   }
   // Runs state_.pending_steps in slices of kStopPollSteps, reading the stop flag before each;
   // returns false when stopped (what is left stays in pending_steps, saved in the checkpoint).
@@ -311,6 +316,8 @@ class HopperRunner {
     out.wall_time_s = wall;
     out.particle_steps = state_.particle_steps;
     out.particle_steps_per_second = wall > 0 ? state_.particle_steps / wall : 0.0;
+    out.thread_switches = state_.thread_switches;
+    out.one_thread_steps = state_.one_thread_steps;
 
     RunRecord r = RecordOfRun(scene_, out, sim_.time_step_report(), model_.wall_top,
                               measurement_.zone().height);

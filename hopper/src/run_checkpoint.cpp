@@ -17,7 +17,7 @@ namespace {
 // read through this one table (issue 15). `max` < 0: any finite value >= 0; else a whole number in
 // [0, max] (max_key names a limit known only at restore: 1 the field count, 2 the steps of one
 // chunk). Checkpoints before the names kept the same fields in this order in one array,
-// "run.scalars" (12 to 14 values); they are still read.
+// "run.scalars" (12 to 14 values, the first 14 fields); they are still read.
 struct RunScalarField {
   const char* name;
   const char* meaning;
@@ -25,6 +25,9 @@ struct RunScalarField {
   int max_key;
   double (*get)(const RunState&);
   void (*set)(RunState&, double);
+  // Added after the named sections: a checkpoint without it resumes with 0 (only counts that
+  // report on the run, never values that steer it, may be optional).
+  bool optional = false;
 };
 
 constexpr RunScalarField kRunScalarFields[] = {
@@ -66,10 +69,17 @@ constexpr RunScalarField kRunScalarFields[] = {
     {"pending_steps", "pending steps", 0, 2,
      [](const RunState& s) { return double(s.pending_steps); },
      [](RunState& s, double v) { s.pending_steps = std::int64_t(v); }},
+    {"thread_switches", "thread switches", 9.0e15, 0,
+     [](const RunState& s) { return double(s.thread_switches); },
+     [](RunState& s, double v) { s.thread_switches = std::int64_t(v); }, true},
+    {"one_thread_steps", "steps on one thread", 9.0e15, 0,
+     [](const RunState& s) { return double(s.one_thread_steps); },
+     [](RunState& s, double v) { s.one_thread_steps = std::int64_t(v); }, true},
 };
 // Of the old positional array: the first 12 fields were always there, particle_steps and
 // pending_steps were added later (absent: 0).
 constexpr std::size_t kLegacyRequiredScalars = 12;
+constexpr std::size_t kLegacyMaxScalars = 14;
 
 // The per-sample columns, in the order of the checkpoint's sections.
 using SeriesColumn = std::pair<const char*, std::vector<double> DischargeSeries::*>;
@@ -143,15 +153,16 @@ RestoredRun ReadRunState(const CheckpointFile& f, const std::string& path,
   std::vector<double> legacy;
   if (!named) {
     legacy = f.Doubles("run.scalars");
-    check(legacy.size() >= kLegacyRequiredScalars && legacy.size() <= std::size(kRunScalarFields),
+    check(legacy.size() >= kLegacyRequiredScalars && legacy.size() <= kLegacyMaxScalars,
           "run.scalars",
           fmt::format("{} values: must be {} to {}", legacy.size(), kLegacyRequiredScalars,
-                      std::size(kRunScalarFields)));
+                      kLegacyMaxScalars));
   }
   const double max_of_key[] = {0, double(limits.field_count), double(limits.max_pending_steps)};
   for (std::size_t i = 0; i < std::size(kRunScalarFields); ++i) {
     const RunScalarField& field = kRunScalarFields[i];
     const std::string section = named ? std::string("run.") + field.name : "run.scalars";
+    if (named && field.optional && !f.Has(section)) continue;  // an older checkpoint: 0
     if (named)
       check(f.Has(section) && f.Doubles(section).size() == 1, section,
             "missing, or not one number");

@@ -34,6 +34,10 @@ struct RunState {
   // Sum over the steps this run executed of the particles present: the work actually done (a
   // discharging hopper empties, and a reused packing's settle steps were done by another run).
   double particle_steps = 0;
+  // Of the solver's thread adapter (dem/thread_adapter.hpp), over every process of this run:
+  // how often it changed the thread count and how many steps it ran on one thread.
+  std::int64_t thread_switches = 0;
+  std::int64_t one_thread_steps = 0;
 };
 
 /// Hash of what determines the settled packing: everything but the discharge, the outputs and

@@ -15,7 +15,7 @@ namespace {
 
 using json = nlohmann::json;
 
-// Keys of version 1, and which a record must have (the others take their defaults: older builds
+// Keys of version 2, and which a record must have (the others take their defaults: older builds
 // did not write them).
 const std::set<std::string> kKeys = {"version",
                                      "engine",
@@ -42,6 +42,8 @@ const std::set<std::string> kKeys = {"version",
                                      "particle_steps",
                                      "particle_steps_per_second",
                                      "threads",
+                                     "thread_switches",
+                                     "one_thread_steps",
                                      "initial_mass",
                                      "discharged_mass",
                                      "removed_mass",
@@ -103,6 +105,8 @@ RunRecord RecordOfRun(const HopperScene& scene, const RunSummary& out,
   r.wall_time_s = out.wall_time_s;
   r.particle_steps = out.particle_steps;
   r.particle_steps_per_second = out.particle_steps_per_second;
+  r.thread_switches = out.thread_switches;
+  r.one_thread_steps = out.one_thread_steps;
   r.initial_mass = out.initial_mass;
   r.discharged_mass = out.discharged_mass;
   r.remaining_mass = out.remaining_mass;
@@ -131,7 +135,7 @@ RunRecord RecordOfRun(const HopperScene& scene, const RunSummary& out,
 }
 
 std::string RunRecordJson(const RunRecord& r) {
-  json j = {{"version", r.version},
+  json j = {{"version", RunRecord::kVersion},  // the keys written are those of kVersion
             {"engine", r.engine},
             {"scene", r.scene},
             {"scene_file", r.scene_file},
@@ -156,6 +160,8 @@ std::string RunRecordJson(const RunRecord& r) {
             {"particle_steps", r.particle_steps},
             {"particle_steps_per_second", r.particle_steps_per_second},
             {"threads", r.threads},
+            {"thread_switches", r.thread_switches},
+            {"one_thread_steps", r.one_thread_steps},
             {"initial_mass", r.initial_mass},
             {"discharged_mass", r.discharged_mass},
             {"removed_mass", r.removed_mass},
@@ -225,6 +231,8 @@ RunRecord ParseRunRecord(const std::string& text, const std::string& source) {
   in.Get("particle_steps", r.particle_steps);
   in.Get("particle_steps_per_second", r.particle_steps_per_second);
   in.Get("threads", r.threads);
+  in.Get("thread_switches", r.thread_switches);
+  in.Get("one_thread_steps", r.one_thread_steps);
   in.Get("initial_mass", r.initial_mass);
   in.Get("discharged_mass", r.discharged_mass);
   in.Get("removed_mass", r.removed_mass);

@@ -69,6 +69,11 @@ void Run(const DemRunOptions& o) {
   PrintFlowSummary(s);
   std::cout << fmt::format("  {} particles, {} steps, {:.1f} s wall, {:.3g} particle-steps/s\n",
                            s.particles, s.steps, s.wall_time_s, s.particle_steps_per_second);
+  if (s.one_thread_steps > 0)
+    std::cout << fmt::format(
+        "  thread adapter: {} steps on one thread, {} switches of the count (its probes "
+        "included; docs/dem.md)\n",
+        s.one_thread_steps, s.thread_switches);
   if (s.packing_reused)
     std::cout << "  the settled packing came from the cache (an identical fill ran before): its "
                  "settling steps are counted in the steps, not in the wall time or the "

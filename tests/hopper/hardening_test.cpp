@@ -16,6 +16,7 @@
 #include "silo/core/input_table.hpp"
 #include "silo/hopper/hopper_builder.hpp"
 #include "silo/hopper/hopper_run.hpp"
+#include "silo/hopper/run_record.hpp"
 #include "silo/hopper/scene_io.hpp"
 #include "test_paths.hpp"
 
@@ -246,6 +247,7 @@ TEST_F(RunCheckpoint, WrongContentIsRefusedNamingTheSection) {
                 [](auto& f) { f.PutDouble("run.next_field", 1e9); });  // past field_times
   ExpectRefused("run.pending_steps", [](auto& f) { f.PutDouble("run.pending_steps", 1e12); });
   ExpectRefused("run.settled", [](auto& f) { f.Remove("run.settled"); });  // missing field
+  ExpectRefused("run.one_thread_steps", [](auto& f) { f.PutDouble("run.one_thread_steps", 0.5); });
   // The positional array of older checkpoints: checked the same way, naming it.
   ExpectRefused("run.scalars", [](auto& f) {
     ToPositionalScalars(f);
@@ -295,6 +297,43 @@ TEST_F(RunCheckpoint, WrongContentIsRefusedNamingTheSection) {
   o.progress = false;
   o.resume = true;
   EXPECT_TRUE(RunHopper(*scene_, o).completed);
+}
+
+// The thread adapter's counts (RunSummary, summary.json) cover every process of a run: a resumed
+// run carries the checkpoint's on, and on one thread it adds none, so it ends with exactly the
+// checkpoint's. A checkpoint from before the counts resumes with 0.
+TEST_F(RunCheckpoint, TheThreadAdaptersCountsCarryAcrossAResume) {
+  RunOptions o;
+  o.out_dir = (std::filesystem::path(*dir_).parent_path() / "two_threads").string();
+  o.progress = false;
+  o.threads = 2;
+  const RunSummary two = RunHopper(*scene_, o);
+  ASSERT_TRUE(two.completed) << two.end_reason;
+  // The first probe of one thread comes after 40 steps and lasts at least 5 (thread_adapter.hpp).
+  EXPECT_GE(two.one_thread_steps, 5);
+  EXPECT_LE(two.one_thread_steps, two.steps);
+  const RunRecord record = ReadRunRecordIn(o.out_dir);
+  EXPECT_EQ(record.one_thread_steps, two.one_thread_steps);
+  EXPECT_EQ(record.thread_switches, two.thread_switches);
+  const CheckpointFile saved = CheckpointFile::Read(o.out_dir + "/checkpoint.bin");
+  const auto saved_steps = static_cast<std::int64_t>(saved.Double("run.one_thread_steps"));
+  EXPECT_GE(saved_steps, 5);
+  EXPECT_LE(saved_steps, two.one_thread_steps);
+  o.threads = 1;
+  o.resume = true;
+  const RunSummary resumed = RunHopper(*scene_, o);
+  ASSERT_TRUE(resumed.completed) << resumed.end_reason;
+  EXPECT_EQ(resumed.one_thread_steps, saved_steps);
+  EXPECT_EQ(resumed.thread_switches,
+            static_cast<std::int64_t>(saved.Double("run.thread_switches")));
+  CheckpointFile older = saved;
+  older.Remove("run.one_thread_steps");
+  older.Remove("run.thread_switches");
+  older.Write(o.out_dir + "/checkpoint.bin");
+  const RunSummary from_older = RunHopper(*scene_, o);
+  EXPECT_TRUE(from_older.completed);
+  EXPECT_EQ(from_older.one_thread_steps, 0);
+  EXPECT_EQ(from_older.thread_switches, 0);
 }
 
 TEST_F(RunCheckpoint, ACorruptPackingIsRefused) {

@@ -30,6 +30,9 @@ RunRecord Example() {
   r.particle_steps = 5.5e7;
   r.wall_time_s = 12.5;
   r.particle_steps_per_second = 4.4e6;
+  r.threads = 2;
+  r.thread_switches = 3;
+  r.one_thread_steps = 1200;
   r.initial_mass = 0.0016;
   r.discharged_mass = 0.0015;
   r.derived_json = R"({"time_step":2e-6})";
@@ -57,6 +60,9 @@ TEST(RunRecord, RoundTripsThroughSummaryJson) {
   EXPECT_DOUBLE_EQ(b.stationary_end, 0.2);
   EXPECT_EQ(b.particles, 1500u);
   EXPECT_DOUBLE_EQ(b.Work(), 5.5e7);
+  EXPECT_EQ(b.threads, 2);
+  EXPECT_EQ(b.thread_switches, 3);
+  EXPECT_EQ(b.one_thread_steps, 1200);
   EXPECT_FALSE(b.arched_at.has_value());
   EXPECT_EQ(nlohmann::json::parse(b.derived_json).at("time_step").get<double>(), 2e-6);
   EXPECT_EQ(RunRecordJson(b), RunRecordJson(a));  // the same text again
@@ -66,11 +72,14 @@ TEST(RunRecord, OlderSummariesWithoutVersionAreRead) {
   nlohmann::json j = nlohmann::json::parse(RunRecordJson(Example()));
   j.erase("version");
   j.erase("engine");
-  j.erase("particle_steps");  // absent before the runs counted their work
+  j.erase("particle_steps");   // absent before the runs counted their work
+  j.erase("thread_switches");  // absent before version 2
+  j.erase("one_thread_steps");
   const RunRecord r = ParseRunRecord(j.dump(), "old/summary.json");
   EXPECT_EQ(r.version, 0);
   EXPECT_EQ(r.engine, "silo");
   EXPECT_DOUBLE_EQ(r.Work(), 1500.0 * 40000.0);  // particles x steps
+  EXPECT_EQ(r.one_thread_steps, 0);
 }
 
 TEST(RunRecord, BadFilesNameTheFileTheKeyAndTheRule) {

@@ -57,9 +57,13 @@ struct RunSummary {
   double wall_time_s = 0;
   double particle_steps = 0;             ///< sum over executed steps of the particles present [-]
   double particle_steps_per_second = 0;  ///< particle_steps / wall_time_s [1/s]
-  double discharged_mass = 0;            ///< [kg]
-  double initial_mass = 0;               ///< [kg]
-  double remaining_mass = 0;             ///< [kg]
+  /// Of the solver's thread adapter (dem/thread_adapter.hpp) with threads > 1, over all of the
+  /// run's processes: changes of the thread count, and steps it ran on one thread (when another
+  /// process held a core, or while probing); 0 on one thread.
+  std::int64_t thread_switches = 0, one_thread_steps = 0;
+  double discharged_mass = 0;  ///< [kg]
+  double initial_mass = 0;     ///< [kg]
+  double remaining_mass = 0;   ///< [kg]
 };
 
 RunSummary RunHopper(const HopperScene& scene, const RunOptions& options);

@@ -3,9 +3,11 @@
 // the cohesion runner, the outlet reduction), so that no reader looks a key up by a string of
 // its own. JSON keys are the fields' names; SI units.
 //
-// Versions: 1 adds "version" and "engine"; a summary.json without "version" (older builds) is read
-// as version 0 with the same keys. Reading names the file and the key: a missing required key,
-// a key of the wrong type, an unknown key, or a newer version are InputErrors.
+// Versions: 1 adds "version" and "engine", 2 "thread_switches" and "one_thread_steps"; the text
+// always states kVersion, the version whose keys it holds. A summary.json without "version"
+// (older builds) is read as version 0 with the same keys. Reading names the file and the key: a
+// missing required key, a key of the wrong type, an unknown key, or a newer version are
+// InputErrors.
 #pragma once
 
 #include <cstdint>
@@ -20,7 +22,7 @@
 namespace silo::hopper {
 
 struct RunRecord {
-  static constexpr int kVersion = 1;
+  static constexpr int kVersion = 2;
   int version = kVersion;
   std::string engine = "silo";    ///< "silo" or "liggghts"
   std::string scene, scene_file;  ///< scene name, the file it came from
@@ -46,6 +48,9 @@ struct RunRecord {
   double particle_steps = 0;  ///< work done: sum over steps of the particles present [-]
   double particle_steps_per_second = 0;
   int threads = 1;
+  /// RunSummary's: the thread adapter's changes of the count and its steps on one thread (0 in
+  /// records that predate them, and for engine "liggghts").
+  std::int64_t thread_switches = 0, one_thread_steps = 0;
   double initial_mass = 0, discharged_mass = 0, removed_mass = 0, remaining_mass = 0;  ///< [kg]
   /// Derived quantities of the run (time-step bounds etc.) and engine blocks ("liggghts"), kept
   /// as JSON text: they are reported, not computed with.
