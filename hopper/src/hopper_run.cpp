@@ -89,6 +89,7 @@ class HopperRunner {
 
   RunSummary Run() {
     const auto start = Clock::now();
+    start_ = start;
     if (opts_.resume)
       Resume();
     else if (!RestorePacking()) {
@@ -102,10 +103,8 @@ class HopperRunner {
     if (!stopped) stopped = !Discharge(start);
     progress_.Done();
     measurement_.WriteTimeseries();
-    const double wall =
-        state_.wall_time_before + std::chrono::duration<double>(Clock::now() - start).count();
+    const double wall = WallTime();
     if (stopped) {
-      state_.wall_time_before = wall;
       WriteCheckpoint();
       summary_.completed = false;
       summary_.end_reason = "stopped by signal; resume with --resume";
@@ -153,10 +152,19 @@ class HopperRunner {
   }
 
   // --- checkpoints and the packing cache -----------------------------------------------
+  // The run's wall time so far: its earlier processes' and this one's since Run() began.
+  double WallTime() const {
+    return state_.wall_time_before + std::chrono::duration<double>(Clock::now() - start_).count();
+  }
   void WriteCheckpoint() {
     CheckpointFile f;
     sim_.SaveState(f);
-    SaveRunState(f, scene_, state_, measurement_);
+    // The wall time up to this checkpoint, which a resumed process continues from. Saving only
+    // the earlier processes' time (as before) lost a crashed process's time up to its last
+    // checkpoint, while its particle-steps were kept: the resumed run's rate came out too high.
+    RunState saved = state_;
+    saved.wall_time_before = WallTime();
+    SaveRunState(f, scene_, saved, measurement_);
     f.Write(dir_ + "/checkpoint.bin");
   }
 
@@ -347,6 +355,7 @@ class HopperRunner {
   RunSummary summary_;
   std::string packing_dir_;
   bool packing_reused_ = false;
+  Clock::time_point start_{};  // when this process's Run() began
   double particle_steps_at_start_ = 0;
 };
 

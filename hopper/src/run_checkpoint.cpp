@@ -60,7 +60,7 @@ constexpr RunScalarField kRunScalarFields[] = {
     {"snapshot_index", "snapshot index", 99999, 0,
      [](const RunState& s) { return double(s.outputs.snapshot_index); },
      [](RunState& s, double v) { s.outputs.snapshot_index = std::uint64_t(v); }},
-    {"wall_time_before", "wall time of earlier processes [s]", -1, 0,
+    {"wall_time_before", "wall time up to the checkpoint [s]", -1, 0,
      [](const RunState& s) { return s.wall_time_before; },
      [](RunState& s, double v) { s.wall_time_before = v; }},
     {"particle_steps", "particle-steps so far", -1, 0,

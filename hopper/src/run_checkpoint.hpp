@@ -27,7 +27,9 @@ struct RunState {
   double removed_before = 0;   // mass the sink removed before the opening [kg]
   double next_checkpoint = 0;  // [s]
   OutputSchedule outputs;
-  double wall_time_before = 0;  // of earlier processes of this run [s]
+  // Wall time of this run's earlier processes [s]; a checkpoint holds the run's wall time up to
+  // it, so that a resumed process (after a stop or a crash) continues from there.
+  double wall_time_before = 0;
   // Steps of the current settle chunk or sample interval not yet run (a stop between two
   // kStopPollSteps slices leaves some for the resumed run).
   std::int64_t pending_steps = 0;

@@ -336,6 +336,21 @@ TEST_F(RunCheckpoint, TheThreadAdaptersCountsCarryAcrossAResume) {
   EXPECT_EQ(from_older.thread_switches, 0);
 }
 
+// A checkpoint holds the run's wall time up to it, and a resumed run (after a stop or a crash)
+// adds its own: the fixture's run never stopped, yet its last checkpoint has a wall time.
+TEST_F(RunCheckpoint, ACheckpointHoldsTheWallTimeUpToIt) {
+  const double saved = good_->Double("run.wall_time_before");
+  EXPECT_GT(saved, 0.0);
+  good_->Write(*dir_ + "/checkpoint.bin");
+  RunOptions o;
+  o.out_dir = *dir_;
+  o.progress = false;
+  o.resume = true;
+  const RunSummary resumed = RunHopper(*scene_, o);
+  EXPECT_TRUE(resumed.completed);
+  EXPECT_GT(resumed.wall_time_s, saved);
+}
+
 TEST_F(RunCheckpoint, ACorruptPackingIsRefused) {
   const std::filesystem::path packings = std::filesystem::path(*dir_).parent_path() / "packings";
   std::filesystem::path packing;
