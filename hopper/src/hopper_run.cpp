@@ -88,8 +88,7 @@ class HopperRunner {
   }
 
   RunSummary Run() {
-    const auto start = Clock::now();
-    start_ = start;
+    start_ = Clock::now();
     if (opts_.resume)
       Resume();
     else if (!RestorePacking()) {
@@ -98,9 +97,9 @@ class HopperRunner {
     SetCohesion(state_.phase == 1 || scene_.fill.settle_with_cohesion);
     WriteHopperVtp(dir_ + "/hopper.vtp", scene_, model_.wall_top);
     bool stopped = false;
-    if (state_.phase == 0) stopped = !Settle(start);
+    if (state_.phase == 0) stopped = !Settle();
     if (!stopped && state_.phase == 0) OpenOutlet();
-    if (!stopped) stopped = !Discharge(start);
+    if (!stopped) stopped = !Discharge();
     progress_.Done();
     measurement_.WriteTimeseries();
     const double wall = WallTime();
@@ -115,8 +114,8 @@ class HopperRunner {
 
  private:
   bool StopRequested() const { return opts_.stop_requested && opts_.stop_requested->load(); }
-  double Rate(Clock::time_point start) const {
-    const double s = std::chrono::duration<double>(Clock::now() - start).count();
+  double Rate() const {  // this process's particle-steps per second
+    const double s = std::chrono::duration<double>(Clock::now() - start_).count();
     return s > 0 ? (state_.particle_steps - particle_steps_at_start_) / s : 0.0;
   }
   // Whole steps of dt in `duration` (at least 1), rounded; bounded before the conversion (the
@@ -223,7 +222,7 @@ class HopperRunner {
 
   // --- phases ----------------------------------------------------------------------------
   // Returns false if stopped by a signal.
-  bool Settle(Clock::time_point start) {
+  bool Settle() {
     if (packing_reused_) {
       state_.phase = 0;
       return true;
@@ -242,7 +241,7 @@ class HopperRunner {
       if (!RunPending()) return false;
       const double ke = sim_.particles().KineticEnergy() /
                         double(std::max<std::size_t>(1, sim_.particles().size()));
-      progress_.Report("settle", sim_.time(), limit, 0.0, Rate(start));
+      progress_.Report("settle", sim_.time(), limit, 0.0, Rate());
       if (ke < scene_.fill.settle_kinetic_energy && sim_.time() >= min_settle_time) {
         state_.settled = true;
         break;
@@ -288,7 +287,7 @@ class HopperRunner {
     return contacts;
   }
 
-  bool Discharge(Clock::time_point start) {
+  bool Discharge() {
     while (true) {
       if (state_.pending_steps == 0) {  // a resumed sample interval goes on where it stopped
         const double t = sim_.time() - state_.t_open;
@@ -307,7 +306,7 @@ class HopperRunner {
       measurement_.Sample(sim_.time() - state_.t_open, View(sim_.particles()));
       if (measurement_.series().size() % 50 == 0) measurement_.WriteTimeseries();
       progress_.Report("discharge", sim_.time() - state_.t_open, scene_.discharge.max_time,
-                       measurement_.discharged_mass(), Rate(start));
+                       measurement_.discharged_mass(), Rate());
       MaybeCheckpoint();
     }
   }

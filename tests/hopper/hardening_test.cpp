@@ -182,10 +182,7 @@ class RunCheckpoint : public ::testing::Test {
     // own, in parallel, and a shared folder let one process's run overwrite the other's.
     dir_ = new std::string(
         testing::OutDir("corrupt_checkpoint_" + std::to_string(static_cast<long>(::getpid()))));
-    RunOptions o;
-    o.out_dir = *dir_;
-    o.progress = false;
-    const RunSummary s = RunHopper(*scene_, o);
+    const RunSummary s = RunHopper(*scene_, OptionsIn(*dir_));
     ASSERT_TRUE(s.completed) << s.end_reason;
     good_ = new CheckpointFile(CheckpointFile::Read(*dir_ + "/checkpoint.bin"));
   }
@@ -195,17 +192,21 @@ class RunCheckpoint : public ::testing::Test {
     delete dir_;
     delete good_;
   }
+  // A quiet run in `dir`, resuming from its checkpoint if `resume`.
+  static RunOptions OptionsIn(const std::string& dir, bool resume = false) {
+    RunOptions o;
+    o.out_dir = dir;
+    o.progress = false;
+    o.resume = resume;
+    return o;
+  }
   // Resuming from the good checkpoint changed by `edit` is refused naming `section`.
   void ExpectRefused(const std::string& section, const std::function<void(CheckpointFile&)>& edit) {
     CheckpointFile bad = *good_;
     edit(bad);
     bad.Write(*dir_ + "/checkpoint.bin");  // a valid checksum
-    RunOptions o;
-    o.out_dir = *dir_;
-    o.progress = false;
-    o.resume = true;
     try {
-      RunHopper(*scene_, o);
+      RunHopper(*scene_, OptionsIn(*dir_, true));
       ADD_FAILURE() << section << ": accepted";
     } catch (const CheckpointError& e) {
       EXPECT_EQ(e.section(), section) << e.what();
@@ -284,28 +285,19 @@ TEST_F(RunCheckpoint, WrongContentIsRefusedNamingTheSection) {
     CheckpointFile legacy = *good_;
     ToPositionalScalars(legacy, count);
     legacy.Write(*dir_ + "/checkpoint.bin");
-    RunOptions o;
-    o.out_dir = *dir_;
-    o.progress = false;
-    o.resume = true;
-    EXPECT_TRUE(RunHopper(*scene_, o).completed) << count << " positional scalars";
+    EXPECT_TRUE(RunHopper(*scene_, OptionsIn(*dir_, true)).completed)
+        << count << " positional scalars";
   }
   // The good checkpoint still resumes.
   good_->Write(*dir_ + "/checkpoint.bin");
-  RunOptions o;
-  o.out_dir = *dir_;
-  o.progress = false;
-  o.resume = true;
-  EXPECT_TRUE(RunHopper(*scene_, o).completed);
+  EXPECT_TRUE(RunHopper(*scene_, OptionsIn(*dir_, true)).completed);
 }
 
 // The thread adapter's counts (RunSummary, summary.json) cover every process of a run: a resumed
 // run carries the checkpoint's on, and on one thread it adds none, so it ends with exactly the
 // checkpoint's. A checkpoint from before the counts resumes with 0.
 TEST_F(RunCheckpoint, TheThreadAdaptersCountsCarryAcrossAResume) {
-  RunOptions o;
-  o.out_dir = (std::filesystem::path(*dir_).parent_path() / "two_threads").string();
-  o.progress = false;
+  RunOptions o = OptionsIn((std::filesystem::path(*dir_).parent_path() / "two_threads").string());
   o.threads = 2;
   const RunSummary two = RunHopper(*scene_, o);
   ASSERT_TRUE(two.completed) << two.end_reason;
@@ -342,11 +334,7 @@ TEST_F(RunCheckpoint, ACheckpointHoldsTheWallTimeUpToIt) {
   const double saved = good_->Double("run.wall_time_before");
   EXPECT_GT(saved, 0.0);
   good_->Write(*dir_ + "/checkpoint.bin");
-  RunOptions o;
-  o.out_dir = *dir_;
-  o.progress = false;
-  o.resume = true;
-  const RunSummary resumed = RunHopper(*scene_, o);
+  const RunSummary resumed = RunHopper(*scene_, OptionsIn(*dir_, true));
   EXPECT_TRUE(resumed.completed);
   EXPECT_GT(resumed.wall_time_s, saved);
 }
@@ -360,10 +348,10 @@ TEST_F(RunCheckpoint, ACorruptPackingIsRefused) {
   f.PutDoubles("packing.scalars",
                std::vector<double>{1, std::numeric_limits<double>::quiet_NaN(), 10});
   f.Write(packing.string());
-  RunOptions o;
-  o.out_dir = (std::filesystem::path(*dir_).parent_path() / "second").string();
-  o.progress = false;
-  EXPECT_THROW(RunHopper(*scene_, o), CheckpointError);
+  EXPECT_THROW(
+      RunHopper(*scene_,
+                OptionsIn((std::filesystem::path(*dir_).parent_path() / "second").string())),
+      CheckpointError);
 }
 
 }  // namespace
