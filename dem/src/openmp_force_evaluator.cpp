@@ -69,7 +69,7 @@ void OpenMpForceEvaluator::Prepare(const ForceInputs& in) {
   // steps: L1 read misses 14.8e6 -> 8.3e6, write misses 7.5e6 -> 1.4e6, instructions +0.4 %.
   constexpr std::size_t kBatchContacts = 128;
   if (batches_.size() < static_cast<std::size_t>(nt))
-    batches_.resize(static_cast<std::size_t>(nt), ForceBatch{PairBatch(kBatchContacts), {}});
+    batches_.resize(static_cast<std::size_t>(nt), ForceBatch{PairBatch(kBatchContacts)});
   const Particles& p = in.particles;
   auto all_equal = [](const auto& v) {
     return std::all_of(v.begin(), v.end(), [&](const auto& x) { return x == v[0]; });
@@ -140,7 +140,7 @@ std::size_t OpenMpForceEvaluator::MemoryBytes() const {
   std::size_t b =
       (partition_.capacity() + window_.capacity()) * 8 + slots_.capacity() * sizeof(ChunkSlot);
   for (const auto& buf : buffers_) b += buf.capacity() * 8;
-  for (const auto& fb : batches_) b += fb.pairs.MemoryBytes() + fb.owner_end.capacity() * 4;
+  for (const auto& fb : batches_) b += fb.pairs.MemoryBytes();
   return b;
 }
 
@@ -172,8 +172,6 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
   std::size_t my_pairs = 0, my_walls = 0;
   ForceBatch& fb = batches_[t];
   PairBatch& batch = fb.pairs;
-  std::vector<std::uint32_t>& owner_end = fb.owner_end;
-  owner_end.resize(batch.capacity());
   batch.Clear();
   std::size_t first = partition_[chunk];  // first owner in the batch
   const PairBatchParticles view{p.vx.data(), p.vy.data(), p.vz.data(),     p.wx.data(),
@@ -292,7 +290,7 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
     double* const f6_chunk = f6;
     const std::size_t lo_chunk = lo;
     const std::uint32_t* const wall_offset = wall_list.offset.data();
-    const std::uint32_t* const owner_ends = owner_end.data();
+    const std::uint32_t* const owner_ends = batch.owner_end();
     const bool body_forces = Drag::kEnabled || fluid.buoyancy;
     std::size_t k = 0;
     for (std::size_t i = first; i < last; ++i) {
@@ -366,7 +364,6 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
       k = 0;
       if (e_end - e_begin > batch.capacity()) {
         batch.Reserve(e_end - e_begin);
-        owner_end.resize(batch.capacity());
         bind();
       }
     }
@@ -376,6 +373,7 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
     PairBatch::Index* b_owner = batch.owner();
     PairBatch::Index* b_partner = batch.partner();
     PairBatch::Index* b_pair = batch.pair();
+    std::uint32_t* b_owner_end = batch.owner_end();
     // The owner's history lines, which flush() reads about one batch later: the history (24 B
     // per entry) outgrows L2 already at 20,000 particles, and touched only at the touching
     // entries it is a stream with gaps that the hardware prefetcher follows poorly (packing,
@@ -419,7 +417,7 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
       }
       k += touching;
     }
-    owner_end[i - first] = static_cast<std::uint32_t>(k);
+    b_owner_end[i - first] = static_cast<std::uint32_t>(k);
   }
   batch.Resize(k);
   flush(partition_[chunk + 1]);

@@ -67,9 +67,14 @@ class OpenMpForceEvaluator final : public ForceEvaluator {
     std::size_t pairs = 0, walls = 0;  // touching contacts
   };
   std::vector<ChunkSlot> slots_;
-  struct ForceBatch {  // per thread: touching pairs of a run of owners
+  // Per thread: the touching pairs of a run of owners, on cache lines of its own. A batch's
+  // size is written four times per flush and its array pointers are read for every owner; side
+  // by side (72 B each), thread 0's size and thread 1's pointers shared a line, which then moved
+  // between the cores all the time: two threads ran the packing (20,000) at 1.13x one thread
+  // instead of 1.76x on a Zen 5 VM, where a line moving between the two vCPUs is costly
+  // (docs/dem.md, eleventh pass). The earlier Zen 3 VM hid most of it.
+  struct alignas(64) ForceBatch {
     PairBatch pairs;
-    std::vector<std::uint32_t> owner_end;  // batch end of each owner in the run
   };
   std::vector<ForceBatch> batches_;
 };

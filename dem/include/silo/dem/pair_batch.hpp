@@ -72,7 +72,9 @@ class PairBatch {
   PairBatch& operator=(PairBatch&&) noexcept = default;
   std::size_t capacity() const { return capacity_; }
   std::size_t MemoryBytes() const {
-    return capacity_ ? stride_ * kColumns * 8 + capacity_ * 16 : 0;
+    // The columns, then per slot the entry (4 B), owner, partner and pair (8 B each) and the
+    // owner ends (4 B).
+    return capacity_ ? stride_ * kColumns * 8 + capacity_ * 32 : 0;
   }
   std::size_t size() const { return size_; }
   void Clear() { size_ = 0; }
@@ -84,12 +86,12 @@ class PairBatch {
     // maps entry k of every column into the same L1 set, and the gather loop, which writes 20
     // columns at one k, then runs at a third of the speed of the per-contact loop (measured).
     stride_ = capacity_ + 8;
-    data_.reset(static_cast<double*>(
-        ::operator new[](sizeof(double) * kColumns * stride_, std::align_val_t{64})));
-    entry_.reset(new std::uint32_t[capacity_]);
-    owner_.reset(new Index[capacity_]);
-    partner_.reset(new Index[capacity_]);
-    pair_.reset(new Index[capacity_]);
+    data_ = Allocate<double>(kColumns * stride_);
+    entry_ = Allocate<std::uint32_t>(capacity_);
+    owner_ = Allocate<Index>(capacity_);
+    partner_ = Allocate<Index>(capacity_);
+    pair_ = Allocate<Index>(capacity_);
+    owner_end_ = Allocate<std::uint32_t>(capacity_);
     size_ = 0;
   }
   double* col(Column c) { return data_.get() + static_cast<std::size_t>(c) * stride_; }
@@ -98,6 +100,10 @@ class PairBatch {
   Index* owner() { return owner_.get(); }          ///< index i of each contact
   Index* partner() { return partner_.get(); }      ///< index j of each contact
   Index* pair() { return pair_.get(); }            ///< index into the PairParameters table
+  /// Batch end of each owner of the run the batch holds (the caller's bookkeeping: owner q of
+  /// the run has the slots [owner_end()[q - 1], owner_end()[q])); one per slot suffices, since a
+  /// run holds at most capacity() owners.
+  std::uint32_t* owner_end() { return owner_end_.get(); }
   /// Appends one slot and returns its index (capacity must suffice).
   std::size_t Push() { return size_++; }
   /// Sets the number of filled slots (<= capacity), for loops that fill the columns directly.
@@ -121,12 +127,24 @@ class PairBatch {
   }
 
  private:
+  // Every array on cache lines of its own (64 B aligned, its size rounded up to 64 B). Each
+  // thread fills its own batch, and malloc puts small blocks side by side: an array sharing a
+  // line with another thread's batch would move that line between the cores at every write,
+  // as the batch objects themselves did (openmp_force_evaluator.hpp, ForceBatch).
+  static constexpr std::size_t kLine = 64;
   struct AlignedDelete {
-    void operator()(double* p) const { ::operator delete[](p, std::align_val_t{64}); }
+    void operator()(void* p) const { ::operator delete[](p, std::align_val_t{kLine}); }
   };
-  std::unique_ptr<double[], AlignedDelete> data_;
-  std::unique_ptr<std::uint32_t[]> entry_;
-  std::unique_ptr<Index[]> owner_, partner_, pair_;
+  template <class T>
+  using Array = std::unique_ptr<T[], AlignedDelete>;
+  template <class T>
+  static Array<T> Allocate(std::size_t count) {
+    const std::size_t bytes = (sizeof(T) * count + kLine - 1) / kLine * kLine;
+    return Array<T>(static_cast<T*>(::operator new[](bytes, std::align_val_t{kLine})));
+  }
+  Array<double> data_;
+  Array<std::uint32_t> entry_, owner_end_;
+  Array<Index> owner_, partner_, pair_;
   std::size_t capacity_ = 0, stride_ = 0, size_ = 0;
 };
 
