@@ -160,8 +160,9 @@ void Simulation::Step(std::int64_t steps) {
       if (needs_rebuild(slots_[u].max_d2)) return true;
     return false;
   };
+  std::vector<std::uint8_t> keep;  // the removal's mask at a list build
   for (std::int64_t s = 0; s < steps; ++s) {
-    const std::size_t n = p.size();
+    std::size_t n = p.size();  // fewer after a removal at this step's list build
     // The step's threads: the backend's count or, while it runs faster, one (thread_adapter.hpp;
     // the result is bitwise the same, the backend's chunks stay as they are).
     const int nt = thread_adapter_.Next();
@@ -213,7 +214,11 @@ void Simulation::Step(std::int64_t steps) {
                          "or invalid input");
       const bool sort =
           options_.sort_interval > 0 && (stats_.rebuilds + 1) % options_.sort_interval == 0;
-      Rebuild(sort);
+      // Particles that have left the removal box go with this build, which the lists need anyway
+      // (RemovalOptions::check_interval).
+      const bool remove = options_.removal.enabled && MarkEscaped(keep) > 0;
+      Rebuild(sort, remove ? &keep : nullptr);
+      n = p.size();
 #pragma omp parallel num_threads(nt) if (nt > 1)
       forces_and_kick(omp_get_thread_num());
     }
@@ -234,10 +239,15 @@ void Simulation::Step(std::int64_t steps) {
 }
 
 void Simulation::RemoveEscaped() {
+  std::vector<std::uint8_t> keep;
+  if (MarkEscaped(keep) > 0) Rebuild(false, &keep);
+}
+
+std::size_t Simulation::MarkEscaped(std::vector<std::uint8_t>& keep) {
   Particles& p = particles_;
   const Vec3& lo = options_.removal.lo;
   const Vec3& hi = options_.removal.hi;
-  std::vector<std::uint8_t> keep(p.size(), 1);
+  keep.assign(p.size(), 1);
   std::size_t removed = 0;
   const bool px = box_.Periodic(0), py = box_.Periodic(1), pz = box_.Periodic(2);
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -250,9 +260,8 @@ void Simulation::RemoveEscaped() {
       stats_.removed_mass += p.mass[i];
     }
   }
-  if (removed == 0) return;
   stats_.removed_particles += static_cast<std::int64_t>(removed);
-  Rebuild(false, &keep);
+  return removed;
 }
 
 }  // namespace silo::dem

@@ -57,12 +57,17 @@ namespace silo::dem {
 enum class ForceBackend : std::uint8_t { kVerletList, kBruteForce };
 
 /// Sink: particles whose centre leaves the box [lo, hi] are removed and their mass accounted.
-/// Along a periodic axis the box is ignored (a particle there never leaves).
+/// Along a periodic axis the box is ignored (a particle there never leaves). They are removed at
+/// the first list build after they left (the removal renumbers the particles, so it needs a
+/// build, and the skin brings one anyway), and at the latest at the next multiple of
+/// `check_interval` steps, which forces a build of its own. Where particles leave all the time
+/// (a discharge), a short interval forced a build every interval: the hopper's 50 steps cost a
+/// real run 20 % of its two-thread speed (docs/dem.md, eleventh pass).
 struct RemovalOptions {
   bool enabled = false;
   Vec3 lo{-1, -1, -1};       ///< [m]
   Vec3 hi{1, 1, 1};          ///< [m]
-  int check_interval = 100;  ///< steps between checks (>= 1)
+  int check_interval = 100;  ///< latest removal, in steps after leaving (>= 1)
   bool IsValid(std::string* error) const;
 };
 
@@ -159,6 +164,9 @@ class Simulation {
   /// New lists (compacting to keep[i] != 0 first, if given), then the evaluator's partition.
   void Rebuild(bool sort, const std::vector<std::uint8_t>* keep = nullptr);
   void RemoveEscaped();
+  /// keep[i] = 0 for each particle outside the removal box, 1 otherwise; accounts the escaped
+  /// particles' number and mass as removed and returns their count.
+  std::size_t MarkEscaped(std::vector<std::uint8_t>& keep);
   ForceInputs Inputs() { return {particles_, contacts_, walls_, materials_}; }
   /// Forces, torques and statistics of the current state, outside a parallel region.
   void ComputeForces();
