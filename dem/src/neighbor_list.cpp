@@ -97,7 +97,7 @@ void CellList::BuildPairListImpl(const Particles& p, double skin, int threads,
                                  ContactList& out) const {
   const std::size_t n = p.size();
   threads = std::max(1, threads);
-  std::vector<std::vector<std::uint32_t>> part(threads), keys(threads);
+  std::vector<std::vector<std::uint32_t>> part(threads);
   std::vector<std::uint32_t> count(n, 0);
   const double* x = p.x.data();
   const double* y = p.y.data();
@@ -110,15 +110,13 @@ void CellList::BuildPairListImpl(const Particles& p, double skin, int threads,
     const int nt = omp_get_num_threads();
     const std::size_t begin = n * t / nt, end = n * (t + 1) / nt;
     auto& mine = part[t];
-    auto& mykeys = keys[t];
-    mine.clear();
-    mykeys.clear();
+    std::size_t len = 0;  // partners found so far; mine holds room beyond them
     for (std::size_t i = begin; i < end; ++i) {
+      const std::size_t first = len;
       const std::uint32_t cell = cell_of_[i];
       const int cx = static_cast<int>(cell % dims_[0]);
       const int cy = static_cast<int>((cell / dims_[0]) % dims_[1]);
       const int cz = static_cast<int>(cell / (static_cast<std::size_t>(dims_[0]) * dims_[1]));
-      std::uint32_t c = 0;
       int nx[3], ny[3], nz[3];
       const int cnx = NeighbourCells(cx, 0, nx), cny = NeighbourCells(cy, 1, ny),
                 cnz = NeighbourCells(cz, 2, nz);
@@ -127,9 +125,17 @@ void CellList::BuildPairListImpl(const Particles& p, double skin, int threads,
           for (int ax = 0; ax < cnx; ++ax) {
             const int kx = nx[ax], ky = ny[ay], kz = nz[az];
             const std::size_t nc = (static_cast<std::size_t>(kz) * dims_[1] + ky) * dims_[0] + kx;
-            for (std::uint32_t s = cell_start_[nc]; s < cell_start_[nc + 1]; ++s) {
+            const std::uint32_t s_begin = cell_start_[nc], s_end = cell_start_[nc + 1];
+            if (mine.size() < len + (s_end - s_begin))
+              mine.resize(std::max(2 * mine.size(), len + (s_end - s_begin)));
+            std::uint32_t* const found = mine.data();
+            // Branch-free: every candidate is written at slot len, and only a partner advances
+            // len. Both tests are unpredictable (ids are in no order within a cell after a sort,
+            // and about one candidate in five lies within the cut-off), and as branches they
+            // made this loop about 14 % of a discharge's time on one thread (docs/dem.md,
+            // eleventh pass). The partners and their order are those of the branching loop.
+            for (std::uint32_t s = s_begin; s < s_end; ++s) {
               const std::uint32_t j = sorted_[s];
-              if (id[j] <= id[i]) continue;
               double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
               if constexpr (kPeriodic) {
                 dx = box_.Image(dx, 0);
@@ -137,24 +143,22 @@ void CellList::BuildPairListImpl(const Particles& p, double skin, int threads,
                 dz = box_.Image(dz, 2);
               }
               const double cut = r[i] + r[j] + skin;
-              if (dx * dx + dy * dy + dz * dz < cut * cut) {
-                mine.push_back(j);
-                mykeys.push_back(id[j]);
-                ++c;
-              }
+              found[len] = j;
+              len += static_cast<std::size_t>(id[j] > id[i]) &
+                     static_cast<std::size_t>(dx * dx + dy * dy + dz * dz < cut * cut);
             }
           }
-      count[i] = c;
+      count[i] = static_cast<std::uint32_t>(len - first);
     }
+    mine.resize(len);
   }
   out.offset.assign(n + 1, 0);
   for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] = out.offset[i] + count[i];
   out.partner.clear();
-  out.key.clear();
-  for (int t = 0; t < threads; ++t) {
+  for (int t = 0; t < threads; ++t)
     out.partner.insert(out.partner.end(), part[t].begin(), part[t].end());
-    out.key.insert(out.key.end(), keys[t].begin(), keys[t].end());
-  }
+  out.key.resize(out.partner.size());
+  for (std::size_t e = 0; e < out.partner.size(); ++e) out.key[e] = id[out.partner[e]];
   out.history.assign(out.partner.size() * out.history_size, 0.0);
 }
 
