@@ -114,6 +114,43 @@ TEST(Walls, OutletPlugAndRemovalAccounting) {
   EXPECT_NEAR(st.removed_mass + sim.particles().TotalMass(), inserted.mass, 1e-12 * inserted.mass);
 }
 
+// A particle that has left the removal box goes with the next list build, which its fall brings
+// (skin 0.25 d: after 1.25e-4 m, 5 ms from rest), long before the check_interval, which is only
+// the latest; until that build it stays. Before, it stayed until the next multiple of
+// check_interval steps, which forced a build of its own.
+TEST(Walls, AnEscapedParticleLeavesAtTheNextListBuild) {
+  const Material m = MakeMaterial(5e7, 0.3, 2500);
+  MaterialTable t = testing::MakeTable(m, m, MakePair(0.5, 0.3), MakePair(0.5, 0.3));
+  SimulationOptions o;
+  o.time_step = 2e-6;
+  o.cohesion = CohesionChoice::kNone;
+  o.removal.enabled = true;
+  o.removal.lo = {-0.02, -0.02, 0.0};
+  o.removal.hi = {0.02, 0.02, 0.05};
+  o.removal.check_interval = 1000000;
+  Simulation sim(std::move(t), o);
+  sim.particles().Add({0, 0, -1e-3}, 0.5e-3, m.density, 0);  // below the box, at rest
+  sim.particles().Add({0, 0, 0.01}, 0.5e-3, m.density, 0);   // inside, falling too
+  const double total = sim.particles().TotalMass();
+  sim.Initialize();
+  const std::int64_t builds = sim.statistics().rebuilds;
+  sim.Step(100);  // 0.5 g t^2 = 2e-7 m: no build yet, and the particle stays
+  EXPECT_EQ(sim.statistics().rebuilds, builds);
+  EXPECT_EQ(sim.statistics().removed_particles, 0);
+  EXPECT_EQ(sim.particles().size(), 2u);
+  std::int64_t steps = 100;
+  while (sim.statistics().rebuilds == builds && steps < 4000) {
+    sim.Step(1);
+    ++steps;
+  }
+  EXPECT_GT(steps, 2000);  // the fall of 1.25e-4 m takes 2500 steps
+  EXPECT_LT(steps, 4000);
+  EXPECT_EQ(sim.statistics().removed_particles, 1);
+  ASSERT_EQ(sim.particles().size(), 1u);
+  EXPECT_GT(sim.particles().z[0], 0.0);  // the one left is the one inside
+  EXPECT_NEAR(sim.statistics().removed_mass + sim.particles().TotalMass(), total, 1e-15 * total);
+}
+
 // Insertion places spheres without overlap, fully inside the region, reproducibly per seed.
 TEST(Insertion, NoOverlapInsideRegionAndSeeded) {
   InsertionRegion box;
