@@ -188,7 +188,7 @@ HopperModel BuildHopper(const HopperScene& scene, int threads, const std::string
   options.removal.lo = {-reach, -reach, -20.0 * r_max};
   options.removal.hi = {reach, reach,
                         1e3};  // only the bottom face matters: the sink below the outlet
-  // They leave at the next list build, which the falling stream brings every ~100 steps; 1000
+  // They leave at the next list build, which the falling stream brings every ~40 steps; 1000
   // steps is only the latest (a discharge removed at a forced build every 50 steps ran 20 %
   // slower on two threads; docs/dem.md, eleventh pass).
   options.removal.check_interval = 1000;

@@ -62,19 +62,25 @@ TEST(Walls, PlaneDiscAndConeGeometry) {
   EXPECT_FALSE(cone.Query(below, 0.1).near);
 }
 
-// The outlet plug: spheres resting on the plug stay; once the outlet is opened they fall
-// through the outlet and are removed below it with their mass accounted to the particle.
-TEST(Walls, OutletPlugAndRemovalAccounting) {
-  const Material m = MakeMaterial(5e7, 0.3, 2500);
-  MaterialTable t = testing::MakeTable(m, m, MakePair(0.5, 0.3), MakePair(0.5, 0.3));
+// The removal tests' spheres (E 5e7 Pa, density 2500 kg/m^3, no cohesion, dt 2e-6 s) in a
+// simulation that removes what leaves [lo, hi] (check_interval in steps).
+const Material kRemovalMaterial = MakeMaterial(5e7, 0.3, 2500);
+Simulation RemovalSimulation(const Vec3& lo, const Vec3& hi, int check_interval) {
+  const Material& m = kRemovalMaterial;
   SimulationOptions o;
   o.time_step = 2e-6;
   o.cohesion = CohesionChoice::kNone;
   o.removal.enabled = true;
-  o.removal.lo = {-0.02, -0.02, -0.005};
-  o.removal.hi = {0.02, 0.02, 0.05};
-  o.removal.check_interval = 50;
-  Simulation sim(std::move(t), o);
+  o.removal.lo = lo;
+  o.removal.hi = hi;
+  o.removal.check_interval = check_interval;
+  return Simulation(testing::MakeTable(m, m, MakePair(0.5, 0.3), MakePair(0.5, 0.3)), o);
+}
+
+// The outlet plug: spheres resting on the plug stay; once the outlet is opened they fall
+// through the outlet and are removed below it with their mass accounted to the particle.
+TEST(Walls, OutletPlugAndRemovalAccounting) {
+  Simulation sim = RemovalSimulation({-0.02, -0.02, -0.005}, {0.02, 0.02, 0.05}, 50);
   ConeFrustumWall cone;
   cone.z_bottom = 0;
   cone.z_top = 0.02;
@@ -119,18 +125,10 @@ TEST(Walls, OutletPlugAndRemovalAccounting) {
 // the latest; until that build it stays. Before, it stayed until the next multiple of
 // check_interval steps, which forced a build of its own.
 TEST(Walls, AnEscapedParticleLeavesAtTheNextListBuild) {
-  const Material m = MakeMaterial(5e7, 0.3, 2500);
-  MaterialTable t = testing::MakeTable(m, m, MakePair(0.5, 0.3), MakePair(0.5, 0.3));
-  SimulationOptions o;
-  o.time_step = 2e-6;
-  o.cohesion = CohesionChoice::kNone;
-  o.removal.enabled = true;
-  o.removal.lo = {-0.02, -0.02, 0.0};
-  o.removal.hi = {0.02, 0.02, 0.05};
-  o.removal.check_interval = 1000000;
-  Simulation sim(std::move(t), o);
-  sim.particles().Add({0, 0, -1e-3}, 0.5e-3, m.density, 0);  // below the box, at rest
-  sim.particles().Add({0, 0, 0.01}, 0.5e-3, m.density, 0);   // inside, falling too
+  Simulation sim = RemovalSimulation({-0.02, -0.02, 0.0}, {0.02, 0.02, 0.05}, 1000000);
+  const double density = kRemovalMaterial.density;
+  sim.particles().Add({0, 0, -1e-3}, 0.5e-3, density, 0);  // below the box, at rest
+  sim.particles().Add({0, 0, 0.01}, 0.5e-3, density, 0);   // inside, falling too
   const double total = sim.particles().TotalMass();
   sim.Initialize();
   const std::int64_t builds = sim.statistics().rebuilds;
