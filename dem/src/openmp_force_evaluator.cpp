@@ -293,11 +293,18 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
     const std::uint32_t* const owner_ends = batch.owner_end();
     const bool body_forces = Drag::kEnabled || fluid.buoyancy;
     std::size_t k = 0;
+    // The owner's sums in six scalars, not in the Vec3s that the wall call takes by reference:
+    // GCC kept those on the stack and read them back as pairs, a store-forwarding stall at every
+    // owner (perf: ~10 % of this lambda, packing 20,000). Same additions in the same order.
     for (std::size_t i = first; i < last; ++i) {
-      Vec3 fi, ti;
+      double sfx = 0.0, sfy = 0.0, sfz = 0.0, stx = 0.0, sty = 0.0, stz = 0.0;
       for (const std::size_t k_end = owner_ends[i - first]; k < k_end; ++k) {
-        fi += Vec3{bfx[k], bfy[k], bfz[k]};
-        ti += Vec3{btix[k], btiy[k], btiz[k]};
+        sfx += bfx[k];
+        sfy += bfy[k];
+        sfz += bfz[k];
+        stx += btix[k];
+        sty += btiy[k];
+        stz += btiz[k];
         double* const fj = f6_chunk + 6 * (partner[k] - lo_chunk);
         fj[0] -= bfx[k];
         fj[1] -= bfy[k];
@@ -310,10 +317,17 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
         my_max = ratio_max;
         my_id = p.id[i];
       }
+      double* const fo = f6_chunk + 6 * (i - lo_chunk);
       if (wall_offset[i] == wall_offset[i + 1] && !body_forces) {
-        AddOwner(f6_chunk + 6 * (i - lo_chunk), fi, ti);
+        fo[0] += sfx;
+        fo[1] += sfy;
+        fo[2] += sfz;
+        fo[3] += stx;
+        fo[4] += sty;
+        fo[5] += stz;
         continue;
       }
+      Vec3 fi{sfx, sfy, sfz}, ti{stx, sty, stz};
       const Vec3 xi{p.x[i], p.y[i], p.z[i]};
       const Vec3 vi{p.vx[i], p.vy[i], p.vz[i]};
       const Vec3 wi{p.wx[i], p.wy[i], p.wz[i]};
@@ -321,7 +335,7 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
       my_walls += AddWallContacts<M>(in, i, xi, vi, wi, ri, p.mass[i], settings, dt, fi, ti,
                                      &my_max, &my_id);
       AddBodyForces<Drag>(vi, ri, fluid, g, fi);
-      AddOwner(f6_chunk + 6 * (i - lo_chunk), fi, ti);
+      AddOwner(fo, fi, ti);
     }
     batch.Clear();
     first = last;
@@ -345,16 +359,21 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
   double* __restrict hist = pairs.history.data();
   // Software prefetching (prefetch_, decided in Prepare). At 200,000 particles a step streams
   // ~80 MB, and the partners' columns, read at scattered indices about one cell plane apart, miss
-  // the caches on their first touch each step. Touching the lines of the partner kAhead entries
-  // ahead (its 11 columns; ~1 us at this loop's pace, a memory latency or more) and the force
-  // line of the partner the sums below will write hides those misses. The results are bitwise
-  // unchanged: a prefetch only moves data.
-  constexpr std::uint32_t kAhead = 48;
+  // the caches on their first touch each step. The partners of an owner lie in runs of
+  // neighbouring cells, and its last partner (the highest index) lies on the leading edge, where
+  // the lines are touched for the first time. So, per owner, the lines of the last partner of
+  // the owner kOwnersAhead places on (its 11 columns and its force line) are prefetched. The
+  // earlier scheme, the partner 48 entries ahead at every entry (12 instructions per entry,
+  // mostly for lines already on their way), was slower: once per owner gained 4 % on the
+  // bench hopper at 200,000 and kept the packing's figure (docs/dem.md, twelfth pass). The results
+  // are bitwise unchanged: a prefetch only moves data.
+  constexpr std::size_t kOwnersAhead = 8;  // 4, 8 and 16 measured alike
   const bool prefetch = prefetch_;
-  const std::uint32_t n_entries = static_cast<std::uint32_t>(pairs.entries());
+  const std::size_t owners_end = partition_[chunk + 1];
   const double* const ahead[] = {
       x,           y,           z,           rad,         p.vx.data(),  p.vy.data(),
       p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), p.mass.data()};
+  const bool one_kind = uniform_ && monodisperse_;
   std::size_t k = 0;  // filled slots of the batch
   for (std::size_t i = partition_[chunk]; i < partition_[chunk + 1]; ++i) {
     const std::uint32_t e_begin = pairs.offset[i], e_end = pairs.offset[i + 1];
@@ -384,39 +403,49 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
         __builtin_prefetch(h, 1);
       if (e_end > e_begin) __builtin_prefetch(h_end - 1, 1);
     }
-    for (std::uint32_t e = e_begin; e < e_end; ++e) {
-      const std::uint32_t j = partner[e];
-      if (prefetch) {
-        if (e + kAhead < n_entries) {
-          const std::uint32_t ja = partner[e + kAhead];
-          for (const double* column : ahead) __builtin_prefetch(column + ja);
-        }
-        __builtin_prefetch(f6 + 6 * (j - lo), 1);
+    if (prefetch && i + kOwnersAhead < owners_end) {
+      const std::uint32_t a_end = pairs.offset[i + kOwnersAhead + 1];
+      if (a_end > pairs.offset[i + kOwnersAhead]) {
+        const std::uint32_t ja = partner[a_end - 1];
+        for (const double* column : ahead) __builtin_prefetch(column + ja);
+        __builtin_prefetch(f6 + 6 * (ja - lo), 1);
       }
-      Vec3 d{xi - x[j], yi - y[j], zi - z[j]};
-      if constexpr (kPeriodic) d = box.Image(d);
-      const double r2 = Dot(d, d);
-      const double rsum = ri + rad[j];
-      // Branch-free: every entry is written to slot k, and only a touching one advances k.
-      // Whether a listed pair touches is unpredictable in a flowing hopper (about 40 % of the
-      // entries within the skin do), and a branch on it, mispredicted, made this loop 44 % of the
-      // hopper's time (perf, 20,000 particles). The history is read, and an open contact's
-      // reset, in flush().
-      const bool touching = r2 < rsum * rsum;
-      col[PairBatch::kDx][k] = d.x;
-      col[PairBatch::kDy][k] = d.y;
-      col[PairBatch::kDz][k] = d.z;
-      col[PairBatch::kR2][k] = r2;
-      b_owner[k] = i;
-      b_entry[k] = e;
-      b_partner[k] = j;
-      b_pair[k] = pair_row + mat[j];
-      if constexpr (kRolling) {  // the scalar kernel keeps its history in the list
-        if (!touching)
-          for (int c = 0; c < hs; ++c) hist[static_cast<std::size_t>(e) * hs + c] = 0.0;
-      }
-      k += touching;
     }
+    // One material and one radius (the paper's scenes, the bench): a partner's radius and material
+    // are the owner's, so the loop reads neither (two of its partner streams; flowing hopper,
+    // 20,000: +3.5 %, paired runs, docs/dem.md, twelfth pass).
+    auto gather_entries = [&]<bool kOneKind>() {
+      for (std::uint32_t e = e_begin; e < e_end; ++e) {
+        const std::uint32_t j = partner[e];
+        Vec3 d{xi - x[j], yi - y[j], zi - z[j]};
+        if constexpr (kPeriodic) d = box.Image(d);
+        const double r2 = Dot(d, d);
+        const double rsum = kOneKind ? ri + ri : ri + rad[j];
+        // Branch-free: every entry is written to slot k, and only a touching one advances k.
+        // Whether a listed pair touches is unpredictable in a flowing hopper (about 40 % of the
+        // entries within the skin do), and a branch on it, mispredicted, made this loop 44 % of the
+        // hopper's time (perf, 20,000 particles). The history is read, and an open contact's
+        // reset, in flush().
+        const bool touching = r2 < rsum * rsum;
+        col[PairBatch::kDx][k] = d.x;
+        col[PairBatch::kDy][k] = d.y;
+        col[PairBatch::kDz][k] = d.z;
+        col[PairBatch::kR2][k] = r2;
+        b_owner[k] = i;
+        b_entry[k] = e;
+        b_partner[k] = j;
+        b_pair[k] = pair_row + (kOneKind ? mat[i] : mat[j]);
+        if constexpr (kRolling) {  // the scalar kernel keeps its history in the list
+          if (!touching)
+            for (int c = 0; c < hs; ++c) hist[static_cast<std::size_t>(e) * hs + c] = 0.0;
+        }
+        k += touching;
+      }
+    };
+    if (one_kind)
+      gather_entries.template operator()<true>();
+    else
+      gather_entries.template operator()<false>();
     b_owner_end[i - first] = static_cast<std::uint32_t>(k);
   }
   batch.Resize(k);
