@@ -13,6 +13,7 @@ add_library(silo_dem
   src/time_step.cpp
   src/stability_watchdog.cpp
   src/insertion.cpp
+  src/integrator.cpp
   src/pair_batch.cpp
   src/openmp_force_evaluator.cpp
   src/reference_force_evaluator.cpp
@@ -37,13 +38,15 @@ target_compile_options(silo_dem PRIVATE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off -fno-math-errno>
   $<$<AND:${_silo_x86},$<BOOL:${SILO_DEM_NATIVE}>>:-march=native>
   $<$<AND:${_silo_x86},$<NOT:$<BOOL:${SILO_DEM_NATIVE}>>>:-march=x86-64-v2>)
-# The batched pair kernel's loop holds selects on comparisons (the Coulomb limit, no-tension).
+# The batched pair kernel's loop holds selects on comparisons (the Coulomb limit, no-tension),
+# and so does the kick-drift loop (the largest displacement since the list build).
 # Under GCC's default -ftrapping-math a comparison that may raise an FP exception is not
 # executed unconditionally, so only AVX-512 (masked compares) if-converted and vectorised the
 # loop, and the AVX2 and baseline variants ran scalar. -fno-trapping-math (Clang's default)
 # assumes no one traps on FP exceptions; it reorders or removes no arithmetic, so every value
-# stays bitwise the same (tests/dem/pair_batch_test.cpp), and AVX2 and SSE vectorise too.
-set_source_files_properties(src/pair_batch.cpp PROPERTIES COMPILE_OPTIONS
+# stays bitwise the same (tests/dem/pair_batch_test.cpp, integrator_test.cpp), and AVX2 and
+# SSE vectorise too.
+set_source_files_properties(src/pair_batch.cpp src/integrator.cpp PROPERTIES COMPILE_OPTIONS
   $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-trapping-math>)
 if(SILO_DEM_DISPATCH AND NOT SILO_DEM_NATIVE)
   target_compile_definitions(silo_dem PRIVATE SILO_DEM_DISPATCH)

@@ -8,11 +8,7 @@
 // the kernel's selects only under AVX-512 masks, and the AVX2 and baseline variants ran scalar.
 #include "silo/dem/pair_batch.hpp"
 
-#if defined(SILO_DEM_DISPATCH) && defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define SILO_DEM_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default"), flatten))
-#else
-#define SILO_DEM_CLONES __attribute__((flatten))
-#endif
+#include "isa_clones.hpp"
 
 namespace silo::dem {
 

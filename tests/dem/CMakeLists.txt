@@ -15,4 +15,5 @@ silo_add_test(dem
     pair_batch_test.cpp
     force_evaluator_test.cpp
     thread_adapter_test.cpp
+    integrator_test.cpp
   LIBS silo::dem)
