@@ -74,7 +74,7 @@ class PairBatch {
   std::size_t MemoryBytes() const {
     // The columns, then per slot the entry (4 B), owner, partner and pair (8 B each) and the
     // owner ends (4 B).
-    return capacity_ ? stride_ * kColumns * 8 + capacity_ * 32 : 0;
+    return capacity_ ? stride_ * kSlots * 8 : 0;
   }
   std::size_t size() const { return size_; }
   void Clear() { size_ = 0; }
@@ -86,24 +86,32 @@ class PairBatch {
     // maps entry k of every column into the same L1 set, and the gather loop, which writes 20
     // columns at one k, then runs at a third of the speed of the per-contact loop (measured).
     stride_ = capacity_ + 8;
-    data_ = Allocate<double>(kColumns * stride_);
-    entry_ = Allocate<std::uint32_t>(capacity_);
-    owner_ = Allocate<Index>(capacity_);
-    partner_ = Allocate<Index>(capacity_);
-    pair_ = Allocate<Index>(capacity_);
-    owner_end_ = Allocate<std::uint32_t>(capacity_);
+    // One block: the columns and then the five index arrays, each in a slot of the same
+    // stride, so that entry k of the 22 arrays lies at 22 different offsets within a 4 KiB
+    // page, whatever addresses malloc returns. As six allocations, a batch could get index
+    // arrays at the page offsets of columns written in the same loop (owner, partner and pair at
+    // those of dy, dz and r2: the loads then wait on unrelated stores, 4K aliasing), and the
+    // thread holding that batch ran a third slower than the other on equal work: two threads
+    // made 1.25-1.4x one thread at 20,000 instead of ~1.8x, varying with where malloc put
+    // them (docs/dem.md, twelfth pass).
+    block_ = Allocate<std::byte>(kSlots * stride_ * 8);
+    entry_ = Slot<std::uint32_t>(kColumns);
+    owner_ = Slot<Index>(kColumns + 1);
+    partner_ = Slot<Index>(kColumns + 2);
+    pair_ = Slot<Index>(kColumns + 3);
+    owner_end_ = Slot<std::uint32_t>(kColumns + 4);
     size_ = 0;
   }
-  double* col(Column c) { return data_.get() + static_cast<std::size_t>(c) * stride_; }
-  const double* col(Column c) const { return data_.get() + static_cast<std::size_t>(c) * stride_; }
-  std::uint32_t* entry() { return entry_.get(); }  ///< list entry of each contact
-  Index* owner() { return owner_.get(); }          ///< index i of each contact
-  Index* partner() { return partner_.get(); }      ///< index j of each contact
-  Index* pair() { return pair_.get(); }            ///< index into the PairParameters table
+  double* col(Column c) { return Slot<double>(c); }
+  const double* col(Column c) const { return const_cast<PairBatch*>(this)->col(c); }
+  std::uint32_t* entry() { return entry_; }  ///< list entry of each contact
+  Index* owner() { return owner_; }          ///< index i of each contact
+  Index* partner() { return partner_; }      ///< index j of each contact
+  Index* pair() { return pair_; }            ///< index into the PairParameters table
   /// Batch end of each owner of the run the batch holds (the caller's bookkeeping: owner q of
   /// the run has the slots [owner_end()[q - 1], owner_end()[q])); one per slot suffices, since a
   /// run holds at most capacity() owners.
-  std::uint32_t* owner_end() { return owner_end_.get(); }
+  std::uint32_t* owner_end() { return owner_end_; }
   /// Appends one slot and returns its index (capacity must suffice).
   std::size_t Push() { return size_++; }
   /// Sets the number of filled slots (<= capacity), for loops that fill the columns directly.
@@ -127,10 +135,11 @@ class PairBatch {
   }
 
  private:
-  // Every array on cache lines of its own (64 B aligned, its size rounded up to 64 B). Each
-  // thread fills its own batch, and malloc puts small blocks side by side: an array sharing a
-  // line with another thread's batch would move that line between the cores at every write,
-  // as the batch objects themselves did (openmp_force_evaluator.hpp, ForceBatch).
+  // The block on cache lines of its own (64 B aligned, its size rounded up to 64 B; a slot is
+  // stride_ * 8 B, a whole number of lines). Each thread fills its own batch, and malloc puts
+  // blocks side by side: a line shared with another thread's batch would move between the
+  // cores at every write, as the batch objects themselves did (openmp_force_evaluator.hpp,
+  // ForceBatch).
   static constexpr std::size_t kLine = 64;
   struct AlignedDelete {
     void operator()(void* p) const { ::operator delete[](p, std::align_val_t{kLine}); }
@@ -142,9 +151,14 @@ class PairBatch {
     const std::size_t bytes = (sizeof(T) * count + kLine - 1) / kLine * kLine;
     return Array<T>(static_cast<T*>(::operator new[](bytes, std::align_val_t{kLine})));
   }
-  Array<double> data_;
-  Array<std::uint32_t> entry_, owner_end_;
-  Array<Index> owner_, partner_, pair_;
+  static constexpr int kSlots = kColumns + 5;  // the columns, then the five index arrays
+  template <class T>                           // slot s as an array of T (8 bytes or fewer each)
+  T* Slot(int s) {
+    return reinterpret_cast<T*>(block_.get() + static_cast<std::size_t>(s) * stride_ * 8);
+  }
+  Array<std::byte> block_;
+  std::uint32_t *entry_ = nullptr, *owner_end_ = nullptr;
+  Index *owner_ = nullptr, *partner_ = nullptr, *pair_ = nullptr;
   std::size_t capacity_ = 0, stride_ = 0, size_ = 0;
 };
 
