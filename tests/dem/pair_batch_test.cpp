@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <random>
+#include <set>
 #include <vector>
 
 #include "dem_test_util.hpp"
@@ -150,6 +151,26 @@ TEST(PairBatch, VectorisedKernelIsBitwiseTheScalarKernel) {
         }
       }
     }
+  }
+}
+
+// The layout the speed depends on (pair_batch.hpp, Reserve): entry k of the 17 columns and of the
+// 5 index arrays lies on 22 different cache lines of a 4 KiB page, for the usual capacity and for
+// the larger ones a batch grows to for an owner with many partners, whatever malloc returned.
+TEST(PairBatch, ArraysLieAtDistinctPageOffsets) {
+  for (std::size_t capacity : {128, 504, 1016, 4096}) {
+    PairBatch b(capacity);
+    std::set<std::uintptr_t> lines;
+    auto add = [&](const void* a) {
+      lines.insert((reinterpret_cast<std::uintptr_t>(a) % 4096) / 64);
+    };
+    for (int c = 0; c < PairBatch::kColumns; ++c) add(b.col(static_cast<PairBatch::Column>(c)));
+    add(b.entry());
+    add(b.owner());
+    add(b.partner());
+    add(b.pair());
+    add(b.owner_end());
+    EXPECT_EQ(lines.size(), std::size_t{PairBatch::kColumns + 5}) << "capacity " << capacity;
   }
 }
 

@@ -82,18 +82,23 @@ class PairBatch {
   void Reserve(std::size_t capacity) {
     if (capacity <= capacity_) return;
     capacity_ = (capacity + 7) / 8 * 8;
-    // Columns one cache line further apart than their length: a stride of a multiple of 4 KiB
-    // maps entry k of every column into the same L1 set, and the gather loop, which writes 20
-    // columns at one k, then runs at a third of the speed of the per-contact loop (measured).
+    // Columns at least one cache line further apart than their length, and an odd number of
+    // lines apart: a stride of a multiple of 4 KiB maps entry k of every column into the same L1
+    // set, and the gather loop, which writes 20 columns at one k, then runs at a third of the
+    // speed of the per-contact loop (measured). With an odd number of lines, the slots below
+    // lie at distinct offsets within a 4 KiB page (64 lines) for any capacity.
     stride_ = capacity_ + 8;
+    if ((stride_ / 8) % 2 == 0) stride_ += 8;
     // One block: the columns and then the five index arrays, each in a slot of the same
     // stride, so that entry k of the 22 arrays lies at 22 different offsets within a 4 KiB
-    // page, whatever addresses malloc returns. As six allocations, a batch could get index
-    // arrays at the page offsets of columns written in the same loop (owner, partner and pair at
-    // those of dy, dz and r2: the loads then wait on unrelated stores, 4K aliasing), and the
-    // thread holding that batch ran a third slower than the other on equal work: two threads
-    // made 1.25-1.4x one thread at 20,000 instead of ~1.8x, varying with where malloc put
-    // them (docs/dem.md, twelfth pass).
+    // page, whatever addresses malloc returns. As six allocations, thread 1's batch got its
+    // owner, partner and pair arrays at the page offsets of the dy, dz and r2 columns, which the
+    // gather loop writes at the same k, and that thread ran a third slower than thread 0 on
+    // equal work; swapping the two threads' batches swapped which thread was slow. The likely
+    // mechanism is 4K aliasing (loads waiting on unrelated stores with the same page offset);
+    // this guest has no counters to show it. Two threads then made 1.25-1.4x one thread at
+    // 20,000 instead of 1.8x, varying with where malloc put the arrays (docs/dem.md, twelfth
+    // pass).
     block_ = Allocate<std::byte>(kSlots * stride_ * 8);
     entry_ = Slot<std::uint32_t>(kColumns);
     owner_ = Slot<Index>(kColumns + 1);
