@@ -12,9 +12,13 @@
 
 namespace silo::dem {
 
-SILO_DEM_CLONES
-double KickDrift(Particles& p, std::size_t begin, std::size_t end, double dt, const Vec3& g,
-                 const double* xb_in, const double* yb_in, const double* zb_in) {
+namespace {
+// The half kick of particles [begin, end), then, with kDrift, the drift and the largest squared
+// displacement since (xb, yb, zb) (NaN if a position is NaN). One loop body for both public
+// functions, inlined into each of their instruction-set clones (`flatten`).
+template <bool kDrift>
+inline double KickLoop(Particles& p, std::size_t begin, std::size_t end, double dt, const Vec3& g,
+                       const double* xb_in, const double* yb_in, const double* zb_in) {
   const double h = 0.5 * dt;
   const double hgx = h * g.x, hgy = h * g.y, hgz = h * g.z;
   double* __restrict x = p.x.data();
@@ -52,47 +56,30 @@ double KickDrift(Particles& p, std::size_t begin, std::size_t end, double dt, co
     wx[i] += b * tx[i];
     wy[i] += b * ty[i];
     wz[i] += b * tz[i];
-    const double xi = x[i] + dt * vxi, yi = y[i] + dt * vyi, zi = z[i] + dt * vzi;
-    x[i] = xi;
-    y[i] = yi;
-    z[i] = zi;
-    const double dx = xi - xb[i], dy = yi - yb[i], dz = zi - zb[i];
-    const double d2 = dx * dx + dy * dy + dz * dz;
-    max_d2 = d2 > max_d2 ? d2 : max_d2;
-    nan |= static_cast<int>(d2 != d2);
+    if constexpr (kDrift) {
+      const double xi = x[i] + dt * vxi, yi = y[i] + dt * vyi, zi = z[i] + dt * vzi;
+      x[i] = xi;
+      y[i] = yi;
+      z[i] = zi;
+      const double dx = xi - xb[i], dy = yi - yb[i], dz = zi - zb[i];
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      max_d2 = d2 > max_d2 ? d2 : max_d2;
+      nan |= static_cast<int>(d2 != d2);
+    }
   }
   return nan ? std::numeric_limits<double>::quiet_NaN() : max_d2;
+}
+}  // namespace
+
+SILO_DEM_CLONES
+double KickDrift(Particles& p, std::size_t begin, std::size_t end, double dt, const Vec3& g,
+                 const double* xb, const double* yb, const double* zb) {
+  return KickLoop<true>(p, begin, end, dt, g, xb, yb, zb);
 }
 
 SILO_DEM_CLONES
 void Kick(Particles& p, std::size_t begin, std::size_t end, double dt, const Vec3& g) {
-  const double h = 0.5 * dt;
-  const double hgx = h * g.x, hgy = h * g.y, hgz = h * g.z;
-  double* __restrict vx = p.vx.data();
-  double* __restrict vy = p.vy.data();
-  double* __restrict vz = p.vz.data();
-  double* __restrict wx = p.wx.data();
-  double* __restrict wy = p.wy.data();
-  double* __restrict wz = p.wz.data();
-  const double* __restrict fx = p.fx.data();
-  const double* __restrict fy = p.fy.data();
-  const double* __restrict fz = p.fz.data();
-  const double* __restrict tx = p.tx.data();
-  const double* __restrict ty = p.ty.data();
-  const double* __restrict tz = p.tz.data();
-  const double* __restrict inv_mass = p.inv_mass.data();
-  const double* __restrict inv_inertia = p.inv_inertia.data();
-#pragma omp simd
-  for (std::size_t i = begin; i < end; ++i) {
-    const double a = h * inv_mass[i];
-    vx[i] += a * fx[i] + hgx;
-    vy[i] += a * fy[i] + hgy;
-    vz[i] += a * fz[i] + hgz;
-    const double b = h * inv_inertia[i];
-    wx[i] += b * tx[i];
-    wy[i] += b * ty[i];
-    wz[i] += b * tz[i];
-  }
+  KickLoop<false>(p, begin, end, dt, g, nullptr, nullptr, nullptr);
 }
 
 }  // namespace silo::dem

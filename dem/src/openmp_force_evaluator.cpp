@@ -319,12 +319,7 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
       }
       double* const fo = f6_chunk + 6 * (i - lo_chunk);
       if (wall_offset[i] == wall_offset[i + 1] && !body_forces) {
-        fo[0] += sfx;
-        fo[1] += sfy;
-        fo[2] += sfz;
-        fo[3] += stx;
-        fo[4] += sty;
-        fo[5] += stz;
+        AddOwner(fo, {sfx, sfy, sfz}, {stx, sty, stz});
         continue;
       }
       Vec3 fi{sfx, sfy, sfz}, ti{stx, sty, stz};
@@ -375,7 +370,7 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
       p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), p.mass.data()};
   const bool one_kind = uniform_ && monodisperse_;
   std::size_t k = 0;  // filled slots of the batch
-  for (std::size_t i = partition_[chunk]; i < partition_[chunk + 1]; ++i) {
+  for (std::size_t i = partition_[chunk]; i < owners_end; ++i) {
     const std::uint32_t e_begin = pairs.offset[i], e_end = pairs.offset[i + 1];
     if (k + (e_end - e_begin) > batch.capacity() || i - first == batch.capacity()) {
       batch.Resize(k);
@@ -449,7 +444,7 @@ void OpenMpForceEvaluator::ForcesOnChunk(int chunk, int t, const ForceInputs& in
     b_owner_end[i - first] = static_cast<std::uint32_t>(k);
   }
   batch.Resize(k);
-  flush(partition_[chunk + 1]);
+  flush(owners_end);
   ChunkSlot& slot = slots_[chunk];
   slot.max_ratio = my_max;
   slot.max_id = my_id;

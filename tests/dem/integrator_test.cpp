@@ -29,6 +29,19 @@ Particles RandomParticles(std::size_t n, unsigned seed) {
   return p;
 }
 
+// The half kick of particle i as the loops KickDrift and Kick replaced did it (the removed
+// KickOne), in the same operation order.
+void ReferenceKick(Particles& p, std::size_t i, double h, const Vec3& g) {
+  const double a = h * p.inv_mass[i];
+  p.vx[i] += a * p.fx[i] + h * g.x;
+  p.vy[i] += a * p.fy[i] + h * g.y;
+  p.vz[i] += a * p.fz[i] + h * g.z;
+  const double b = h * p.inv_inertia[i];
+  p.wx[i] += b * p.tx[i];
+  p.wy[i] += b * p.ty[i];
+  p.wz[i] += b * p.tz[i];
+}
+
 // The loop KickDrift replaced, particle by particle, in the same operation order.
 double ReferenceKickDrift(Particles& p, std::size_t begin, std::size_t end, double dt,
                           const Vec3& g, const std::vector<double>& xb,
@@ -37,14 +50,7 @@ double ReferenceKickDrift(Particles& p, std::size_t begin, std::size_t end, doub
   double max_d2 = 0.0;
   bool nan = false;
   for (std::size_t i = begin; i < end; ++i) {
-    const double a = h * p.inv_mass[i];
-    p.vx[i] += a * p.fx[i] + h * g.x;
-    p.vy[i] += a * p.fy[i] + h * g.y;
-    p.vz[i] += a * p.fz[i] + h * g.z;
-    const double b = h * p.inv_inertia[i];
-    p.wx[i] += b * p.tx[i];
-    p.wy[i] += b * p.ty[i];
-    p.wz[i] += b * p.tz[i];
+    ReferenceKick(p, i, h, g);
     p.x[i] += dt * p.vx[i];
     p.y[i] += dt * p.vy[i];
     p.z[i] += dt * p.vz[i];
@@ -95,16 +101,7 @@ TEST(Integrator, KickIsBitwiseThePlainLoop) {
   const double dt = 2e-6, h = 0.5 * dt;
   Particles a = RandomParticles(333, 11), b = a;
   Kick(a, 1, 330, dt, g);
-  for (std::size_t i = 1; i < 330; ++i) {
-    const double m = h * b.inv_mass[i];
-    b.vx[i] += m * b.fx[i] + h * g.x;
-    b.vy[i] += m * b.fy[i] + h * g.y;
-    b.vz[i] += m * b.fz[i] + h * g.z;
-    const double j = h * b.inv_inertia[i];
-    b.wx[i] += j * b.tx[i];
-    b.wy[i] += j * b.ty[i];
-    b.wz[i] += j * b.tz[i];
-  }
+  for (std::size_t i = 1; i < 330; ++i) ReferenceKick(b, i, h, g);
   ExpectSameState(a, b);
 }
 
