@@ -22,7 +22,9 @@ bool BenchmarkOptions::IsValid(std::string* error) const {
          Check(error, time_step > 0.0, "time_step", time_step, "must be > 0 [s]") &&
          Check(error, cohesion >= 0.0, "cohesion", cohesion, "must be >= 0 [J/m^3]") &&
          Check(error, skin > 0.0 && skin <= diameter, "skin", skin,
-               "must be > 0 and <= the diameter [m]");
+               "must be > 0 and <= the diameter [m]") &&
+         Check(error, barrier_spin >= 0.0 && barrier_spin <= 0.01, "barrier_spin", barrier_spin,
+               "must lie in [0, 0.01] [s]");
 }
 
 namespace {
@@ -92,6 +94,7 @@ std::unique_ptr<Simulation> MakeBenchmarkScene(const BenchmarkOptions& o) {
   so.threads = o.threads;
   so.prefetch = o.prefetch;
   so.adapt_threads = o.adapt_threads;
+  so.barrier_spin = o.barrier_spin;
   so.skin = o.skin;
   so.cohesion = CohesionChoice::kSjkr;
   so.max_expected_speed = 2.0;

@@ -90,9 +90,7 @@ void OpenMpForceEvaluator::Compute(int t, const ForceInputs& in) {
   const int active = omp_get_num_threads();  // 1 outside a parallel region
   for (int c = chunks * t / active; c < chunks * (t + 1) / active; ++c)
     (this->*forces_on_chunk_)(c, t, in);
-  if (active > 1) {
-#pragma omp barrier
-  }
+  if (active > 1) barrier_.Wait(active, settings_.barrier_spin);
 }
 
 void OpenMpForceEvaluator::Reduce(Particles& p, std::size_t begin, std::size_t end) {

@@ -34,6 +34,8 @@ bool SimulationOptions::IsValid(std::string* error) const {
          Check(error, skin >= 0.0, "skin", skin, "must be >= 0 [m] (0 = automatic)") &&
          Check(error, sort_interval >= 0, "sort_interval", sort_interval, "must be >= 0") &&
          Check(error, threads >= 1, "threads", threads, "must be >= 1") &&
+         Check(error, barrier_spin >= 0.0 && barrier_spin <= 0.01, "barrier_spin", barrier_spin,
+               "must lie in [0, 0.01] [s]") &&
          Check(error, max_expected_speed > 0.0, "max_expected_speed", max_expected_speed,
                "must be > 0 [m/s]") &&
          fluid.IsValid(error) && watchdog.IsValid(error) && removal.IsValid(error) &&
@@ -82,7 +84,7 @@ void Simulation::Initialize() {
     forces_ = std::make_unique<OpenMpForceEvaluator>();
   forces_->Configure({options_.time_step, options_.gravity, options_.cohesion, options_.rolling,
                       options_.drag, options_.fluid, options_.contact, box_,
-                      brute ? 1 : options_.threads, options_.prefetch});
+                      brute ? 1 : options_.threads, options_.prefetch, options_.barrier_spin});
   history_size_ = forces_->history_size();
   lists_.Configure(brute, options_.threads, history_size_, box_);
   lists_.CheckPeriodicBox(r_max, skin_);
@@ -188,9 +190,14 @@ void Simulation::Step(std::int64_t steps) {
       }
       slots_[t].unstable = unstable;
     };
-    // One parallel region per step when the lists hold: drift, one barrier for the common
-    // rebuild decision, forces, one barrier, sum of the buffers and half kick on the same
-    // particle ranges. Only a rebuild (rare) leaves the region and runs in between.
+    // One parallel region per step when the lists hold: drift, a barrier for the common rebuild
+    // decision, forces, a barrier, sum of the buffers and half kick on the same particle ranges,
+    // and a last barrier before the region's end. The three are SpinBarriers (spin_barrier.hpp).
+    // The last one lets the threads meet without sleeping, and then thread 0 still has the
+    // rebuild flag to set, so that the worker usually reaches the region's join first. Under
+    // OMP_WAIT_POLICY=passive, a thread 0 that gets there first sleeps and must be woken (bench
+    // packing, 20,000, two threads: +2.5-3 % with it; docs/dem.md, thirteenth pass). Only a
+    // rebuild (rare) leaves the region and runs in between.
     bool rebuild = false;
     if (nt == 1) {
       rebuild = needs_rebuild(KickDrift(p, 0, n, dt, g, xb, yb, zb));
@@ -200,10 +207,11 @@ void Simulation::Step(std::int64_t steps) {
       {
         const int t = omp_get_thread_num();
         slots_[t].max_d2 = KickDrift(p, n * t / nt, n * (t + 1) / nt, dt, g, xb, yb, zb);
-#pragma omp barrier
+        step_barrier_.Wait(omp_get_num_threads(), options_.barrier_spin);
         if (!any_needs_rebuild(nt)) forces_and_kick(t);
+        step_barrier_.Wait(omp_get_num_threads(), options_.barrier_spin);
+        if (t == 0) rebuild = any_needs_rebuild(nt);
       }
-      rebuild = any_needs_rebuild(nt);
     }
     if (rebuild) {
       // A non-finite position must stop the run here: binning it into cells is undefined.

@@ -122,6 +122,7 @@ void RunBench(BenchFlags f) {
             {"rebuilds", r.rebuilds},
             {"prefetch", r.prefetching},
             {"adapt_threads", f.options.adapt_threads},
+            {"barrier_spin", f.options.barrier_spin},
             {"step_threads", r.step_threads},
             {"thread_switches", r.thread_switches},
             {"one_thread_steps", r.one_thread_steps},
@@ -207,6 +208,9 @@ void RegisterDemCommand(CLI::App& app) {
                 "with --threads > 1, run steps on one thread while that is faster (another "
                 "process holding a core); results are bitwise the same (default on)")
       ->check(CLI::IsMember({"on", "off"}));
+  b->add_option("--barrier-spin", bench->options.barrier_spin,
+                "with --threads > 1, how long a thread waiting at one of a step's barriers spins "
+                "before it sleeps [s]; results are bitwise the same (default 5e-5)");
   b->add_option("--time-step", bench->options.time_step, "time step [s] (default 2e-6)");
   b->add_option("--cohesion", bench->options.cohesion,
                 "cohesion energy density k [J/m^3] (default 1e5)");

@@ -16,4 +16,5 @@ silo_add_test(dem
     force_evaluator_test.cpp
     thread_adapter_test.cpp
     integrator_test.cpp
+    spin_barrier_test.cpp
   LIBS silo::dem)

@@ -65,6 +65,8 @@ struct ForceSettings {
   PeriodicBox box;  ///< minimum-image separations along its periodic axes
   int threads = 1;  ///< OpenMP threads of Compute() (>= 1)
   PrefetchPolicy prefetch = PrefetchPolicy::kAuto;
+  /// How long a thread spins at Compute()'s barrier before it sleeps [s] (spin_barrier.hpp).
+  double barrier_spin = 50e-6;
 };
 
 /// The state an evaluation reads, and the history it writes; the Simulation owns all of it.

@@ -17,6 +17,7 @@
 
 #include "silo/dem/force_evaluator.hpp"
 #include "silo/dem/pair_batch.hpp"
+#include "silo/dem/spin_barrier.hpp"
 
 namespace silo::dem {
 
@@ -77,6 +78,7 @@ class OpenMpForceEvaluator final : public ForceEvaluator {
     PairBatch pairs;
   };
   std::vector<ForceBatch> batches_;
+  SpinBarrier barrier_;  // the end of Compute() on several threads
 };
 
 }  // namespace silo::dem

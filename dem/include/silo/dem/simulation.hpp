@@ -47,6 +47,7 @@
 #include "silo/dem/material.hpp"
 #include "silo/dem/particles.hpp"
 #include "silo/dem/periodic.hpp"
+#include "silo/dem/spin_barrier.hpp"
 #include "silo/dem/stability_watchdog.hpp"
 #include "silo/dem/thread_adapter.hpp"
 #include "silo/dem/time_step.hpp"
@@ -90,6 +91,11 @@ struct SimulationOptions {
   /// process holding a core) and use it while it does (thread_adapter.hpp). A speed setting
   /// only: the steps' results are bitwise the same on 1 thread as on `threads`.
   bool adapt_threads = true;
+  /// With threads > 1: how long a thread that reaches one of a step's two barriers first spins
+  /// before it sleeps [s] (0 <= spin <= 0.01; spin_barrier.hpp). A speed setting only: on a quiet
+  /// machine the threads then meet without the ~15 us of a sleep and a wake-up; on a machine
+  /// shared with other processes a waiting thread gives its core up after this time.
+  double barrier_spin = 50e-6;
   bool allow_initial_overlap = false;
   double max_expected_speed = 1.0;  ///< v_max for the Hertz time bound [m/s] (> 0)
   bool force_time_step = false;     ///< accept a step above 100 % of the bound
@@ -201,6 +207,7 @@ class Simulation {
     bool unstable = false;       // a particle broke a watchdog rule
   };
   std::vector<StepSlot> slots_;
+  SpinBarrier step_barrier_;      // after the drift, for the common rebuild decision
   ThreadAdapter thread_adapter_;  // threads of each step (adapt_threads)
   SimulationStatistics stats_;
   TimeStepReport time_step_report_;
