@@ -91,7 +91,7 @@ struct SimulationOptions {
   /// process holding a core) and use it while it does (thread_adapter.hpp). A speed setting
   /// only: the steps' results are bitwise the same on 1 thread as on `threads`.
   bool adapt_threads = true;
-  /// With threads > 1: how long a thread that reaches one of a step's two barriers first spins
+  /// With threads > 1: how long a thread that reaches one of a step's barriers first spins
   /// before it sleeps [s] (0 <= spin <= 0.01; spin_barrier.hpp). A speed setting only: on a quiet
   /// machine the threads then meet without the ~15 us of a sleep and a wake-up; on a machine
   /// shared with other processes a waiting thread gives its core up after this time.
@@ -207,7 +207,7 @@ class Simulation {
     bool unstable = false;       // a particle broke a watchdog rule
   };
   std::vector<StepSlot> slots_;
-  SpinBarrier step_barrier_;      // after the drift, for the common rebuild decision
+  SpinBarrier step_barrier_;      // after the drift (rebuild decision), before the region's end
   ThreadAdapter thread_adapter_;  // threads of each step (adapt_threads)
   SimulationStatistics stats_;
   TimeStepReport time_step_report_;

@@ -1,20 +1,20 @@
-// The barrier inside a DEM step (Simulation::Step after the drift, OpenMpForceEvaluator::Compute
-// after the forces): a thread that arrives first spins for up to `spin_seconds`, then sleeps on
-// the barrier's word (a futex on Linux) until the last one arrives. The step's barriers: after the
-// drift, after the forces, and before the region's end (Simulation::Step).
+// The barriers inside a DEM step (Simulation::Step after the drift and before the parallel
+// region's end, OpenMpForceEvaluator::Compute after the forces): a thread that arrives first
+// spins for up to `spin_seconds`, then sleeps on the barrier's word (a futex on Linux) until the
+// last one arrives.
 //
 // Why not `#pragma omp barrier`: under OMP_WAIT_POLICY=passive (the policy for shared machines,
 // docs/dem.md) libgomp's barrier puts the first thread to sleep at once, and waking it costs about
 // 15 us on the development VM (a fork, two barriers and a join took 68 us per step with empty
-// work, against 1.6 us spinning; thirteenth pass). Two of those per step were ~4 % of a 20,000-
-// particle step on two threads (~0.75 ms). With the libgomp default policy the barrier spins for
+// work, against 1.6 us spinning; thirteenth pass), and a step of 20,000 particles on two threads
+// takes ~0.75 ms. With the libgomp default policy the barrier spins for
 // up to ~300,000 rounds instead, and under a competing process that spinning thread takes the core
 // the thread adapter's one-thread probe needs (ninth pass). A bounded spin keeps both: on a quiet
 // machine the two threads of a step arrive within a few microseconds of each other and neither
 // sleeps; with a competitor, a thread whose partner is descheduled gives the core up after
-// spin_seconds. Measured (bench, two threads, passive policy for the region's fork and join):
-// packing 20,000 +7 %, hopper 20,000 +6-15 %, 200,000 even; with `yes` on one core unchanged
-// (0.98-0.99x one thread, the adapter's probes).
+// spin_seconds. Measured (bench, two threads, passive policy for the region's fork and join,
+// alternating runs against libgomp's barriers): packing 20,000 1.073x, hopper 20,000 1.114x,
+// packing 200,000 about 1.02x; with `yes` on one core unchanged (the adapter runs one thread).
 //
 // Sense by generation: the last thread to arrive resets the count and then advances the
 // generation, which the waiting threads read, so everything written before the barrier by any
@@ -63,7 +63,8 @@ class SpinBarrier {
     // then exact to well under a microsecond, and the clock reads cost nothing noticeable.
     for (unsigned k = 1; generation_.load(std::memory_order_acquire) == round; ++k) {
       Pause();
-      if (k % 32 == 0 && std::chrono::duration<double>(Clock::now() - start).count() >= spin_seconds)
+      if (k % 32 == 0 &&
+          std::chrono::duration<double>(Clock::now() - start).count() >= spin_seconds)
         break;
     }
     if (generation_.load(std::memory_order_acquire) != round) return;
