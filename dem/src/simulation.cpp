@@ -127,9 +127,11 @@ void Simulation::ComputeForces() {
   const std::size_t n = particles_.size();
 #pragma omp parallel num_threads(nt) if (nt > 1)
   {
-    const int t = omp_get_thread_num();
+    // Ranges by the team OpenMP gave, which may hold fewer threads than asked (inside a caller's
+    // parallel region, OMP_THREAD_LIMIT): the evaluator then runs several chunks per thread.
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
     forces.Compute(t, in);
-    forces.Reduce(particles_, n * t / nt, n * (t + 1) / nt);
+    forces.Reduce(particles_, n * t / team, n * (t + 1) / team);
   }
   FinishForces();
 }
@@ -176,13 +178,19 @@ void Simulation::Step(std::int64_t steps) {
     // a particle fails does the serial CheckStability() run, which finds the same first failing
     // particle in index order and writes the message, as it did alone.
     const bool check = watchdog_.CheckDue(step_ + 1);
-    // Forces of thread t, the sum of the buffers and the half kick over [n t/nt, n (t+1)/nt).
-    auto forces_and_kick = [&](int t) {
+    // The threads the step's regions got: nt, or fewer where OpenMP gives fewer (inside a
+    // caller's parallel region, OMP_THREAD_LIMIT, OMP_DYNAMIC). Every range is cut by the team
+    // at hand, so that each particle is drifted and kicked exactly once either way; the
+    // evaluator's chunks stay, so the result is bitwise that of nt threads.
+    int team = 1;
+    // Forces of thread t of `threads`, the sum of the buffers and the half kick over
+    // [n t/threads, n (t+1)/threads).
+    auto forces_and_kick = [&](int t, int threads) {
       forces.Compute(t, in);
       // In blocks that stay in L1 between the sum of the buffers and the kick.
       constexpr std::size_t kBlock = 1024;
       bool unstable = false;
-      for (std::size_t b = n * t / nt, e = n * (t + 1) / nt; b < e; b += kBlock) {
+      for (std::size_t b = n * t / threads, e = n * (t + 1) / threads; b < e; b += kBlock) {
         const std::size_t block_end = std::min(e, b + kBlock);
         forces.Reduce(p, b, block_end);
         Kick(p, b, block_end, dt, g);
@@ -201,16 +209,19 @@ void Simulation::Step(std::int64_t steps) {
     bool rebuild = false;
     if (nt == 1) {
       rebuild = needs_rebuild(KickDrift(p, 0, n, dt, g, xb, yb, zb));
-      if (!rebuild) forces_and_kick(0);
+      if (!rebuild) forces_and_kick(0, 1);
     } else {
 #pragma omp parallel num_threads(nt)
       {
-        const int t = omp_get_thread_num();
-        slots_[t].max_d2 = KickDrift(p, n * t / nt, n * (t + 1) / nt, dt, g, xb, yb, zb);
-        step_barrier_.Wait(omp_get_num_threads(), options_.barrier_spin);
-        if (!any_needs_rebuild(nt)) forces_and_kick(t);
-        step_barrier_.Wait(omp_get_num_threads(), options_.barrier_spin);
-        if (t == 0) rebuild = any_needs_rebuild(nt);
+        const int t = omp_get_thread_num(), tn = omp_get_num_threads();
+        slots_[t].max_d2 = KickDrift(p, n * t / tn, n * (t + 1) / tn, dt, g, xb, yb, zb);
+        step_barrier_.Wait(tn, options_.barrier_spin);
+        if (!any_needs_rebuild(tn)) forces_and_kick(t, tn);
+        step_barrier_.Wait(tn, options_.barrier_spin);
+        if (t == 0) {
+          rebuild = any_needs_rebuild(tn);
+          team = tn;
+        }
       }
     }
     if (rebuild) {
@@ -228,15 +239,19 @@ void Simulation::Step(std::int64_t steps) {
       Rebuild(sort, remove ? &keep : nullptr);
       n = p.size();
 #pragma omp parallel num_threads(nt) if (nt > 1)
-      forces_and_kick(omp_get_thread_num());
+      {
+        const int t = omp_get_thread_num(), tn = omp_get_num_threads();
+        forces_and_kick(t, tn);
+        if (t == 0) team = tn;
+      }
     }
     FinishForces();
     thread_adapter_.Record(omp_get_wtime() - step_start, rebuild);
-    stats_.step_threads = nt;
+    stats_.step_threads = team;
     stats_.thread_switches = thread_adapter_.switches();
     stats_.one_thread_steps = thread_adapter_.one_thread_steps();
     bool unstable = false;
-    for (int u = 0; u < nt; ++u) unstable = unstable || slots_[u].unstable;
+    for (int u = 0; u < team; ++u) unstable = unstable || slots_[u].unstable;
     ++step_;
     time_ += dt;
     if (check && (unstable || stats_.max_overlap_fraction > options_.watchdog.max_overlap_fraction))

@@ -1,6 +1,7 @@
 // The fast path (cell list + Verlet lists with skin, spatial sorting, OpenMP) against the plain
 // reference (O(N^2) search without skin, every step, one thread), and determinism per thread count.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -151,6 +152,33 @@ TEST(NeighborList, AdaptingTheThreadCountChangesNoBit) {
   EXPECT_EQ(held.particles().vx, adapted.particles().vx);
   EXPECT_EQ(held.particles().wz, adapted.particles().wz);
   EXPECT_EQ(held.TouchingContacts(), adapted.TouchingContacts());
+}
+
+// A step asked to run on two threads may get fewer from OpenMP: inside a caller's parallel
+// region (nesting off) its region holds one thread. Every particle must still be drifted and
+// kicked exactly once, and the backend keeps its two chunks, so the run is bitwise the one on
+// two threads. Cutting the ranges by the count asked for, one thread drifted half the particles.
+TEST(NeighborList, AStepGivenFewerThreadsThanAskedChangesNoBit) {
+  Simulation direct = RandomPacking(ForceBackend::kVerletList, 2, 3, 0.2e-3, false);
+  Simulation nested = RandomPacking(ForceBackend::kVerletList, 2, 3, 0.2e-3, false);
+  direct.Step(300);
+  const int levels = omp_get_max_active_levels();
+  omp_set_max_active_levels(1);
+#pragma omp parallel num_threads(2)
+  {
+#pragma omp single
+    nested.Step(300);
+  }
+  omp_set_max_active_levels(levels);
+  EXPECT_EQ(direct.statistics().step_threads, 2);
+  EXPECT_EQ(nested.statistics().step_threads, 1);
+  EXPECT_GT(nested.statistics().rebuilds, 1);  // the steps with a list build took the same care
+  ASSERT_EQ(direct.particles().size(), nested.particles().size());
+  EXPECT_EQ(direct.particles().x, nested.particles().x);
+  EXPECT_EQ(direct.particles().z, nested.particles().z);
+  EXPECT_EQ(direct.particles().vx, nested.particles().vx);
+  EXPECT_EQ(direct.particles().wz, nested.particles().wz);
+  EXPECT_EQ(direct.TouchingContacts(), nested.TouchingContacts());
 }
 
 // Tangential history survives rebuilds and sorting: the same settling packing run with a skin so
