@@ -23,8 +23,8 @@ bool BenchmarkOptions::IsValid(std::string* error) const {
          Check(error, cohesion >= 0.0, "cohesion", cohesion, "must be >= 0 [J/m^3]") &&
          Check(error, skin > 0.0 && skin <= diameter, "skin", skin,
                "must be > 0 and <= the diameter [m]") &&
-         Check(error, barrier_spin >= 0.0 && barrier_spin <= 0.01, "barrier_spin", barrier_spin,
-               "must lie in [0, 0.01] [s]");
+         Check(error, barrier_spin >= 0.0 && barrier_spin <= kMaxBarrierSpin, "barrier_spin",
+               barrier_spin, fmt::format("must lie in [0, {}] [s]", kMaxBarrierSpin).c_str());
 }
 
 namespace {

@@ -34,8 +34,8 @@ bool SimulationOptions::IsValid(std::string* error) const {
          Check(error, skin >= 0.0, "skin", skin, "must be >= 0 [m] (0 = automatic)") &&
          Check(error, sort_interval >= 0, "sort_interval", sort_interval, "must be >= 0") &&
          Check(error, threads >= 1, "threads", threads, "must be >= 1") &&
-         Check(error, barrier_spin >= 0.0 && barrier_spin <= 0.01, "barrier_spin", barrier_spin,
-               "must lie in [0, 0.01] [s]") &&
+         Check(error, barrier_spin >= 0.0 && barrier_spin <= kMaxBarrierSpin, "barrier_spin",
+               barrier_spin, fmt::format("must lie in [0, {}] [s]", kMaxBarrierSpin).c_str()) &&
          Check(error, max_expected_speed > 0.0, "max_expected_speed", max_expected_speed,
                "must be > 0 [m/s]") &&
          fluid.IsValid(error) && watchdog.IsValid(error) && removal.IsValid(error) &&
@@ -197,6 +197,7 @@ void Simulation::Step(std::int64_t steps) {
         unstable = unstable || (check && watchdog_.AnyUnstable(p, b, block_end, skin_));
       }
       slots_[t].unstable = unstable;
+      if (t == 0) team = threads;  // the team whose slots hold the watchdog's flags
     };
     // One parallel region per step when the lists hold: drift, a barrier for the common rebuild
     // decision, forces, a barrier, sum of the buffers and half kick on the same particle ranges,
@@ -218,10 +219,7 @@ void Simulation::Step(std::int64_t steps) {
         step_barrier_.Wait(tn, options_.barrier_spin);
         if (!any_needs_rebuild(tn)) forces_and_kick(t, tn);
         step_barrier_.Wait(tn, options_.barrier_spin);
-        if (t == 0) {
-          rebuild = any_needs_rebuild(tn);
-          team = tn;
-        }
+        if (t == 0) rebuild = any_needs_rebuild(tn);
       }
     }
     if (rebuild) {
@@ -239,11 +237,7 @@ void Simulation::Step(std::int64_t steps) {
       Rebuild(sort, remove ? &keep : nullptr);
       n = p.size();
 #pragma omp parallel num_threads(nt) if (nt > 1)
-      {
-        const int t = omp_get_thread_num(), tn = omp_get_num_threads();
-        forces_and_kick(t, tn);
-        if (t == 0) team = tn;
-      }
+      forces_and_kick(omp_get_thread_num(), omp_get_num_threads());
     }
     FinishForces();
     thread_adapter_.Record(omp_get_wtime() - step_start, rebuild);

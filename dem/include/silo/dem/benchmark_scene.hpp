@@ -31,7 +31,7 @@ struct BenchmarkOptions {
   double skin = 2.5e-4;                             ///< Verlet skin [m] (> 0, <= diameter)
   PrefetchPolicy prefetch = PrefetchPolicy::kAuto;  ///< SimulationOptions::prefetch
   bool adapt_threads = true;                        ///< SimulationOptions::adapt_threads
-  double barrier_spin = 50e-6;                      ///< SimulationOptions::barrier_spin [s]
+  double barrier_spin = kDefaultBarrierSpin;        ///< SimulationOptions::barrier_spin [s]
   bool IsValid(std::string* error) const;
 };
 

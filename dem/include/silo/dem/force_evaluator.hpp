@@ -44,6 +44,7 @@
 #include "silo/dem/material.hpp"
 #include "silo/dem/particles.hpp"
 #include "silo/dem/periodic.hpp"
+#include "silo/dem/spin_barrier.hpp"
 #include "silo/dem/walls.hpp"
 
 namespace silo::dem {
@@ -66,7 +67,7 @@ struct ForceSettings {
   int threads = 1;  ///< OpenMP threads of Compute() (>= 1)
   PrefetchPolicy prefetch = PrefetchPolicy::kAuto;
   /// How long a thread spins at Compute()'s barrier before it sleeps [s] (spin_barrier.hpp).
-  double barrier_spin = 50e-6;
+  double barrier_spin = kDefaultBarrierSpin;
 };
 
 /// The state an evaluation reads, and the history it writes; the Simulation owns all of it.

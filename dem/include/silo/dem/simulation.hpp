@@ -95,7 +95,7 @@ struct SimulationOptions {
   /// before it sleeps [s] (0 <= spin <= 0.01; spin_barrier.hpp). A speed setting only: on a quiet
   /// machine the threads then meet without the ~15 us of a sleep and a wake-up; on a machine
   /// shared with other processes a waiting thread gives its core up after this time.
-  double barrier_spin = 50e-6;
+  double barrier_spin = kDefaultBarrierSpin;
   bool allow_initial_overlap = false;
   double max_expected_speed = 1.0;  ///< v_max for the Hertz time bound [m/s] (> 0)
   bool force_time_step = false;     ///< accept a step above 100 % of the bound

@@ -34,6 +34,11 @@
 
 namespace silo::dem {
 
+/// The spin of a step's barriers [s]: the default (SimulationOptions::barrier_spin, measured in
+/// the thirteenth pass) and the largest accepted (longer only burns a core a competitor needs).
+inline constexpr double kDefaultBarrierSpin = 50e-6;
+inline constexpr double kMaxBarrierSpin = 0.01;
+
 class SpinBarrier {
   static_assert(sizeof(std::atomic<unsigned>) == sizeof(unsigned) &&
                     std::atomic<unsigned>::is_always_lock_free,
