@@ -7,6 +7,7 @@ add_library(silo_dem
   src/walls.cpp
   src/kaskas_drag.cpp
   src/contact_history.cpp
+  src/huge_page_allocator.cpp
   src/neighbor_list.cpp
   src/contact_list_builder.cpp
   src/periodic.cpp

@@ -177,6 +177,7 @@ BenchmarkResult RunBenchmark(const BenchmarkOptions& o) {
       static_cast<double>(sim->statistics().pair_contacts + sim->statistics().wall_contacts) /
       static_cast<double>(std::max<std::size_t>(1, r.particles));
   r.rebuilds = sim->statistics().rebuilds;
+  r.sorts = sim->statistics().sorts;
   r.prefetching = sim->statistics().prefetching;
   r.step_threads = sim->statistics().step_threads;
   r.thread_switches = sim->statistics().thread_switches;

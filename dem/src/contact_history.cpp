@@ -7,8 +7,7 @@
 namespace silo::dem {
 
 void TransferHistory(const ContactList& old_list, const std::vector<std::int32_t>& old_index_of_id,
-                     const std::vector<std::uint32_t>& fresh_owner_id, ContactList& fresh,
-                     int threads) {
+                     const Column<std::uint32_t>& fresh_owner_id, ContactList& fresh, int threads) {
   const int hs = fresh.history_size;
   const std::size_t owners = fresh.owners();
   threads = std::max(1, threads);

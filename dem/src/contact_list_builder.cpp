@@ -38,20 +38,20 @@ void ContactListBuilder::CheckPeriodicBox(double r_max, double skin) const {
 }
 
 void ContactListBuilder::WrapPositions(Particles& p) const {
-  std::vector<double>* c[3] = {&p.x, &p.y, &p.z};
+  Column<double>* c[3] = {&p.x, &p.y, &p.z};
   for (int d = 0; d < 3; ++d)
     if (box_.Periodic(d))
       for (double& v : *c[d]) v = box_.Wrap(v, d);
 }
 
-std::vector<std::uint32_t> ContactListBuilder::PairKeys(const ContactList& list,
-                                                        const std::vector<std::uint32_t>& ids) {
-  std::vector<std::uint32_t> keys(list.entries());
+Column<std::uint32_t> ContactListBuilder::PairKeys(const ContactList& list,
+                                                   const Column<std::uint32_t>& ids) {
+  Column<std::uint32_t> keys(list.entries());
   for (std::size_t e = 0; e < keys.size(); ++e) keys[e] = ids[list.partner[e]];
   return keys;
 }
 
-bool ContactListBuilder::Build(Particles& p, const Walls& walls, double skin, bool sort,
+bool ContactListBuilder::Build(Particles& p, const Walls& walls, double skin, SortRequest sort,
                                const std::vector<std::uint8_t>* keep, ContactState& state) {
   // Map persistent id -> index in the current (old) lists, then remove and re-sort.
   index_of_id_.assign(p.next_id, -1);
@@ -77,7 +77,9 @@ bool ContactListBuilder::Build(Particles& p, const Walls& walls, double skin, bo
     BuildWallList(p, walls, 0.0, state.walls);
   } else {
     cells_.Build(p, 2.0 * r_max + skin, box_);
-    if (sort && p.size() > 1) {
+    const bool reorder =
+        sort == SortRequest::kYes || (sort == SortRequest::kIfStrips && cells_.OrderUsesStrips());
+    if (reorder && p.size() > 1) {
       p.Permute(cells_.CellOrder());
       cells_.Build(p, 2.0 * r_max + skin, box_);
       sorted = true;

@@ -23,7 +23,7 @@ void CellList::Build(const Particles& p, double cell_size, const PeriodicBox& bo
     dims_[0] = dims_[1] = dims_[2] = 1;
     return;
   }
-  const std::vector<double>* c[3] = {&p.x, &p.y, &p.z};
+  const Column<double>* c[3] = {&p.x, &p.y, &p.z};
   for (int d = 0; d < 3; ++d) {
     const auto [mn, mx] = std::minmax_element(c[d]->begin(), c[d]->end());
     lo_[d] = *mn;
@@ -68,6 +68,25 @@ void CellList::Build(const Particles& p, double cell_size, const PeriodicBox& bo
   sorted_.resize(n);
   std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t i = 0; i < n; ++i) sorted_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+}
+
+std::vector<std::uint32_t> CellList::CellOrder() const {
+  if (!OrderUsesStrips()) return sorted_;
+  // As many rows as fit kStripCells, then spread evenly over the strips that takes.
+  const int most_rows = std::max(1, kStripCells / dims_[0]);
+  const int strips = (dims_[1] + most_rows - 1) / most_rows;
+  const int rows = (dims_[1] + strips - 1) / strips;  // y rows per strip (the last may have fewer)
+  std::vector<std::uint32_t> order;
+  order.reserve(sorted_.size());
+  for (int y0 = 0; y0 < dims_[1]; y0 += rows)
+    for (int cz = 0; cz < dims_[2]; ++cz)
+      for (int cy = y0; cy < std::min(dims_[1], y0 + rows); ++cy) {
+        // The cells of row (cy, cz) are consecutive in cell index, so the row is one range.
+        const std::size_t row = (static_cast<std::size_t>(cz) * dims_[1] + cy) * dims_[0];
+        order.insert(order.end(), sorted_.begin() + cell_start_[row],
+                     sorted_.begin() + cell_start_[row + dims_[0]]);
+      }
+  return order;
 }
 
 void CellList::BuildPairList(const Particles& p, double skin, int threads, ContactList& out) const {

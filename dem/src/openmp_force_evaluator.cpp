@@ -61,7 +61,7 @@ void OpenMpForceEvaluator::Prepare(const ForceInputs& in) {
       hi = std::max<std::size_t>(hi, pairs.partner[e] + std::size_t{1});
     }
     window_[k] = lo;
-    buffers_[k] = std::vector<double>(6 * (hi - lo), 0.0);  // exact size: no old capacity
+    buffers_[k] = Column<double>(6 * (hi - lo), 0.0);  // exact size: no old capacity
   }
   slots_.resize(static_cast<std::size_t>(t));
   // 128 contacts: the batch's 17 columns (18 kB) stay in L1 from the gather through the kernel
@@ -100,7 +100,7 @@ void OpenMpForceEvaluator::Reduce(Particles& p, std::size_t begin, std::size_t e
   // value is +0.0, and adding +0.0 to a sum that started at +0.0 changes no bit (such a sum is
   // never -0.0), so it is skipped. One chunk: F and T are its sums, bit for bit.
   for (std::size_t s = 0; s < window_.size(); ++s) {
-    std::vector<double>& buf = buffers_[s];
+    Column<double>& buf = buffers_[s];
     const std::size_t lo = window_[s], w = buf.size() / 6;
     const std::size_t b = std::min(end, std::max(begin, lo)),
                       e = std::max(b, std::min(end, lo + w));

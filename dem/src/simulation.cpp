@@ -93,7 +93,8 @@ void Simulation::Initialize() {
 
   contacts_.Reset(history_size_);
   initialized_ = true;
-  Rebuild(false);
+  // Sorted at once where the grid's planes need strips (contact_list_builder.hpp, kIfStrips).
+  Rebuild(options_.sort_interval > 0 ? SortRequest::kIfStrips : SortRequest::kNo);
 
   if (!options_.allow_initial_overlap) {
     const ContactList& pairs = contacts_.pairs;
@@ -114,7 +115,7 @@ void Simulation::Initialize() {
   watchdog_.Remember(step_, time_, particles_);
 }
 
-void Simulation::Rebuild(bool sort, const std::vector<std::uint8_t>* keep) {
+void Simulation::Rebuild(SortRequest sort, const std::vector<std::uint8_t>* keep) {
   if (lists_.Build(particles_, walls_, skin_, sort, keep, contacts_)) ++stats_.sorts;
   ++stats_.rebuilds;
   forces_->Prepare(Inputs());
@@ -229,8 +230,10 @@ void Simulation::Step(std::int64_t steps) {
           watchdog_.Fail(p, i, step_, time_, "position is NaN or Inf",
                          "numerical instability: the time step is too large for the stiffness, "
                          "or invalid input");
-      const bool sort =
-          options_.sort_interval > 0 && (stats_.rebuilds + 1) % options_.sort_interval == 0;
+      const SortRequest sort =
+          options_.sort_interval > 0 && (stats_.rebuilds + 1) % options_.sort_interval == 0
+              ? SortRequest::kYes
+              : SortRequest::kNo;
       // Particles that have left the removal box go with this build, which the lists need anyway
       // (RemovalOptions::check_interval).
       const bool remove = options_.removal.enabled && MarkEscaped(keep) > 0;
@@ -257,7 +260,7 @@ void Simulation::Step(std::int64_t steps) {
 
 void Simulation::RemoveEscaped() {
   std::vector<std::uint8_t> keep;
-  if (MarkEscaped(keep) > 0) Rebuild(false, &keep);
+  if (MarkEscaped(keep) > 0) Rebuild(SortRequest::kNo, &keep);
 }
 
 std::size_t Simulation::MarkEscaped(std::vector<std::uint8_t>& keep) {

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 
 #include "silo/core/error.hpp"
 #include "silo/dem/simulation.hpp"
@@ -25,7 +26,7 @@ std::vector<double*> DoubleArrays(Particles& p) {
 constexpr int kDoubleArrays = 19;
 
 void SaveList(CheckpointFile& f, const std::string& name, const ContactList& l,
-              const std::vector<std::uint32_t>& keys) {
+              std::span<const std::uint32_t> keys) {
   f.PutU32(name + ".offset", l.offset);
   f.PutU32(name + ".partner", l.partner);
   f.PutU32(name + ".key", keys);
@@ -46,16 +47,16 @@ class StateCheck {
     if (!ok) throw CheckpointError(source_, section, ": " + rule);
   }
   /// Every element of `values` [begin, end) satisfies `ok`; else names the first that does not.
-  template <class T, class Pred>
-  void Each(const std::vector<T>& values, std::size_t begin, std::size_t end,
-            const std::string& section, Pred ok, const std::string& rule) const {
+  template <class Values, class Pred>
+  void Each(const Values& values, std::size_t begin, std::size_t end, const std::string& section,
+            Pred ok, const std::string& rule) const {
     for (std::size_t i = begin; i < end; ++i)
       if (!ok(values[i]))
         throw CheckpointError(source_, section,
                               fmt::format(" [{}] = {}: {}", i - begin, values[i], rule));
   }
-  template <class T, class Pred>
-  void Each(const std::vector<T>& values, const std::string& section, Pred ok,
+  template <class Values, class Pred>
+  void Each(const Values& values, const std::string& section, Pred ok,
             const std::string& rule) const {
     Each(values, 0, values.size(), section, ok, rule);
   }
@@ -74,10 +75,13 @@ ContactList RestoreList(const CheckpointFile& f, const StateCheck& check, const 
                         const std::vector<std::uint32_t>& ids, std::size_t walls) {
   ContactList l;
   l.history_size = history_size;
-  l.offset = f.U32(name + ".offset");
-  l.partner = f.U32(name + ".partner");
-  l.key = f.U32(name + ".key");
-  l.history = f.Doubles(name + ".history");
+  auto assign = [](auto& column, const auto& values) {
+    column.assign(values.begin(), values.end());
+  };
+  assign(l.offset, f.U32(name + ".offset"));
+  assign(l.partner, f.U32(name + ".partner"));
+  assign(l.key, f.U32(name + ".key"));
+  assign(l.history, f.Doubles(name + ".history"));
   check.That(
       l.offset.size() == owners + 1, name + ".offset",
       fmt::format("{} offsets for {} particles: must be particles + 1", l.offset.size(), owners));
@@ -294,7 +298,7 @@ void Simulation::RestoreState(const CheckpointFile& f) {
   for (int k = 0; k < kDoubleArrays; ++k)
     std::copy(arrays.begin() + static_cast<std::ptrdiff_t>(k * n),
               arrays.begin() + static_cast<std::ptrdiff_t>((k + 1) * n), targets[k]);
-  p.id = ids;
+  p.id.assign(ids.begin(), ids.end());
   p.material.assign(mats.begin(), mats.end());
   p.next_id = static_cast<std::uint32_t>(c[kCounterNextId]);
   particles_ = std::move(p);

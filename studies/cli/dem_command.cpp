@@ -120,6 +120,7 @@ void RunBench(BenchFlags f) {
             {"bytes_per_particle", r.bytes_per_particle},
             {"contacts_per_particle", r.contacts_per_particle},
             {"rebuilds", r.rebuilds},
+            {"sorts", r.sorts},
             {"prefetch", r.prefetching},
             {"adapt_threads", f.options.adapt_threads},
             {"barrier_spin", f.options.barrier_spin},
@@ -139,9 +140,9 @@ void RunBench(BenchFlags f) {
                            f.scene, r.particles, r.threads, r.steps);
   std::cout << fmt::format(
       "  {:.4g} particle-steps/s ({:.3g} s), {:.0f} bytes/particle, "
-      "{:.2f} contacts/particle, {} list builds, prefetch {}\n",
+      "{:.2f} contacts/particle, {} list builds ({} sorted), prefetch {}\n",
       r.particle_steps_per_second, r.wall_seconds, r.bytes_per_particle, r.contacts_per_particle,
-      r.rebuilds, r.prefetching ? "on" : "off");
+      r.rebuilds, r.sorts, r.prefetching ? "on" : "off");
   std::cout << fmt::format(
       "  dt = {:.3g} s = {:.1f} % of min(Rayleigh {:.3g} s, Hertz {:.3g} s); "
       "k_n at impact {:.3g} N/m\n",

@@ -17,4 +17,5 @@ silo_add_test(dem
     thread_adapter_test.cpp
     integrator_test.cpp
     spin_barrier_test.cpp
+    memory_layout_test.cpp
   LIBS silo::dem)

@@ -56,7 +56,7 @@ Scene MakeScene(int history_size) {
   ContactListBuilder builder;
   builder.Configure(false, 1, history_size, PeriodicBox{});
   s.contacts.Reset(history_size);
-  builder.Build(s.particles, s.walls, 0.1e-3, false, nullptr, s.contacts);
+  builder.Build(s.particles, s.walls, 0.1e-3, SortRequest::kNo, nullptr, s.contacts);
   return s;
 }
 

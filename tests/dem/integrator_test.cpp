@@ -44,8 +44,8 @@ void ReferenceKick(Particles& p, std::size_t i, double h, const Vec3& g) {
 
 // The loop KickDrift replaced, particle by particle, in the same operation order.
 double ReferenceKickDrift(Particles& p, std::size_t begin, std::size_t end, double dt,
-                          const Vec3& g, const std::vector<double>& xb,
-                          const std::vector<double>& yb, const std::vector<double>& zb) {
+                          const Vec3& g, const Column<double>& xb, const Column<double>& yb,
+                          const Column<double>& zb) {
   const double h = 0.5 * dt;
   double max_d2 = 0.0;
   bool nan = false;
@@ -62,7 +62,7 @@ double ReferenceKickDrift(Particles& p, std::size_t begin, std::size_t end, doub
   return nan ? std::numeric_limits<double>::quiet_NaN() : max_d2;
 }
 
-void ExpectSameBits(const std::vector<double>& a, const std::vector<double>& b, const char* what) {
+void ExpectSameBits(const Column<double>& a, const Column<double>& b, const char* what) {
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << what << "[" << i << "]";
 }
@@ -86,7 +86,7 @@ TEST(Integrator, KickDriftIsBitwiseThePlainLoop) {
        {std::pair<std::size_t, std::size_t>{0, 1000}, {3, 997}, {5, 6}}) {
     Particles a = RandomParticles(1000, 7), b = a;
     // Positions at the last build: nearby, so that the displacements differ particle by particle.
-    std::vector<double> xb = a.x, yb = a.y, zb = a.z;
+    Column<double> xb = a.x, yb = a.y, zb = a.z;
     for (std::size_t i = 0; i < xb.size(); ++i) xb[i] += 1e-6 * std::sin(double(i));
     const double got = KickDrift(a, begin, end, dt, g, xb.data(), yb.data(), zb.data());
     const double want = ReferenceKickDrift(b, begin, end, dt, g, xb, yb, zb);
@@ -114,7 +114,7 @@ TEST(Integrator, OneStepWithoutForceIsFreeFall) {
   p.Add({0.0, 0.0, 1.0}, 1e-3, 2500.0, 0);
   p.vx[0] = 0.5;
   p.vz[0] = 2.0;
-  const std::vector<double> xb = p.x, yb = p.y, zb = p.z;
+  const Column<double> xb = p.x, yb = p.y, zb = p.z;
   const double d2 = KickDrift(p, 0, 1, dt, g, xb.data(), yb.data(), zb.data());
   Kick(p, 0, 1, dt, g);
   EXPECT_DOUBLE_EQ(p.vz[0], 2.0 - 9.81 * dt);
@@ -127,7 +127,7 @@ TEST(Integrator, OneStepWithoutForceIsFreeFall) {
 
 TEST(Integrator, KickDriftReportsANanPositionEvenWhenOthersMovedFarther) {
   Particles p = RandomParticles(100, 3);
-  const std::vector<double> xb = p.x, yb = p.y, zb = p.z;
+  const Column<double> xb = p.x, yb = p.y, zb = p.z;
   p.vx[10] = 1e6;  // far the largest displacement
   p.z[57] = std::numeric_limits<double>::quiet_NaN();
   const double d2 = KickDrift(p, 0, 100, 2e-6, {0, 0, -9.81}, xb.data(), yb.data(), zb.data());

@@ -244,7 +244,7 @@ Simulation DriftingGas() {
 
 TEST(Periodic, CheckpointRestoreIsBitIdenticalAcrossWraps) {
   Simulation a = DriftingGas();
-  const std::vector<double> y0 = a.particles().y;
+  const auto y0 = a.particles().y;
   a.Step(300);
   CheckpointFile file;
   a.SaveState(file);

@@ -44,7 +44,8 @@ struct BenchmarkResult {
   double bytes_per_particle = 0.0;
   double contacts_per_particle = 0.0;  ///< touching pairs + wall contacts per particle, at the end
   std::int64_t rebuilds = 0;
-  TimeStepReport time_step;           ///< bounds and derived stiffness of the scene
+  std::int64_t sorts = 0;    ///< builds that re-ordered the particles (incl. one at set-up)
+  TimeStepReport time_step;  ///< bounds and derived stiffness of the scene
   double translational_energy = 0.0;  ///< sum m v^2/2 at the end [J] (LIGGGHTS' thermo KinEng)
   bool prefetching = false;           ///< the pair loop prefetched (at the last step)
   int step_threads = 0;               ///< threads of the last step (adapt_threads)

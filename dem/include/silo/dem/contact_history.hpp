@@ -10,14 +10,16 @@
 #include <cstdint>
 #include <vector>
 
+#include "silo/dem/huge_page_allocator.hpp"
+
 namespace silo::dem {
 
 struct ContactList {
   int history_size = 3;
-  std::vector<std::uint32_t> offset{0};  ///< owners + 1
-  std::vector<std::uint32_t> partner;    ///< per entry
-  std::vector<std::uint32_t> key;        ///< per entry: partner id (or wall index)
-  std::vector<double> history;           ///< per entry, history_size each
+  Column<std::uint32_t> offset{0};  ///< owners + 1
+  Column<std::uint32_t> partner;    ///< per entry
+  Column<std::uint32_t> key;        ///< per entry: partner id (or wall index)
+  Column<double> history;           ///< per entry, history_size each
 
   std::size_t owners() const { return offset.size() - 1; }
   std::size_t entries() const { return partner.size(); }
@@ -34,7 +36,7 @@ struct ContactList {
 /// is the id of fresh owner i. Contacts absent from `fresh` are dropped (they are open). Owners are
 /// processed on `threads` OpenMP threads; the result does not depend on the count.
 void TransferHistory(const ContactList& old_list, const std::vector<std::int32_t>& old_index_of_id,
-                     const std::vector<std::uint32_t>& fresh_owner_id, ContactList& fresh,
+                     const Column<std::uint32_t>& fresh_owner_id, ContactList& fresh,
                      int threads = 1);
 
 }  // namespace silo::dem

@@ -4,7 +4,8 @@
 //  - cell list + Verlet lists with a skin (ForceBackend::kVerletList; Verlet 1967, LAMMPS
 //    `neighbor bin`, neighbor_list.hpp): a pair is listed when the surfaces are closer than the
 //    skin, so the lists hold until some particle has moved more than skin/2; every
-//    `sort_interval` builds the particles are re-ordered by cell for memory locality;
+//    `sort_interval` builds the particles are re-ordered by cell for memory locality (in strips
+//    where the grid's planes are wide; also at the first build then);
 //  - the O(N^2) reference (ForceBackend::kBruteForce): every pair and wall tested, no skin, so
 //    the lists are rebuilt every step; the fast path is tested against it.
 // A build maps persistent id -> old index, removes particles on request (the sink), wraps
@@ -25,6 +26,18 @@
 
 namespace silo::dem {
 
+/// Whether a build re-orders the particles for memory locality (CellList::CellOrder).
+enum class SortRequest {
+  kNo,
+  kYes,
+  /// Only where the order cuts the grid's planes into strips (CellList::OrderUsesStrips): a run's
+  /// first build. Where a plane fits CellList::kStripCells, an input order in layers (a lattice, a
+  /// bed filled from below) already reads partners again within L2 and may be finer than cell
+  /// order (the bench hopper's lattice rows: cell order cost it 2.4 %, docs/dem.md, twelfth
+  /// pass); where a plane is wider, no order in layers does.
+  kIfStrips,
+};
+
 class ContactListBuilder {
  public:
   /// brute_force: the O(N^2) reference without skin on one thread; else the cell list on
@@ -35,13 +48,12 @@ class ContactListBuilder {
   /// three cells of the list.
   void CheckPeriodicBox(double r_max, double skin) const;
   /// New lists for the particles of `p` (compacted to keep[i] != 0 first, if given; sorted by
-  /// cell if `sort`) against `walls`, with the history of `state`'s current lists; records the
+  /// cell as `sort` asks) against `walls`, with the history of `state`'s current lists; records the
   /// positions and the walls' revision. Returns true if it sorted.
-  bool Build(Particles& p, const Walls& walls, double skin, bool sort,
+  bool Build(Particles& p, const Walls& walls, double skin, SortRequest sort,
              const std::vector<std::uint8_t>* keep, ContactState& state);
   /// Key of every entry of a pair list: the partner's persistent id.
-  static std::vector<std::uint32_t> PairKeys(const ContactList& list,
-                                             const std::vector<std::uint32_t>& ids);
+  static Column<std::uint32_t> PairKeys(const ContactList& list, const Column<std::uint32_t>& ids);
   std::size_t MemoryBytes() const { return cells_.MemoryBytes() + index_of_id_.capacity() * 4; }
 
  private:

@@ -18,7 +18,7 @@ namespace silo::dem {
 struct ContactState {
   ContactList pairs;               ///< owner = the smaller id; partner = a particle index
   ContactList walls;               ///< partner = a wall index
-  std::vector<double> xb, yb, zb;  ///< positions at the last build [m]
+  Column<double> xb, yb, zb;       ///< positions at the last build [m]
   std::size_t walls_revision = 0;  ///< Walls::revision() at the last build
 
   /// Empty lists with `history_size` doubles per entry.
@@ -30,8 +30,8 @@ struct ContactState {
   /// Frees the lists' keys, which only a build uses (between builds they are the partners' ids
   /// and wall indices, restored from the partners at the next build).
   void ReleaseKeys() {
-    std::vector<std::uint32_t>().swap(pairs.key);
-    std::vector<std::uint32_t>().swap(walls.key);
+    Column<std::uint32_t>().swap(pairs.key);
+    Column<std::uint32_t>().swap(walls.key);
   }
   std::size_t MemoryBytes() const {
     return pairs.MemoryBytes() + walls.MemoryBytes() +

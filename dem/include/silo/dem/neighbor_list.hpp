@@ -25,8 +25,25 @@ class CellList {
   /// Bins all particles into cells of at least `cell_size` [m] over their bounding box, and along
   /// a periodic axis of `box` over the periodic box (cells of L / floor(L / cell_size)).
   void Build(const Particles& p, double cell_size, const PeriodicBox& box = PeriodicBox{});
-  /// Permutation (new index -> old index) sorting particles by cell.
-  std::vector<std::uint32_t> CellOrder() const { return sorted_; }
+  /// Cells per plane of the grid (x-y, at one z) above which CellOrder() cuts the planes into
+  /// strips. In cell order a particle is read as the partner of an owner one plane below, and
+  /// again as an owner one plane of particles later; the pair loop streams about 400 B per
+  /// particle between the two (its own columns, list and history), so a plane of 768 cells
+  /// (about 2,000 particles in a dense packing) is the most whose partners are still in a 1 MB
+  /// L2 when read again. A fixed number, not the host's cache: the order, and so the bits of a
+  /// run, must not depend on the machine.
+  static constexpr int kStripCells = 768;
+  /// Permutation (new index -> old index) for memory locality: particles by cell, x fastest,
+  /// then y, then z. Where a plane holds more than kStripCells cells, it is cut into strips of
+  /// whole y rows (as few strips of equal rows as keep each within kStripCells cells, or one
+  /// row where a row alone holds more), and the order
+  /// runs through one strip's cells, x fastest, then y within the strip, then z, before the
+  /// next strip: the reuse distance is then one strip's plane, not the grid's.
+  std::vector<std::uint32_t> CellOrder() const;
+  /// True if CellOrder() cuts the planes into strips (the grid's plane exceeds kStripCells).
+  bool OrderUsesStrips() const {
+    return static_cast<std::size_t>(dims_[0]) * dims_[1] > kStripCells;
+  }
   /// Pair list (half, by id) of surfaces closer than skin [m]; threads: OpenMP threads.
   void BuildPairList(const Particles& p, double skin, int threads, ContactList& out) const;
   std::size_t MemoryBytes() const { return (cell_start_.capacity() + sorted_.capacity()) * 4; }

@@ -59,7 +59,7 @@ class OpenMpForceEvaluator final : public ForceEvaluator {
   std::size_t lanes_ = 1;      // the batched kernel's vector width (PairBatchLanes)
   // Per chunk of owners: F and T interleaved (6 per particle) over its window of particles
   // [window_[c], + size / 6), the owner ranges (partition_, c + 1 bounds), and statistics.
-  std::vector<std::vector<double>> buffers_;
+  std::vector<Column<double>> buffers_;
   std::vector<std::size_t> window_;
   std::vector<std::size_t> partition_;
   struct alignas(64) ChunkSlot {       // a cache line each, [c] per chunk

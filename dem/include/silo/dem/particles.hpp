@@ -9,19 +9,21 @@
 #include <string>
 #include <vector>
 
+#include "silo/dem/huge_page_allocator.hpp"
 #include "silo/dem/vec3.hpp"
 
 namespace silo::dem {
 
 struct Particles {
   // Kinematics [m], [m/s], [rad/s]; force [N] and torque [N m] of the current step.
-  std::vector<double> x, y, z, vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz;
-  std::vector<double> radius;       ///< R [m]
-  std::vector<double> mass;         ///< m [kg]
-  std::vector<double> inv_mass;     ///< 1/m [1/kg]
-  std::vector<double> inv_inertia;  ///< 1/J, J = 2/5 m R^2 [1/(kg m^2)]
-  std::vector<std::uint32_t> id;    ///< persistent id
-  std::vector<std::uint16_t> material;
+  // Columns (huge_page_allocator.hpp: on huge pages once they exceed 1 MiB).
+  Column<double> x, y, z, vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz;
+  Column<double> radius;       ///< R [m]
+  Column<double> mass;         ///< m [kg]
+  Column<double> inv_mass;     ///< 1/m [1/kg]
+  Column<double> inv_inertia;  ///< 1/J, J = 2/5 m R^2 [1/(kg m^2)]
+  Column<std::uint32_t> id;    ///< persistent id
+  Column<std::uint16_t> material;
 
   std::size_t size() const { return radius.size(); }
   bool empty() const { return radius.empty(); }

@@ -9,13 +9,14 @@
 // Initialize() from the options and compiled per combination, so disabled features cost nothing.
 //
 // Speed. Verlet half list by persistent id with a skin, rebuilt when a particle has moved more
-// than skin/2; particles sorted into cell order every `sort_interval` rebuilds; one OpenMP
-// parallel region per step (drift, forces, kick; a rebuild leaves it). The force loop
-// (openmp_force_evaluator.hpp) cuts the owners into one chunk per thread balanced by list length,
-// each adding into its own buffer over the particle indices it reaches; the buffers are summed
-// in chunk order: results are bitwise reproducible for a given thread count. The reference backend
-// (ForceBackend::kBruteForce) rebuilds O(N^2) lists without skin every step and evaluates them
-// with the plain per-contact loop on one thread (reference_force_evaluator.hpp).
+// than skin/2; particles sorted into cell order (in strips where planes are wide,
+// neighbor_list.hpp) every `sort_interval` rebuilds; one OpenMP parallel region per step (drift,
+// forces, kick; a rebuild leaves it). The force loop (openmp_force_evaluator.hpp) cuts the owners
+// into one chunk per thread balanced by list length, each adding into its own buffer over the
+// particle indices it reaches; the buffers are summed in chunk order: results are bitwise
+// reproducible for a given thread count. The reference backend (ForceBackend::kBruteForce) rebuilds
+// O(N^2) lists without skin every step and evaluates them with the plain per-contact loop on one
+// thread (reference_force_evaluator.hpp).
 //
 // Structure. Simulation is the coordinator of the time loop (simulation.cpp: Initialize, Step,
 // removal). It owns the particle state (Particles), the contact state (ContactState: lists with
@@ -75,9 +76,11 @@ struct RemovalOptions {
 struct SimulationOptions {
   double time_step = 1e-6;                    ///< dt [s] (> 0)
   Vec3 gravity{0.0, 0.0, -kStandardGravity};  ///< g [m/s^2]
-  double skin = 0.0;       ///< Verlet skin [m] (>= 0); 0 = 0.25 x the largest diameter
-  int sort_interval = 10;  ///< neighbour rebuilds between spatial sorts (0 = never)
-  int threads = 1;         ///< OpenMP threads (>= 1)
+  double skin = 0.0;  ///< Verlet skin [m] (>= 0); 0 = 0.25 x the largest diameter
+  /// Neighbour rebuilds between spatial sorts (0 = never; else the first build sorts too where
+  /// the cell grid's planes need strips, CellList::kStripCells).
+  int sort_interval = 10;
+  int threads = 1;                                  ///< OpenMP threads (>= 1)
   CohesionChoice cohesion = CohesionChoice::kSjkr;  ///< k = 0 pairs get no force either way
   RollingChoice rolling = RollingChoice::kNone;
   bool drag = false;  ///< Kaskas air drag, Eqs. (7)-(9)
@@ -168,7 +171,7 @@ class Simulation {
 
  private:
   /// New lists (compacting to keep[i] != 0 first, if given), then the evaluator's partition.
-  void Rebuild(bool sort, const std::vector<std::uint8_t>* keep = nullptr);
+  void Rebuild(SortRequest sort, const std::vector<std::uint8_t>* keep = nullptr);
   void RemoveEscaped();
   /// keep[i] = 0 for each particle outside the removal box, 1 otherwise; accounts the escaped
   /// particles' number and mass as removed and returns their count.

@@ -1,0 +1,62 @@
+// Storage for the DEM's large arrays on transparent huge pages (Linux THP; the kernel's
+// "transparent_hugepage/enabled" is often "madvise", as here, so a mapping must ask for them with
+// madvise(MADV_HUGEPAGE)). A run of 200,000 particles streams about 80 MB per step through some 30
+// arrays; on 4 KiB pages that is ~20,000 pages, beyond the second-level TLB, and the hardware
+// prefetchers stop at every 4 KiB boundary. On 2 MiB pages the 200,000 bench packing ran 1.03x
+// and the hopper 1.02x (docs/dem.md, fourteenth pass). Results are bitwise the same: only where
+// the bytes lie changes.
+//
+// An array of at least kHugePageThreshold bytes gets a mapping of its own, 2 MiB aligned and
+// rounded up to whole 2 MiB pages, so that all of it can lie on huge pages (a malloc'd block is
+// neither aligned nor whole). Smaller ones come from the usual allocator, where a rounding to
+// 2 MiB would waste more than it gains. The rounding costs up to one huge page per large array
+// (a 1.6 MB column takes 2 MiB once touched); MemoryBytes() counts capacities, as before. Where
+// THP is off, or not Linux, the mapping simply stays on small pages.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <new>
+#include <vector>
+
+namespace silo::dem {
+
+/// Size of a transparent huge page on x86-64 (and arm64 with 4 KiB base pages) [bytes].
+inline constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
+/// Arrays from this size [bytes] on get a mapping of their own that asks for huge pages.
+inline constexpr std::size_t kHugePageThreshold = kHugePageBytes;
+
+/// A mapping of `bytes` (>= 1), kHugePageBytes aligned and rounded up to whole huge pages, that
+/// asks the kernel for huge pages. Throws std::bad_alloc when the system has no memory left.
+void* MapHugePageBacked(std::size_t bytes);
+/// Releases a mapping of MapHugePageBacked(bytes).
+void UnmapHugePageBacked(void* p, std::size_t bytes) noexcept;
+
+template <class T>
+struct HugePageAllocator {
+  using value_type = T;
+  HugePageAllocator() noexcept = default;
+  template <class U>
+  HugePageAllocator(const HugePageAllocator<U>&) noexcept {}
+
+  T* allocate(std::size_t n) {
+    if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_array_new_length();
+    if (n * sizeof(T) < kHugePageThreshold) return std::allocator<T>{}.allocate(n);
+    return static_cast<T*>(MapHugePageBacked(n * sizeof(T)));
+  }
+  void deallocate(T* p, std::size_t n) noexcept {
+    if (n * sizeof(T) < kHugePageThreshold)
+      std::allocator<T>{}.deallocate(p, n);
+    else
+      UnmapHugePageBacked(p, n * sizeof(T));
+  }
+  friend bool operator==(const HugePageAllocator&, const HugePageAllocator&) noexcept {
+    return true;
+  }
+};
+
+/// One column of a large per-particle or per-contact array.
+template <class T>
+using Column = std::vector<T, HugePageAllocator<T>>;
+
+}  // namespace silo::dem
