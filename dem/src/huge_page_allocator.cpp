@@ -11,7 +11,9 @@ namespace silo::dem {
 
 namespace {
 constexpr std::size_t kSmallPageBytes = 4096;
-std::size_t RoundUp(std::size_t bytes, std::size_t unit) { return (bytes + unit - 1) / unit * unit; }
+std::size_t RoundUp(std::size_t bytes, std::size_t unit) {
+  return (bytes + unit - 1) / unit * unit;
+}
 }  // namespace
 
 #if defined(__linux__)
@@ -26,7 +28,8 @@ void* MapHugePageBacked(std::size_t bytes) {
   const std::uintptr_t aligned = (begin + kHugePageBytes - 1) / kHugePageBytes * kHugePageBytes;
   if (aligned > begin) munmap(raw, aligned - begin);
   const std::uintptr_t end = begin + reserved;
-  if (end > aligned + length) munmap(reinterpret_cast<void*>(aligned + length), end - aligned - length);
+  if (end > aligned + length)
+    munmap(reinterpret_cast<void*>(aligned + length), end - aligned - length);
   // The whole huge pages only: the tail stays on small pages, so no memory is wasted. Advice
   // only: where THP is off ("never") the call fails and the pages stay small.
   const std::size_t huge = length / kHugePageBytes * kHugePageBytes;

@@ -54,6 +54,7 @@ void OpenMpForceEvaluator::Prepare(const ForceInputs& in) {
   // keeps partners near their owners), not over all n particles.
   window_.assign(static_cast<std::size_t>(t), 0);
   buffers_.resize(static_cast<std::size_t>(t));
+  touched_.resize(static_cast<std::size_t>(t));
   for (int k = 0; k < t; ++k) {
     std::size_t lo = partition_[k], hi = partition_[k + 1];
     for (std::uint32_t e = pairs.offset[partition_[k]]; e < pairs.offset[partition_[k + 1]]; ++e) {
@@ -62,6 +63,13 @@ void OpenMpForceEvaluator::Prepare(const ForceInputs& in) {
     }
     window_[k] = lo;
     buffers_[k] = Column<double>(6 * (hi - lo), 0.0);  // exact size: no old capacity
+    std::vector<std::uint8_t>& touched = touched_[k];
+    touched.assign((hi - lo + kReduceBlock - 1) / kReduceBlock, 0);
+    for (std::size_t q = partition_[k]; q < partition_[k + 1]; q += kReduceBlock)
+      touched[(q - lo) / kReduceBlock] = 1;
+    if (partition_[k + 1] > partition_[k]) touched[(partition_[k + 1] - 1 - lo) / kReduceBlock] = 1;
+    for (std::uint32_t e = pairs.offset[partition_[k]]; e < pairs.offset[partition_[k + 1]]; ++e)
+      touched[(pairs.partner[e] - lo) / kReduceBlock] = 1;
   }
   slots_.resize(static_cast<std::size_t>(t));
   // 128 contacts: the batch's 17 columns (18 kB) stay in L1 from the gather through the kernel
@@ -111,10 +119,20 @@ void OpenMpForceEvaluator::Reduce(Particles& p, std::size_t begin, std::size_t e
         std::fill(out[c] + e, out[c] + end, 0.0);
       }
     }
-    for (std::size_t q = b; q < e; ++q) {
-      double* f = in + 6 * (q - lo);
-      for (int c = 0; c < 6; ++c) out[c][q] = s == 0 ? f[c] : out[c][q] + f[c];
-      for (int c = 0; c < 6; ++c) f[c] = 0.0;  // zero again for the next step
+    const std::uint8_t* touched = touched_[s].data();
+    for (std::size_t q0 = b; q0 < e;) {
+      const std::size_t block = (q0 - lo) / kReduceBlock;
+      const std::size_t q1 = std::min(e, lo + (block + 1) * kReduceBlock);
+      if (touched[block]) {
+        for (std::size_t q = q0; q < q1; ++q) {
+          double* f = in + 6 * (q - lo);
+          for (int c = 0; c < 6; ++c) out[c][q] = s == 0 ? f[c] : out[c][q] + f[c];
+          for (int c = 0; c < 6; ++c) f[c] = 0.0;  // zero again for the next step
+        }
+      } else if (s == 0) {  // +0.0, as the buffer holds there
+        for (int c = 0; c < 6; ++c) std::fill(out[c] + q0, out[c] + q1, 0.0);
+      }
+      q0 = q1;
     }
   }
 }
@@ -138,6 +156,7 @@ std::size_t OpenMpForceEvaluator::MemoryBytes() const {
   std::size_t b =
       (partition_.capacity() + window_.capacity()) * 8 + slots_.capacity() * sizeof(ChunkSlot);
   for (const auto& buf : buffers_) b += buf.capacity() * 8;
+  for (const auto& touched : touched_) b += touched.capacity();
   for (const auto& fb : batches_) b += fb.pairs.MemoryBytes();
   return b;
 }

@@ -6,8 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <numeric>
 #include <random>
 #include <vector>
@@ -91,8 +91,8 @@ TEST(CellOrder, AWidePlaneIsCutIntoStripsOfWholeRows) {
       const bool next_plane = c.z == b.z + 1 && c.x == 0 && b.x == nx - 1;
       const bool next_strip = c.z == 0 && b.z == nz - 1 && c.y == b.y + 1 && c.x == 0;
       EXPECT_TRUE((same_row && c.x == b.x + 1) || next_row_in_plane || next_plane || next_strip)
-          << "cell " << k << " (" << c.x << ", " << c.y << ", " << c.z << ") after (" << b.x
-          << ", " << b.y << ", " << b.z << ")";
+          << "cell " << k << " (" << c.x << ", " << c.y << ", " << c.z << ") after (" << b.x << ", "
+          << b.y << ", " << b.z << ")";
     }
     strips.back().second = std::max(strips.back().second, c.y);
     last_z = c.z;
@@ -106,17 +106,20 @@ TEST(CellOrder, AWidePlaneIsCutIntoStripsOfWholeRows) {
     EXPECT_LE((last - first + 1) * nx, CellList::kStripCells);
 }
 
-// A wide bed (a plane of about 31 x 31 = 961 cells of the list) is sorted in strips at set-up and then
-// every rebuild; its contacts and forces are those of the brute-force reference. Tolerance as in
-// NeighborList.MatchesBruteForceReference: the summation order differs, 1e-9 of the largest force.
-Simulation WideBed(ForceBackend backend) {
+// A wide bed (a plane of about 31 x 31 = 961 cells of the list) is sorted in strips at set-up and
+// then every rebuild; its contacts and forces are those of the brute-force reference, on one thread
+// and on two (whose chunks' force windows then span both strips, of which Reduce skips the blocks
+// the chunk does not touch). Tolerance as in NeighborList.MatchesBruteForceReference: the summation
+// order differs, 1e-9 of the largest force.
+Simulation WideBed(ForceBackend backend, int threads = 1) {
   const Material m = testing::MakeMaterial(5e7, 0.3, 2500);
-  MaterialTable t = testing::MakeTable(m, testing::MakeMaterial(7e7, 0.25, 7800),
-                                       testing::MakePair(0.6, 0.5, 3e5),
-                                       testing::MakePair(0.5, 0.3, 1e5));
+  MaterialTable t =
+      testing::MakeTable(m, testing::MakeMaterial(7e7, 0.25, 7800),
+                         testing::MakePair(0.6, 0.5, 3e5), testing::MakePair(0.5, 0.3, 1e5));
   SimulationOptions o;
   o.time_step = 2e-6;
   o.backend = backend;
+  o.threads = threads;
   o.sort_interval = backend == ForceBackend::kBruteForce ? 0 : 1;
   o.skin = 0.2e-3;
   o.allow_initial_overlap = true;
@@ -127,10 +130,9 @@ Simulation WideBed(ForceBackend backend) {
   for (int k = 0; k < 2; ++k)
     for (int j = 0; j < 40; ++j)
       for (int i = 0; i < 40; ++i)
-        sim.particles().Add({i * a + (k % 2) * 0.5 * a, j * a + (k % 2) * 0.5 * a,
-                             0.41e-3 + k * 0.55e-3},
-                            0.4e-3 * (1.0 + 0.02 * u(rng)), 2500, 0,
-                            {0.05 * u(rng), 0.05 * u(rng), 0.05 * u(rng)});
+        sim.particles().Add(
+            {i * a + (k % 2) * 0.5 * a, j * a + (k % 2) * 0.5 * a, 0.41e-3 + k * 0.55e-3},
+            0.4e-3 * (1.0 + 0.02 * u(rng)), 2500, 0, {0.05 * u(rng), 0.05 * u(rng), 0.05 * u(rng)});
   sim.walls().Add(PlaneWall{{0, 0, 0}, {0, 0, 1}, 1}, "floor");
   sim.Initialize();
   return sim;
@@ -138,35 +140,38 @@ Simulation WideBed(ForceBackend backend) {
 
 TEST(CellOrder, AWideBedSortedInStripsMatchesBruteForce) {
   Simulation ref = WideBed(ForceBackend::kBruteForce);
-  Simulation fast = WideBed(ForceBackend::kVerletList);
-  EXPECT_EQ(fast.statistics().sorts, 1) << "a plane wider than kStripCells is sorted at set-up";
+  Simulation fast1 = WideBed(ForceBackend::kVerletList, 1);
+  Simulation fast2 = WideBed(ForceBackend::kVerletList, 2);
+  EXPECT_EQ(fast1.statistics().sorts, 1) << "a plane wider than kStripCells is sorted at set-up";
   EXPECT_EQ(ref.statistics().sorts, 0);
   for (int round = 0; round < 3; ++round) {
-    if (round > 0) {
-      ref.Step(100);
-      fast.Step(100);
-    }
+    if (round > 0)
+      for (Simulation* s : {&ref, &fast1, &fast2}) s->Step(100);
     std::printf("[oracle] step %lld: %zu contacts\n", static_cast<long long>(ref.step()),
                 ref.TouchingContacts().size());
-    EXPECT_EQ(ref.TouchingContacts(), fast.TouchingContacts());
-    std::vector<std::size_t> index(fast.particles().next_id, 0);
-    for (std::size_t i = 0; i < fast.particles().size(); ++i) index[fast.particles().id[i]] = i;
-    double diff = 0.0, scale = 0.0;
-    for (std::size_t i = 0; i < ref.particles().size(); ++i) {
-      const std::size_t j = index[ref.particles().id[i]];
-      diff = std::max(diff, Norm(ref.particles().Force(i) - fast.particles().Force(j)));
-      scale = std::max(scale, Norm(ref.particles().Force(i)));
+    for (const Simulation* fast : {&fast1, &fast2}) {
+      EXPECT_EQ(ref.TouchingContacts(), fast->TouchingContacts());
+      std::vector<std::size_t> index(fast->particles().next_id, 0);
+      for (std::size_t i = 0; i < fast->particles().size(); ++i) index[fast->particles().id[i]] = i;
+      double diff = 0.0, scale = 0.0;
+      for (std::size_t i = 0; i < ref.particles().size(); ++i) {
+        const std::size_t j = index[ref.particles().id[i]];
+        diff = std::max(diff, Norm(ref.particles().Force(i) - fast->particles().Force(j)));
+        scale = std::max(scale, Norm(ref.particles().Force(i)));
+      }
+      EXPECT_LT(diff, 1e-9 * scale)
+          << "step " << ref.step() << ", " << fast->options().threads << " thread(s)";
     }
-    EXPECT_LT(diff, 1e-9 * scale) << "step " << ref.step();
   }
-  EXPECT_GT(fast.statistics().sorts, 1);
+  EXPECT_GT(fast1.statistics().sorts, 1);
   EXPECT_GT(ref.statistics().pair_contacts, 1000u);
 }
 
 // The narrow scenes keep their input order at set-up (no sort where the plane fits).
 TEST(CellOrder, ANarrowSceneKeepsItsOrderAtSetUp) {
   const Material m = testing::MakeMaterial(5e7, 0.3, 2500);
-  MaterialTable t = testing::MakeTable(m, m, testing::MakePair(0.6, 0.5), testing::MakePair(0.6, 0.5));
+  MaterialTable t =
+      testing::MakeTable(m, m, testing::MakePair(0.6, 0.5), testing::MakePair(0.6, 0.5));
   SimulationOptions o;
   o.time_step = 2e-6;
   o.sort_interval = 1;

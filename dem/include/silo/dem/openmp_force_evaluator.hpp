@@ -61,6 +61,12 @@ class OpenMpForceEvaluator final : public ForceEvaluator {
   // [window_[c], + size / 6), the owner ranges (partition_, c + 1 bounds), and statistics.
   std::vector<Column<double>> buffers_;
   std::vector<std::size_t> window_;
+  // Per chunk, per block of kReduceBlock particles of its window: 1 if an owner or a partner of
+  // the chunk lies in it. Reduce skips the others (their values are +0.0): where the particles
+  // lie in strips (neighbor_list.hpp) a chunk's window spans the other strips too, for the few
+  // partners across its strip's edge.
+  static constexpr std::size_t kReduceBlock = 64;
+  std::vector<std::vector<std::uint8_t>> touched_;
   std::vector<std::size_t> partition_;
   struct alignas(64) ChunkSlot {       // a cache line each, [c] per chunk
     double max_ratio = 0.0;            // largest overlap / radius [-]
