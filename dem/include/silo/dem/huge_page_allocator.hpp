@@ -2,16 +2,16 @@
 // "transparent_hugepage/enabled" is often "madvise", as here, so a mapping must ask for them with
 // madvise(MADV_HUGEPAGE)). A run of 200,000 particles streams about 80 MB per step through some 30
 // arrays; on 4 KiB pages that is ~20,000 pages, beyond the second-level TLB, and the hardware
-// prefetchers stop at every 4 KiB boundary. On 2 MiB pages the 200,000 bench packing ran 1.03x
-// and the hopper 1.02x (docs/dem.md, fourteenth pass). Results are bitwise the same: only where
-// the bytes lie changes.
+// prefetchers stop at every 4 KiB boundary. With the large arrays on 2 MiB pages the 200,000
+// bench hopper ran 1.033x, and the packing 1.077x with the strip order (the strips alone 1.029x;
+// scripts/bench_compare, docs/dem.md, fourteenth pass); at 20,000 particles, where only the
+// history reaches the threshold, nothing changed (0.997). Results are bitwise the same: only where the bytes lie changes.
 //
-// An array of at least kHugePageThreshold bytes gets a mapping of its own, 2 MiB aligned and
-// rounded up to whole 2 MiB pages, so that all of it can lie on huge pages (a malloc'd block is
-// neither aligned nor whole). Smaller ones come from the usual allocator, where a rounding to
-// 2 MiB would waste more than it gains. The rounding costs up to one huge page per large array
-// (a 1.6 MB column takes 2 MiB once touched); MemoryBytes() counts capacities, as before. Where
-// THP is off, or not Linux, the mapping simply stays on small pages.
+// An array of at least kHugePageThreshold (2 MiB) bytes gets a mapping of its own, 2 MiB aligned
+// (a malloc'd block is not), whose whole huge pages are advised; the tail beyond the last whole
+// huge page stays on small pages, so no memory is wasted (the 200,000 packing: 93.6 MB resident,
+// 38.9 MB of it on huge pages, against 92.1 MB before). Smaller arrays come from the usual
+// allocator. Where THP is off ("never"), or not on Linux, the mapping simply stays on small pages.
 #pragma once
 
 #include <cstddef>
@@ -26,8 +26,8 @@ inline constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
 /// Arrays from this size [bytes] on get a mapping of their own that asks for huge pages.
 inline constexpr std::size_t kHugePageThreshold = kHugePageBytes;
 
-/// A mapping of `bytes` (>= 1), kHugePageBytes aligned and rounded up to whole huge pages, that
-/// asks the kernel for huge pages. Throws std::bad_alloc when the system has no memory left.
+/// A mapping of `bytes` (>= 1), kHugePageBytes aligned, whose whole huge pages ask the kernel for
+/// THP. Throws std::bad_alloc when the system has no memory left.
 void* MapHugePageBacked(std::size_t bytes);
 /// Releases a mapping of MapHugePageBacked(bytes).
 void UnmapHugePageBacked(void* p, std::size_t bytes) noexcept;
@@ -55,7 +55,7 @@ struct HugePageAllocator {
   }
 };
 
-/// One column of a large per-particle or per-contact array.
+/// A per-particle or per-contact array of the DEM (on huge pages where it is large).
 template <class T>
 using Column = std::vector<T, HugePageAllocator<T>>;
 

@@ -16,7 +16,7 @@ namespace silo::dem {
 
 struct Particles {
   // Kinematics [m], [m/s], [rad/s]; force [N] and torque [N m] of the current step.
-  // Columns (huge_page_allocator.hpp: on huge pages once they exceed 1 MiB).
+  // Columns (huge_page_allocator.hpp: on huge pages from 2 MiB, 262,144 particles).
   Column<double> x, y, z, vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz;
   Column<double> radius;       ///< R [m]
   Column<double> mass;         ///< m [kg]
