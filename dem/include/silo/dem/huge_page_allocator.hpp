@@ -5,7 +5,8 @@
 // prefetchers stop at every 4 KiB boundary. With the large arrays on 2 MiB pages the 200,000
 // bench hopper ran 1.033x, and the packing 1.077x with the strip order (the strips alone 1.029x;
 // scripts/bench_compare, docs/dem.md, fourteenth pass); at 20,000 particles, where only the
-// history reaches the threshold, nothing changed (0.997). Results are bitwise the same: only where the bytes lie changes.
+// history reaches the threshold, nothing changed (0.997). Results are bitwise the same: only where
+// the bytes lie changes.
 //
 // An array of at least kHugePageThreshold (2 MiB) bytes gets a mapping of its own, 2 MiB aligned
 // (a malloc'd block is not), whose whole huge pages are advised; the tail beyond the last whole
