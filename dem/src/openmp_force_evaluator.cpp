@@ -62,7 +62,6 @@ void OpenMpForceEvaluator::Prepare(const ForceInputs& in) {
       hi = std::max<std::size_t>(hi, pairs.partner[e] + std::size_t{1});
     }
     window_[k] = lo;
-    buffers_[k] = Column<double>(6 * (hi - lo), 0.0);  // exact size: no old capacity
     std::vector<std::uint8_t>& touched = touched_[k];
     touched.assign((hi - lo + kReduceBlock - 1) / kReduceBlock, 0);
     for (std::size_t q = partition_[k]; q < partition_[k + 1]; q += kReduceBlock)
@@ -70,6 +69,10 @@ void OpenMpForceEvaluator::Prepare(const ForceInputs& in) {
     if (partition_[k + 1] > partition_[k]) touched[(partition_[k + 1] - 1 - lo) / kReduceBlock] = 1;
     for (std::uint32_t e = pairs.offset[partition_[k]]; e < pairs.offset[partition_[k + 1]]; ++e)
       touched[(pairs.partner[e] - lo) / kReduceBlock] = 1;
+    // Fresh zero pages of the window's exact size (no old capacity). Dense where nearly every
+    // block is touched (one chunk, or particles not in strips): on huge pages then.
+    const auto used = static_cast<std::size_t>(std::count(touched.begin(), touched.end(), 1));
+    buffers_[k] = ZeroPages(6 * (hi - lo), 10 * used >= 9 * touched.size());
   }
   slots_.resize(static_cast<std::size_t>(t));
   // 128 contacts: the batch's 17 columns (18 kB) stay in L1 from the gather through the kernel
@@ -108,7 +111,7 @@ void OpenMpForceEvaluator::Reduce(Particles& p, std::size_t begin, std::size_t e
   // value is +0.0, and adding +0.0 to a sum that started at +0.0 changes no bit (such a sum is
   // never -0.0), so it is skipped. One chunk: F and T are its sums, bit for bit.
   for (std::size_t s = 0; s < window_.size(); ++s) {
-    Column<double>& buf = buffers_[s];
+    ZeroPages& buf = buffers_[s];
     const std::size_t lo = window_[s], w = buf.size() / 6;
     const std::size_t b = std::min(end, std::max(begin, lo)),
                       e = std::max(b, std::min(end, lo + w));
@@ -155,8 +158,27 @@ ForceStatistics OpenMpForceEvaluator::Statistics() const {
 std::size_t OpenMpForceEvaluator::MemoryBytes() const {
   std::size_t b =
       (partition_.capacity() + window_.capacity()) * 8 + slots_.capacity() * sizeof(ChunkSlot);
-  for (const auto& buf : buffers_) b += buf.capacity() * 8;
-  for (const auto& touched : touched_) b += touched.capacity();
+  for (std::size_t c = 0; c < buffers_.size(); ++c) {
+    const ZeroPages& buf = buffers_[c];
+    const std::vector<std::uint8_t>& touched = touched_[c];
+    b += touched.capacity();
+    if (buf.dense()) {
+      b += buf.size() * 8;
+      continue;
+    }
+    // Sparse: the small pages that the touched blocks overlap, each counted once.
+    constexpr std::size_t kBlockBytes = kReduceBlock * 6 * 8;
+    std::size_t pages = 0, last_page = static_cast<std::size_t>(-1);
+    for (std::size_t block = 0; block < touched.size(); ++block) {
+      if (!touched[block]) continue;
+      const std::size_t first = block * kBlockBytes / kSmallPageBytes;
+      const std::size_t end = std::min((block + 1) * kBlockBytes, buf.size() * 8);
+      const std::size_t last = (end - 1) / kSmallPageBytes;
+      pages += last - first + (first == last_page ? 0 : 1);
+      last_page = last;
+    }
+    b += pages * kSmallPageBytes;
+  }
   for (const auto& fb : batches_) b += fb.pairs.MemoryBytes();
   return b;
 }

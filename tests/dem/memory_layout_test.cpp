@@ -182,6 +182,56 @@ TEST(CellOrder, ANarrowSceneKeepsItsOrderAtSetUp) {
   for (int i = 0; i < 50; ++i) EXPECT_EQ(sim.particles().id[i], static_cast<std::uint32_t>(i));
 }
 
+// In strips a chunk's force window spans the other strip; its buffer holds memory only for the
+// blocks it touches (ZeroPages), so four threads need about the memory of one. Before, each of the
+// four buffers spanned most of the particles: about 48 B per particle and thread more. The scene:
+// a lattice of 30 x 30 x 10 spheres 0.95 mm apart, within the list's reach (d + skin = 1 mm) but
+// not touching, whose plane of 29 x 29 cells needs strips.
+TEST(CellOrder, ForceBuffersInStripsDoNotGrowWithThreads) {
+  auto lattice = [](int threads) {
+    const Material m = testing::MakeMaterial(5e7, 0.3, 2500);
+    SimulationOptions o = testing::NoGravity(2e-6);
+    o.threads = threads;
+    o.skin = 0.2e-3;
+    Simulation sim(
+        testing::MakeTable(m, m, testing::MakePair(0.6, 0.5), testing::MakePair(0.6, 0.5)), o);
+    for (int k = 0; k < 10; ++k)
+      for (int j = 0; j < 30; ++j)
+        for (int i = 0; i < 30; ++i)
+          sim.particles().Add({i * 0.95e-3, j * 0.95e-3, k * 0.95e-3}, 0.4e-3, 2500, 0);
+    sim.Initialize();
+    return sim;
+  };
+  const Simulation one = lattice(1);
+  const Simulation four = lattice(4);
+  ASSERT_EQ(one.statistics().sorts, 1) << "the plane must need strips";
+  const double n = static_cast<double>(one.particles().size());
+  const double per_particle_one = static_cast<double>(one.MemoryBytes()) / n;
+  const double per_particle_four = static_cast<double>(four.MemoryBytes()) / n;
+  std::printf("[memory] %.0f particles in strips: %.0f B per particle on 1 thread, %.0f on 4\n", n,
+              per_particle_one, per_particle_four);
+  EXPECT_LT(per_particle_four, per_particle_one + 48.0);
+}
+
+// ZeroPages: zero, writable, movable; sparse or dense.
+TEST(HugePageColumns, ZeroPagesAreZeroAndMovable) {
+  for (const bool dense : {true, false}) {
+    ZeroPages a(3 * kHugePageBytes / sizeof(double) + 5, dense);
+    ASSERT_NE(a.data(), nullptr);
+    EXPECT_EQ(a.dense(), dense);
+    for (std::size_t i = 0; i < a.size(); i += 997) EXPECT_EQ(a.data()[i], 0.0);
+    a.data()[a.size() - 1] = 2.5;
+    ZeroPages b = std::move(a);
+    EXPECT_EQ(a.data(), nullptr);
+    EXPECT_EQ(b.data()[b.size() - 1], 2.5);
+    ZeroPages c(10, dense);
+    c = std::move(b);
+    EXPECT_EQ(c.data()[c.size() - 1], 2.5);
+  }
+  ZeroPages empty(0, false);
+  EXPECT_EQ(empty.data(), nullptr);
+}
+
 // Large columns lie on a mapping of their own, aligned to a huge page, and behave as vectors:
 // growth across the threshold, copies, and values bitwise kept.
 TEST(HugePageColumns, LargeColumnsAreAlignedAndKeepTheirValues) {

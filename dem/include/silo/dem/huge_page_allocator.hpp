@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <memory>
 #include <new>
+#include <utility>
 #include <vector>
 
 namespace silo::dem {
@@ -59,5 +60,35 @@ struct HugePageAllocator {
 /// A per-particle or per-contact array of the DEM (on huge pages where it is large).
 template <class T>
 using Column = std::vector<T, HugePageAllocator<T>>;
+
+/// `count` doubles of +0.0 on fresh pages of their own, which become resident only where they are
+/// written: a force buffer whose window spans more particles than its chunk touches (particles in
+/// strips, neighbor_list.hpp) then holds memory only for the blocks it uses. `dense`: written all
+/// over, so its whole huge pages are advised (MapHugePageBacked); otherwise huge pages are
+/// refused for it (MADV_NOHUGEPAGE), since one written byte would make 2 MiB resident.
+class ZeroPages {
+ public:
+  ZeroPages() = default;
+  ZeroPages(std::size_t count, bool dense);
+  ZeroPages(ZeroPages&& other) noexcept { *this = std::move(other); }
+  ZeroPages& operator=(ZeroPages&& other) noexcept;
+  ZeroPages(const ZeroPages&) = delete;
+  ZeroPages& operator=(const ZeroPages&) = delete;
+  ~ZeroPages() { Release(); }
+
+  double* data() { return data_; }
+  const double* data() const { return data_; }
+  std::size_t size() const { return size_; }
+  bool dense() const { return dense_; }
+
+ private:
+  void Release() noexcept;
+  double* data_ = nullptr;
+  std::size_t size_ = 0;
+  bool dense_ = true;
+};
+
+/// Size of a small (base) page [bytes], the unit in which sparse ZeroPages become resident.
+inline constexpr std::size_t kSmallPageBytes = 4096;
 
 }  // namespace silo::dem

@@ -59,12 +59,13 @@ class OpenMpForceEvaluator final : public ForceEvaluator {
   std::size_t lanes_ = 1;      // the batched kernel's vector width (PairBatchLanes)
   // Per chunk of owners: F and T interleaved (6 per particle) over its window of particles
   // [window_[c], + size / 6), the owner ranges (partition_, c + 1 bounds), and statistics.
-  std::vector<Column<double>> buffers_;
+  std::vector<ZeroPages> buffers_;
   std::vector<std::size_t> window_;
   // Per chunk, per block of kReduceBlock particles of its window: 1 if an owner or a partner of
   // the chunk lies in it. Reduce skips the others (their values are +0.0): where the particles
   // lie in strips (neighbor_list.hpp) a chunk's window spans the other strips too, for the few
-  // partners across its strip's edge.
+  // partners across its strip's edge. Such a window's buffer is sparse (ZeroPages): only the
+  // pages of its touched blocks become resident, so memory does not grow with threads x n.
   static constexpr std::size_t kReduceBlock = 64;
   std::vector<std::vector<std::uint8_t>> touched_;
   std::vector<std::size_t> partition_;
