@@ -24,7 +24,7 @@ void* MapHugePageBacked(std::size_t bytes) {
   void* raw = mmap(nullptr, reserved, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   if (raw == MAP_FAILED) throw std::bad_alloc();
   const auto begin = reinterpret_cast<std::uintptr_t>(raw);
-  const std::uintptr_t aligned = (begin + kHugePageBytes - 1) / kHugePageBytes * kHugePageBytes;
+  const std::uintptr_t aligned = RoundUp(begin, kHugePageBytes);
   if (aligned > begin) munmap(raw, aligned - begin);
   const std::uintptr_t end = begin + reserved;
   if (end > aligned + length)

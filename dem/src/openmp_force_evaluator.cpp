@@ -64,9 +64,9 @@ void OpenMpForceEvaluator::Prepare(const ForceInputs& in) {
     window_[k] = lo;
     std::vector<std::uint8_t>& touched = touched_[k];
     touched.assign((hi - lo + kReduceBlock - 1) / kReduceBlock, 0);
-    for (std::size_t q = partition_[k]; q < partition_[k + 1]; q += kReduceBlock)
-      touched[(q - lo) / kReduceBlock] = 1;
-    if (partition_[k + 1] > partition_[k]) touched[(partition_[k + 1] - 1 - lo) / kReduceBlock] = 1;
+    if (partition_[k + 1] > partition_[k])  // the owners' blocks: each owner's F and T are written
+      std::fill(touched.begin() + (partition_[k] - lo) / kReduceBlock,
+                touched.begin() + (partition_[k + 1] - 1 - lo) / kReduceBlock + 1, 1);
     for (std::uint32_t e = pairs.offset[partition_[k]]; e < pairs.offset[partition_[k + 1]]; ++e)
       touched[(pairs.partner[e] - lo) / kReduceBlock] = 1;
     // Fresh zero pages of the window's exact size (no old capacity). Dense where nearly every

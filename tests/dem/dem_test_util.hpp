@@ -1,8 +1,10 @@
 // Helpers shared by the DEM tests: materials and small scenes.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
+#include <vector>
 
 #include "silo/dem/simulation.hpp"
 
@@ -28,6 +30,22 @@ inline MaterialTable MakeTable(const Material& particle, const Material& wall,
   t.SetPair(0, 1, pw);
   t.SetPair(1, 1, pp);
   return t;
+}
+
+/// Largest |F_a - F_b| over the particles, matched by persistent id (a fast path re-orders
+/// them); *scale gets the largest |F_a|.
+inline double MaxForceDifference(const Simulation& a, const Simulation& b, double* scale) {
+  // Compare by persistent id (the fast path reorders particles).
+  std::vector<std::size_t> index_b(b.particles().next_id, 0);
+  for (std::size_t i = 0; i < b.particles().size(); ++i) index_b[b.particles().id[i]] = i;
+  double diff = 0.0;
+  *scale = 0.0;
+  for (std::size_t i = 0; i < a.particles().size(); ++i) {
+    const std::size_t j = index_b[a.particles().id[i]];
+    diff = std::max(diff, Norm(a.particles().Force(i) - b.particles().Force(j)));
+    *scale = std::max(*scale, Norm(a.particles().Force(i)));
+  }
+  return diff;
 }
 
 inline SimulationOptions NoGravity(double dt) {

@@ -151,14 +151,8 @@ TEST(CellOrder, AWideBedSortedInStripsMatchesBruteForce) {
                 ref.TouchingContacts().size());
     for (const Simulation* fast : {&fast1, &fast2}) {
       EXPECT_EQ(ref.TouchingContacts(), fast->TouchingContacts());
-      std::vector<std::size_t> index(fast->particles().next_id, 0);
-      for (std::size_t i = 0; i < fast->particles().size(); ++i) index[fast->particles().id[i]] = i;
-      double diff = 0.0, scale = 0.0;
-      for (std::size_t i = 0; i < ref.particles().size(); ++i) {
-        const std::size_t j = index[ref.particles().id[i]];
-        diff = std::max(diff, Norm(ref.particles().Force(i) - fast->particles().Force(j)));
-        scale = std::max(scale, Norm(ref.particles().Force(i)));
-      }
+      double scale = 0.0;
+      const double diff = testing::MaxForceDifference(ref, *fast, &scale);
       EXPECT_LT(diff, 1e-9 * scale)
           << "step " << ref.step() << ", " << fast->options().threads << " thread(s)";
     }

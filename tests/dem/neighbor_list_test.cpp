@@ -15,6 +15,7 @@ namespace {
 
 using testing::MakeMaterial;
 using testing::MakePair;
+using testing::MaxForceDifference;
 
 // A random polydisperse packing in a cone-frustum hopper closed by a disc plug; friction,
 // cohesion (sjkr, particle-wall k separate) and gravity.
@@ -65,20 +66,6 @@ Simulation RandomPacking(ForceBackend backend, int threads, int sort_interval, d
 
 Simulation RandomPackingWithSkin(double skin, int sort_interval) {
   return RandomPacking(ForceBackend::kVerletList, 1, sort_interval, skin);
-}
-
-double MaxForceDifference(const Simulation& a, const Simulation& b, double* scale) {
-  // Compare by persistent id (the fast path reorders particles).
-  std::vector<std::size_t> index_b(b.particles().next_id, 0);
-  for (std::size_t i = 0; i < b.particles().size(); ++i) index_b[b.particles().id[i]] = i;
-  double diff = 0.0;
-  *scale = 0.0;
-  for (std::size_t i = 0; i < a.particles().size(); ++i) {
-    const std::size_t j = index_b[a.particles().id[i]];
-    diff = std::max(diff, Norm(a.particles().Force(i) - b.particles().Force(j)));
-    *scale = std::max(*scale, Norm(a.particles().Force(i)));
-  }
-  return diff;
 }
 
 // Same contacts and forces, at the start and after 400 and 800 steps of settling (many list

@@ -25,6 +25,8 @@ namespace silo::dem {
 
 /// Size of a transparent huge page on x86-64 (and arm64 with 4 KiB base pages) [bytes].
 inline constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
+/// Size of a small (base) page [bytes], the unit in which sparse ZeroPages become resident.
+inline constexpr std::size_t kSmallPageBytes = 4096;
 /// Arrays from this size [bytes] on get a mapping of their own that asks for huge pages.
 inline constexpr std::size_t kHugePageThreshold = kHugePageBytes;
 
@@ -87,8 +89,5 @@ class ZeroPages {
   std::size_t size_ = 0;
   bool dense_ = true;
 };
-
-/// Size of a small (base) page [bytes], the unit in which sparse ZeroPages become resident.
-inline constexpr std::size_t kSmallPageBytes = 4096;
 
 }  // namespace silo::dem
