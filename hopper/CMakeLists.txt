@@ -16,6 +16,8 @@ add_library(silo_hopper
   src/cohesion_calibration.cpp
   src/run_pool.cpp
   src/outlet_reduction.cpp
+  src/outlet_verdict.cpp
+  src/replicate_reduction.cpp
   src/arching_calibration.cpp
   src/shear_cell.cpp
   src/shear_cell_io.cpp

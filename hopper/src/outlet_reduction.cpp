@@ -35,12 +35,72 @@ BminSpec ReadBminSpec(const InputTable& b, bool with_cases) {
   // 0: the study's jobs when seeded, else one per case
   spec.points_per_round =
       static_cast<int>(b.GetInt("points_per_round", spec.points_per_round, 0, 16));
+  // Replicate fills (issue 33).
+  spec.seeds = static_cast<int>(b.GetInt("seeds", 0, 0, 1000));
+  spec.max_seeds = static_cast<int>(b.GetInt("max_seeds", spec.seeds, 0, 1000));
+  spec.max_runs = static_cast<int>(b.GetInt("max_runs", 0, 0, 100000));
+  const bool replicates = spec.seeds > 0;
+  auto only_with_seeds = [&](const char* key) {
+    if (b.Has(key) && !replicates) b.Fail(key, "only with seeds >= 1 (replicate fills)");
+  };
+  for (const char* key :
+       {"max_seeds", "max_runs", "model", "confidence", "exposure", "cap", "undecided",
+        "undecided_fraction", "undecided_rate", "replay_holds", "replay_windows"})
+    only_with_seeds(key);
+  if (replicates && spec.max_seeds < spec.seeds) b.Fail("max_seeds", "must be >= seeds");
+  if (replicates && !(spec.fill_height_factor > 0))
+    b.Fail("seeds",
+           "replicate fills need a short fill (fill_height_factor > 0): a flowed run is "
+           "one that emptied half of it");
+  spec.model = calibration::ArchingModelNamed(
+      b.GetChoice("model", {"logistic", "probit", "rate"}, "logistic"));
+  spec.confidence = b.GetDouble("confidence", spec.confidence);
+  if (!(spec.confidence > 0.5 && spec.confidence < 1)) b.Fail("confidence", "must be in (0.5, 1)");
+  spec.exposure = b.GetDouble("exposure", 0.0);
+  if (spec.model == calibration::ArchingModel::kRate && !(spec.exposure >= 1))
+    b.Fail("exposure", "the rate model needs the grains N* (>= 1) at which b50 is stated");
+  if (!(spec.exposure >= 0 && std::isfinite(spec.exposure))) b.Fail("exposure", "must be >= 0");
+  spec.cap = ReadQuantity(b, "cap", Dimension::kTime, 0.0);
+  if (b.Has("cap") && !(spec.cap >= spec.max_time))
+    b.Fail("cap", "must be >= max_time [s]: undecided runs go on up to the cap");
+  spec.undecided =
+      UndecidedRuleNamed(b.GetChoice("undecided", {"fraction", "rate", "flowed"}, "fraction"));
+  spec.undecided_fraction = b.GetDouble("undecided_fraction", spec.undecided_fraction);
+  if (!(spec.undecided_fraction > 0 && spec.undecided_fraction < 1))
+    b.Fail("undecided_fraction", "must be in (0, 1)");
+  spec.undecided_rate = b.GetDouble("undecided_rate", spec.undecided_rate);
+  if (!(spec.undecided_rate > 0 && spec.undecided_rate < 1))
+    b.Fail("undecided_rate", "must be in (0, 1)");
+  spec.replay_holds = b.GetDoubleArray("replay_holds");
+  for (double h : spec.replay_holds)
+    if (!(h > 0 && h <= spec.no_flow_hold))
+      b.Fail("replay_holds",
+             fmt::format("{} s: each must be in (0, no_flow_hold = {} s]", h, spec.no_flow_hold));
+  spec.replay_windows = b.GetDoubleArray("replay_windows");
+  for (double w : spec.replay_windows)
+    if (!(w > spec.no_flow_hold && w <= spec.RunTime()))
+      b.Fail("replay_windows",
+             fmt::format("{} s: each must exceed no_flow_hold and be at most the cap {} s", w,
+                         spec.RunTime()));
   return spec;
 }
 
-HopperScene OutletReductionScene(const HopperScene& scene, double outlet, const BminSpec& spec) {
+VerdictRule VerdictRuleOf(const HopperScene& scene, const BminSpec& spec) {
+  VerdictRule rule;
+  rule.window = spec.RunTime();
+  rule.no_flow_hold = spec.no_flow_hold;
+  rule.no_flow_velocity = scene.discharge.no_flow_velocity;
+  rule.empty_fraction = 0.5;  // OutletReductionScene's short-fill end
+  rule.undecided = spec.undecided;
+  rule.undecided_fraction = spec.undecided_fraction;
+  rule.undecided_rate = spec.undecided_rate;
+  return rule;
+}
+
+HopperScene OutletReductionScene(const HopperScene& scene, double outlet, const BminSpec& spec,
+                                 int replicate) {
   HopperScene s = WithOutlet(scene, outlet);
-  s.discharge.max_time = spec.max_time;
+  s.discharge.max_time = spec.RunTime();
   s.discharge.no_flow_hold = spec.no_flow_hold;
   if (spec.fill_height_factor > 0) {
     s.fill.count = 0;
@@ -56,6 +116,10 @@ HopperScene OutletReductionScene(const HopperScene& scene, double outlet, const 
   s.output.snapshot_interval = 0.0;
   s.output.field_times.clear();
   s.name = fmt::format("{}_b{:.4g}mm", scene.name, 1e3 * outlet);
+  if (replicate > 0) {
+    s.fill.seed = scene.fill.seed + std::uint64_t(replicate);
+    s.name += fmt::format("_s{}", s.fill.seed);
+  }
   return s;
 }
 

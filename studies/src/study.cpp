@@ -50,6 +50,9 @@ Study ReadStudy(const std::string& path) {
   if (!fs::exists(s.scene_path)) t.Fail("scene", "no such file: " + s.scene_path);
   s.threads = static_cast<int>(t.GetInt("threads", 1, 1, 1024));  // OpenMP threads per DEM run
   s.jobs = static_cast<int>(t.GetInt("jobs", 1, 1, 64));          // DEM runs at once
+  // Added to every fill seed of the study (discharges and outlet reductions): a second study
+  // with another offset is an independent replicate of the whole study (issue 33).
+  s.seed_offset = static_cast<int>(t.GetInt("seed_offset", 0, 0, 1000000));
   s.engine.name = t.GetChoice("engine", {"silo", "liggghts"}, "silo");  // docs/liggghts.md
   s.engine.processes =
       static_cast<int>(t.GetInt("processes", 1, 1, 100000));   // MPI processes (liggghts)
@@ -126,6 +129,7 @@ Study ReadStudy(const std::string& path) {
   }
   t.RejectUnknownKeys();
   s.base = ReadScene(s.scene_path);
+  s.base.fill.seed += std::uint64_t(s.seed_offset);
   if (s.bmin && s.bmin->seed_from_previous) {  // the seeding relies on b_min growing with k
     double previous = -1;
     for (const auto& name : s.bmin->cases) {
@@ -292,6 +296,76 @@ void WriteContactCurves(const Study& study, const std::string& out_dir) {
   csv.Write(out_dir + "/contact_curve.csv");
 }
 
+json CurveJson(const calibration::ArchingCurve& p, double b0) {
+  json j = {{"model", calibration::ArchingModelName(p.model)},
+            {"confidence", p.confidence},
+            {"fitted", p.fitted},
+            {"separated", p.separated},
+            {"b50_over_b", p.b50 / b0},
+            {"b50_interval", {p.b50_low / b0, p.b50_high / b0}},
+            {"b10_over_b", p.b10 / b0},
+            {"b90_over_b", p.b90 / b0},
+            {"interval_open_low", p.interval_open_low},
+            {"interval_open_high", p.interval_open_high},
+            {"location", p.location},
+            {"scale", p.scale},
+            {"log_likelihood", p.log_likelihood},
+            {"observations", p.observations},
+            {"arches", p.arches},
+            {"note", p.note}};
+  if (p.model == calibration::ArchingModel::kRate) j["exposure"] = p.exposure;
+  return j;
+}
+
+// The replicate-fill keys of a [bmin] case (issue 33): the fitted curve, every run's outcome,
+// the verdict rule and what the same runs give under other holds and windows.
+void AddReplicateJson(json& j, const BminResult& br, const BminSpec& spec) {
+  const double b0 = br.outlet_diameter;
+  const calibration::ArchingCurve& p = *br.probability;
+  json probability = CurveJson(p, b0);
+  if (p.fitted) {
+    double lo = b0;
+    for (const auto& o : br.outcomes) lo = std::min(lo, o.outlet);
+    lo /= 1.15;
+    json curve = json::array();
+    for (int i = 0; i <= 60; ++i) {
+      const double b = lo * std::pow(b0 / lo, i / 60.0);
+      curve.push_back({b / b0, p.ProbabilityOfArch(b)});
+    }
+    probability["curve"] = curve;
+  }
+  j["probability"] = probability;
+  j["verdict_rule"] = br.verdict_rule;
+  j["seeds_per_outlet"] = {{"min", br.seeds_min}, {"max", br.seeds_max}};
+  j["max_time"] = spec.max_time;
+  j["cap"] = spec.RunTime();
+  json outcomes = json::array();
+  for (const auto& o : br.outcomes)
+    outcomes.push_back({{"outlet_diameter", o.outlet},
+                        {"outlet_over_b", o.outlet / b0},
+                        {"seed", o.seed},
+                        {"outcome", OutcomeName(o.verdict.outcome)},
+                        {"outcome_at_max_time", OutcomeName(o.at_max_time)},
+                        {"arched", o.verdict.arched},
+                        {"time", o.verdict.time},
+                        {"grains", o.verdict.grains},
+                        {"discharged_fraction", o.verdict.discharged_fraction},
+                        {"particle_steps", o.particle_steps},
+                        {"run_dir", o.run_dir}});
+  j["outcomes"] = outcomes;
+  j["dem_runs"] = br.outcomes.size();
+  j["particle_steps"] = br.particle_steps;
+  json sensitivity = json::array();
+  for (const auto& s : br.sensitivity) {
+    json row = CurveJson(s.curve, b0);
+    row["no_flow_hold"] = s.hold;
+    row["window"] = s.window;
+    row["undecided"] = s.undecided;
+    sensitivity.push_back(row);
+  }
+  if (!sensitivity.empty()) j["verdict_sensitivity"] = sensitivity;
+}
+
 json BminJson(const BminResult& br, const StudyCase& c, const BminSpec& spec, double k) {
   json runs = json::array();
   for (const auto& [b, a] : br.runs) runs.push_back({{"outlet_diameter", b}, {"arched", a}});
@@ -310,6 +384,7 @@ json BminJson(const BminResult& br, const StudyCase& c, const BminSpec& spec, do
   if (c.paper_b_min_over_b) j["paper_b_min_over_b"] = *c.paper_b_min_over_b;
   if (c.paper_cohesion_energy_density)
     j["paper_cohesion_energy_density"] = *c.paper_cohesion_energy_density;
+  if (br.probability) AddReplicateJson(j, br, spec);
   return j;
 }
 
@@ -441,11 +516,19 @@ json RunOutletReduction(StudyRun& run, const Discharges& discharges) {
   if (progress)
     std::cerr << fmt::format("study {}: b_min by outlet reduction of {} cases\n", study.name,
                              reduced.size());
-  result.bmin = ReduceOutlets(reduced, spec, points, [&](const std::vector<HopperScene>& batch) {
-    std::vector<bool> arched;
-    for (const CachedRun& r : run_all(batch)) arched.push_back(ArchedInRun(r.dir));
-    return arched;
-  });
+  if (spec.seeds > 0)
+    result.bmin =
+        ReduceOutletsWithSeeds(reduced, spec, points, [&](const std::vector<HopperScene>& batch) {
+          std::vector<std::string> dirs;
+          for (const CachedRun& r : run_all(batch)) dirs.push_back(r.dir);
+          return dirs;
+        });
+  else
+    result.bmin = ReduceOutlets(reduced, spec, points, [&](const std::vector<HopperScene>& batch) {
+      std::vector<bool> arched;
+      for (const CachedRun& r : run_all(batch)) arched.push_back(ArchedInRun(r.dir));
+      return arched;
+    });
   for (std::size_t i = 0; i < result.bmin.size(); ++i) {
     const StudyCase& c = CaseNamed(study, spec.cases[i]);
     bmin.push_back(BminJson(result.bmin[i], c, spec,
@@ -621,6 +704,7 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
               {"wall_time_s", result.wall_time_s},
               {"jobs", study.jobs},
               {"threads", study.threads},
+              {"seed_offset", study.seed_offset},
               {"engine", study.engine.name},
               {"particle_steps_in_run_folder", result.particle_steps},
               {"contact_curve", "contact_curve.csv"}};

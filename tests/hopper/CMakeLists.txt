@@ -1,6 +1,7 @@
 silo_add_test(hopper SOURCES scene_io_test.cpp hopper_run_test.cpp slot_run_test.cpp
   cohesion_runner_test.cpp outlet_reduction_test.cpp hardening_test.cpp arching_calibration_test.cpp
   cohesion_calibration_test.cpp run_record_test.cpp discharge_measurement_test.cpp
+  outlet_verdict_test.cpp replicate_reduction_test.cpp
   LIBS silo::studies silo::hopper silo::tomas)
 add_test(NAME hopper.restart_bit_identical
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/restart_test.sh $<TARGET_FILE:silo>

@@ -1,7 +1,19 @@
 // The paper's outlet reduction for b_min (Table 2): the outlet is reduced at constant half-angle
-// until the hopper no longer discharges. A run at a reduced outlet b' "arches" if the no-flow
-// criterion fired (mean axial velocity below no_flow_velocity for no_flow_hold), or if less than
-// 10 % of its fill left within max_time (a trickle through a jammed outlet is not a discharge).
+// until the hopper no longer discharges. Two procedures:
+//
+// - Single runs (no `seeds` in [bmin]; ReduceOutlets): one run per outlet, a k-section on the
+//   outcome. A run "arches" if the no-flow criterion fired (mean axial velocity below
+//   no_flow_velocity for no_flow_hold), or if less than 10 % of its fill left within max_time.
+//   Near the threshold the outcome is a random event of the fill, so its bracket is the
+//   resolution of the search, not an uncertainty (issue 33).
+// - Replicate fills (`seeds = N`; ReduceOutletsWithSeeds, issue 33): every outlet tried is run with
+//   N fill seeds (more where the verdicts are mixed, with `max_seeds`), each run's verdict is one
+//   of outlet_verdict.hpp's (arched, flowed, undecided at the cap, and the named rule for the
+//   last), and P(arch | ln b') is fitted by maximum likelihood
+//   (calibration/arching_probability.hpp): b50 with its profile-likelihood interval, b10, b90.
+//   Each round chooses the next outlets where the fitted curve is least known: at the outlets
+//   where the arch probability is j/(P+1), j = 1..P, for P points per round (the k-section of
+//   the gap between arching and flowing outlets while every seed agrees).
 //
 // Modelling only what the answer needs: whether an outlet b' arches depends on the bulk near that
 // outlet. In a converging hopper the stresses there follow the radial stress field and hardly
@@ -16,13 +28,16 @@
 // previous, less cohesive case's arching outlet (b_min grows with k).
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "silo/calibration/arching_probability.hpp"
 #include "silo/core/input_table.hpp"
+#include "silo/hopper/outlet_verdict.hpp"
 #include "silo/hopper/scene.hpp"
 
 namespace silo::hopper {
@@ -39,6 +54,22 @@ struct BminSpec {
   bool seed_from_previous =
       false;                 ///< start each case's bracket at the previous case's arching outlet
   int points_per_round = 0;  ///< outlets per round; 0: the study's jobs
+  // Replicate fills (issue 33); seeds = 0 keeps the single-run k-section.
+  int seeds = 0;      ///< fill seeds per outlet tried [-]
+  int max_seeds = 0;  ///< adaptive: up to this many where the verdicts are mixed (0: seeds)
+  int max_runs = 0;   ///< per case: no new outlets once this many runs are made (0: no limit)
+  calibration::ArchingModel model = calibration::ArchingModel::kLogistic;
+  double confidence = 0.90;  ///< of the b50 interval [-]
+  double exposure = 0;       ///< rate model: grains N* at which b50 is stated [-]
+  double cap = 0;            ///< [s] runs go on up to this if undecided (0: max_time)
+  UndecidedRule undecided = UndecidedRule::kFraction;
+  double undecided_fraction = 0.1;  ///< [-] (outlet_verdict.hpp)
+  double undecided_rate = 0.1;      ///< [-] (outlet_verdict.hpp)
+  /// Verdicts replayed from the same runs for shorter holds and windows (docs/scenes.md): each
+  /// must be <= no_flow_hold, resp. <= the cap [s].
+  std::vector<double> replay_holds, replay_windows;
+  /// The length of each run [s]: the cap, or max_time without one.
+  double RunTime() const { return cap > 0 ? cap : max_time; }
 };
 
 /// Reads a [bmin]-like table (keys as the members; `scale` = "linear" | "log"); `cases` only if
@@ -46,8 +77,14 @@ struct BminSpec {
 BminSpec ReadBminSpec(const InputTable& t, bool with_cases);
 
 /// The scene of one reduction run at outlet b' (same cone top and half-angle, the spec's fill rule,
-/// discharge settings and no outputs beyond the time series).
-HopperScene OutletReductionScene(const HopperScene& scene, double outlet, const BminSpec& spec);
+/// discharge settings and no outputs beyond the time series); `replicate` > 0 adds to the fill
+/// seed (replicate fills, named _s<seed>).
+HopperScene OutletReductionScene(const HopperScene& scene, double outlet, const BminSpec& spec,
+                                 int replicate = 0);
+
+/// The verdict rule of a replicate reduction's runs of `scene` (the case's scene): window = the
+/// cap, the spec's hold, the scene's no-flow velocity, half the short fill.
+VerdictRule VerdictRuleOf(const HopperScene& scene, const BminSpec& spec);
 
 /// The arching verdict of a finished run folder (see the header comment).
 bool ArchedInRun(const std::string& run_dir);
@@ -60,6 +97,27 @@ struct BminResult {
   std::vector<std::pair<double, bool>> runs;                   ///< (outlet [m], arched)
   int non_monotone = 0;  ///< outcomes that contradicted a monotone b_min
   std::string note;
+  // Replicate fills only (ReduceOutletsWithSeeds):
+  struct Outcome {
+    double outlet = 0;                                ///< b' [m]
+    std::uint64_t seed = 0;                           ///< the fill seed
+    RunVerdict verdict;                               ///< under the reduction's rule
+    RunOutcome at_max_time = RunOutcome::kUndecided;  ///< the outcome at max_time (before the cap)
+    std::string run_dir;
+    double particle_steps = 0;
+  };
+  std::vector<Outcome> outcomes;
+  std::optional<calibration::ArchingCurve> probability;
+  std::string verdict_rule;  ///< VerdictRule::Describe
+  int seeds_min = 0, seeds_max = 0;
+  double particle_steps = 0;  ///< of every run of the case
+  /// b50 under other holds and windows, replayed from the same runs.
+  struct Sensitivity {
+    double hold = 0, window = 0;  ///< [s]
+    calibration::ArchingCurve curve;
+    int undecided = 0;  ///< runs undecided at that window
+  };
+  std::vector<Sensitivity> sensitivity;
 };
 
 /// Runs a batch of scenes and tells, for each, whether it arched (in order).
@@ -87,5 +145,16 @@ struct ReductionCase {
 /// arched): then its known outcome, or a run, decides between that bracket and b_min/b >= 1.
 std::vector<BminResult> ReduceOutlets(const std::vector<ReductionCase>& cases, const BminSpec& spec,
                                       int points_per_round, const ArchingBatch& run);
+
+/// Runs a batch of scenes and returns each one's finished run folder (in order).
+using RunDirBatch = std::function<std::vector<std::string>(const std::vector<HopperScene>&)>;
+
+/// Outlet reduction with replicate fills (spec.seeds > 0; see the header comment), all cases'
+/// rounds in one batch. Each case starts at its smallest outlet (2.05 particle diameters or
+/// lower_fraction b) and at an assumed flowing full outlet, which is run only if no outlet tried
+/// flowed.
+std::vector<BminResult> ReduceOutletsWithSeeds(const std::vector<ReductionCase>& cases,
+                                               const BminSpec& spec, int points_per_round,
+                                               const RunDirBatch& run);
 
 }  // namespace silo::hopper

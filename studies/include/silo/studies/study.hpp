@@ -12,6 +12,7 @@
 //   scene = "scenes/paper_small.toml"
 //   threads = 1                    # OpenMP threads per DEM run
 //   jobs = 2                       # DEM runs at once (cases, points of a reduction round)
+//   seed_offset = 0                # added to every fill seed: a replicate of the whole study
 //   engine = "silo"                # or "liggghts": every DEM run through LIGGGHTS
 //   (docs/liggghts.md) processes = 1                  # MPI processes per LIGGGHTS run
 //   allow_missing = ["drag"]       # liggghts: run without the scene's Kaskas air drag (recorded)
@@ -41,6 +42,20 @@
 //   scale = "log"                   # bisect on ln b ("linear": on b)
 //   seed_from_previous = false      # start at the previous case's arching outlet
 //   points_per_round = 0            # outlets per round (0: jobs when seeded, else 1 per case)
+//   # Replicate fills (issue 33, outlet_reduction.hpp): every outlet with several fill seeds,
+//   # P(arch | ln b') fitted, b50 with its interval. Without `seeds`: single runs as above.
+//   seeds = 4                       # fill seeds per outlet tried
+//   max_seeds = 8                   # adaptive: more seeds where the verdicts are mixed
+//   max_runs = 0                    # per case: no new outlets after this many runs (0: none)
+//   model = "logistic"              # P(arch | ln b'): "logistic", "probit" or "rate" (per grain)
+//   exposure = 12000                # rate model: the grains N* at which b50 is stated
+//   confidence = 0.9                # of the b50 interval (profile likelihood)
+//   cap = 0.4                       # [s] undecided runs go on up to the cap (default max_time)
+//   undecided = "fraction"          # undecided at the cap: "fraction", "rate" or "flowed"
+//   undecided_fraction = 0.1        # "fraction": arched if less than this of the fill left
+//   undecided_rate = 0.1            # "rate": arched if late/early mass flow is below this
+//   replay_holds = [0.05, 0.2]      # [s] b50 again from the same runs with shorter holds
+//   replay_windows = [0.15, 0.4]    # [s] ... and windows (default: max_time and the cap)
 //   [shear_test]                    # optional: the virtual Jenike shear test of cases' material
 //   scene = "scenes/shear_paper_demo.toml"   # and Jenike's b_min beside the outlet reduction's
 //   cases = ["floor", "k1", "k2", "k3"]      # (study_shear_test.hpp)
@@ -101,9 +116,10 @@ struct Study {
   std::string source;
   std::string scene_path;
   HopperScene base;
-  int threads = 1;   ///< OpenMP threads per DEM run
-  int jobs = 1;      ///< DEM runs at once (run_pool.hpp)
-  RunEngine engine;  ///< engine = "silo" | "liggghts", processes (run_cache.hpp)
+  int threads = 1;      ///< OpenMP threads per DEM run
+  int jobs = 1;         ///< DEM runs at once (run_pool.hpp)
+  int seed_offset = 0;  ///< added to the base scene's fill seed (an independent replicate study)
+  RunEngine engine;     ///< engine = "silo" | "liggghts", processes (run_cache.hpp)
   std::vector<StudyCase> cases;
   std::optional<BminSpec> bmin;
   std::optional<SpeedVsErrorSpec> speed_vs_error;
