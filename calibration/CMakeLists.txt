@@ -6,7 +6,9 @@ add_library(silo_calibration
   src/cohesion_fit.cpp
   src/discharge_rate.cpp
   src/threshold_search.cpp
-  src/arching_cohesion.cpp)
+  src/arching_cohesion.cpp
+  src/replicate_design.cpp
+  src/arching_probability.cpp)
 add_library(silo::calibration ALIAS silo_calibration)
 target_include_directories(silo_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

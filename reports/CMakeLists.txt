@@ -5,6 +5,7 @@ add_library(silo_reports
   src/html_report.cpp
   src/run_report.cpp
   src/study_report.cpp
+  src/arching_report.cpp
   src/shear_test_report.cpp)
 add_library(silo::reports ALIAS silo_reports)
 target_include_directories(silo_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 
+#include "silo/calibration/replicate_design.hpp"
 #include "silo/core/error.hpp"
 #include "silo/hopper/outlet_reduction.hpp"
 #include "silo/hopper/run_record.hpp"
@@ -24,9 +25,6 @@ struct SeedCase {
   /// Outlets tried: b' -> replicates run there (seeds base + 0 .. n - 1).
   std::map<double, int> seeds_at;
 };
-
-// Two outlets closer than this in ln b' are the same outlet: a point placed there adds seeds.
-constexpr double kSameOutlet = 0.02;
 
 double Smallest(const ReductionCase& c, const BminSpec& spec) {
   return std::max(spec.lower_fraction * c.scene.geometry.outlet_diameter,
@@ -56,8 +54,8 @@ ArchingCurve Fit(const SeedCase& c, const BminSpec& spec) {
 }
 
 // Verdict counts per outlet tried: (runs, arches).
-std::map<double, std::pair<int, int>> Tally(const SeedCase& c) {
-  std::map<double, std::pair<int, int>> t;
+calibration::ReplicateTally Tally(const SeedCase& c) {
+  calibration::ReplicateTally t;
   for (const auto& o : c.result.outcomes) {
     auto& [n, a] = t[o.outlet];
     ++n;
@@ -66,66 +64,26 @@ std::map<double, std::pair<int, int>> Tally(const SeedCase& c) {
   return t;
 }
 
-// The gap where the curve's step lies while every seed agrees: the largest outlet at which every
-// run arched, the smallest at which none did (the full outlet, assumed to flow, if none yet).
-std::pair<double, double> Gap(const SeedCase& c) {
-  double low = 0, high = c.result.outlet_diameter;
-  for (const auto& [b, na] : Tally(c)) {
-    if (na.second == na.first) low = std::max(low, b);
-    if (na.second == 0) high = std::min(high, b);
-  }
-  return {low, high};
+calibration::ReplicateDesignOptions DesignOf(const SeedCase& c, const BminSpec& spec, int points) {
+  calibration::ReplicateDesignOptions o;
+  o.seeds = spec.seeds;
+  o.max_seeds = std::max(spec.max_seeds, spec.seeds);
+  o.points = points;
+  o.min_x = c.smallest;
+  o.max_x = c.result.outlet_diameter;
+  return o;
 }
 
-// The outlets of the next round: P points where the curve is least known. While the curve is
-// fitted: the outlets where P(arch) = j/(P+1); a point at an outlet that already has max_seeds
-// moves to the next of b50 and the ends of its interval (the design is done where the seeds are).
-std::vector<double> NextOutlets(const SeedCase& c, const BminSpec& spec, int points) {
-  const ArchingCurve curve = Fit(c, spec);
-  std::vector<double> out;
-  const int limit = std::max(spec.max_seeds, spec.seeds);
-  auto saturated = [&](double b) {
-    for (const auto& [tried, n] : c.seeds_at)
-      if (std::abs(std::log(b / tried)) < kSameOutlet && n >= limit) return true;
-    return false;
-  };
-  if (curve.fitted && !curve.separated) {
-    std::vector<double> candidates;
-    for (int j = 1; j <= points; ++j)
-      candidates.push_back(curve.OutletAtProbability(double(points + 1 - j) / double(points + 1)));
-    for (double b : {curve.b50, curve.b50_low, curve.b50_high}) candidates.push_back(b);
-    for (double b : candidates) {
-      b = std::clamp(b, c.smallest, c.result.outlet_diameter);
-      if (int(out.size()) < points && !saturated(b)) out.push_back(b);
-    }
-    return out;
-  }
-  const auto [low, high] = Gap(c);
-  if (!(low > 0) || !(high > low)) return out;
-  for (int j = 1; j <= points; ++j)
-    out.push_back(low * std::pow(high / low, double(j) / double(points + 1)));
-  for (double& b : out) b = std::clamp(b, c.smallest, c.result.outlet_diameter);
-  return out;
-}
-
-// Replicates of (case, outlet) to run this round: the seeds after those already run there.
+// Replicates of (case, outlet) to run this round.
 struct Request {
   SeedCase* c;
   double outlet;
   int replicate;
 };
 
-void PlanOutlet(SeedCase& c, double b, int seeds, const BminSpec& spec, std::vector<Request>& todo,
-                bool snap = true) {
-  // snap to an outlet already tried (or planned) when close: more seeds there instead
-  if (snap)
-    for (const auto& [tried, n] : c.seeds_at)
-      if (std::abs(std::log(b / tried)) < kSameOutlet) b = tried;
-  int& n = c.seeds_at[b];
-  const int limit = std::max(spec.max_seeds, spec.seeds);
-  const int add = std::min(seeds, limit - n);
-  for (int r = 0; r < add; ++r) todo.push_back({&c, b, n + r});
-  n += std::max(0, add);
+void Plan(SeedCase& c, const calibration::PlannedRuns& p, std::vector<Request>& todo) {
+  for (int r = 0; r < p.count; ++r) todo.push_back({&c, p.x, p.first + r});
+  c.seeds_at[p.x] = p.first + p.count;
 }
 
 void RunRequests(const std::vector<Request>& todo, const BminSpec& spec, const RunDirBatch& run) {
@@ -161,13 +119,6 @@ void RunRequests(const std::vector<Request>& todo, const BminSpec& spec, const R
   }
 }
 
-// More seeds where the verdicts at an outlet are mixed (adaptive, up to max_seeds).
-void PlanMixed(SeedCase& c, const BminSpec& spec, std::vector<Request>& todo) {
-  if (spec.max_seeds <= spec.seeds) return;
-  for (const auto& [b, na] : Tally(c))
-    if (na.second > 0 && na.second < na.first) PlanOutlet(c, b, spec.seeds, spec, todo);
-}
-
 int RunsOf(const SeedCase& c) {
   int n = 0;
   for (const auto& [b, k] : c.seeds_at) n += k;
@@ -193,7 +144,7 @@ void Close(SeedCase& c, const BminSpec& spec) {
     br.particle_steps += o.particle_steps;
     br.runs.emplace_back(o.outlet, o.verdict.arched);
   }
-  const auto [low, high] = Gap(c);
+  const auto [low, high] = calibration::ReplicateGap(tally, b0);
   br.arches_at = low;
   br.flows_at = high;
   br.bracket_low = low / b0;
@@ -259,26 +210,35 @@ std::vector<BminResult> ReduceOutletsWithSeeds(const std::vector<ReductionCase>&
     cases[i].result.outlet_diameter = inputs[i].scene.geometry.outlet_diameter;
     cases[i].smallest = Smallest(inputs[i], spec);
   }
-  // Round 0: the smallest outlet of every case.
+  // Round 0: the smallest outlet of every case, or its start outlets.
   std::vector<Request> todo;
   for (SeedCase& c : cases) {
     if (c.input.arches_at_full.value_or(false)) {  // known to arch at the full outlet
       c.done = true;
       continue;
     }
-    PlanOutlet(c, c.smallest, spec.seeds, spec, todo);
+    const calibration::ReplicateDesignOptions design = DesignOf(c, spec, points);
+    if (c.input.start_outlets.empty())
+      Plan(c, calibration::PlanAt({}, c.smallest, spec.seeds, design), todo);
+    else
+      for (double b : c.input.start_outlets)
+        Plan(c,
+             calibration::PlanAt(Tally(c), std::clamp(b, c.smallest, c.result.outlet_diameter),
+                                 spec.seeds, design),
+             todo);
   }
   RunRequests(todo, spec, run);
-  for (SeedCase& c : cases)
-    if (!c.done && Tally(c).begin()->second.second == 0) c.done = true;  // flows at the smallest
   // Refinement rounds.
   for (int round = 0; round < spec.iterations; ++round) {
     todo.clear();
     for (SeedCase& c : cases) {
+      if (!c.done && c.seeds_at.count(c.smallest) && Tally(c).begin()->second.second == 0)
+        c.done = true;  // still flows at the smallest outlet: b50 lies below it
       if (c.done) continue;
       if (spec.max_runs > 0 && RunsOf(c) >= spec.max_runs) continue;
-      PlanMixed(c, spec, todo);
-      for (double b : NextOutlets(c, spec, points)) PlanOutlet(c, b, spec.seeds, spec, todo);
+      for (const auto& p :
+           calibration::PlanReplicateRound(Tally(c), Fit(c, spec), DesignOf(c, spec, points)))
+        Plan(c, p, todo);
     }
     if (todo.empty()) break;
     RunRequests(todo, spec, run);
@@ -289,7 +249,11 @@ std::vector<BminResult> ReduceOutletsWithSeeds(const std::vector<ReductionCase>&
     if (c.done) continue;
     bool any_flow = false;
     for (const auto& o : c.result.outcomes) any_flow = any_flow || !o.verdict.arched;
-    if (!any_flow) PlanOutlet(c, c.result.outlet_diameter, spec.seeds, spec, todo, false);
+    if (!any_flow)
+      Plan(c,
+           calibration::PlanAt(Tally(c), c.result.outlet_diameter, spec.seeds,
+                               DesignOf(c, spec, points), false),
+           todo);
   }
   RunRequests(todo, spec, run);
   std::vector<BminResult> out;

@@ -8,6 +8,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "arching_report.hpp"
 #include "shear_test_report.hpp"
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/csv.hpp"
@@ -93,20 +94,38 @@ std::string Reading(const json& c) {
   return label.empty() ? group : group + ": " + label;
 }
 
+// Table 2's caption: the k-section's bracket, and with several seeds per outlet the fitted
+// probability of arching (arching_report.hpp).
+std::string Table2Caption(bool probabilistic) {
+  std::string caption =
+      "b_min/b from the outlet reduction (k-section at constant half-angle, with its bracket), "
+      "from the TOMAS fit, from Jenike, and the paper's published values. 'floor' is the "
+      "non-cohesive case: the geometric limit below which no cohesion level can be resolved. "
+      "Cases of one reading of Table 1 share a group.";
+  if (probabilistic)
+    caption +=
+        " Each evaluated outlet was run with several fill seeds: b50/b is the outlet at which "
+        "half the fills arch, from P(arch | b') fitted by maximum likelihood, with its interval; "
+        "b90-b10 spans the outlets at which 90 % and 10 % of the fills arch; 'outlets bracket' "
+        "is the reduction's bracket of outlets. '-' in these columns: no probability was fitted "
+        "for the case (one seed per outlet, or no outlet reduction).";
+  return caption;
+}
+
 // Table 2 with every outlet-reduction case (and discharged cases without one), grouped by reading.
 void AddTable2(HtmlReport& report, const json& study, const std::vector<json>& cases) {
   report.AddSection("Minimum outlet b_min/b (paper Table 2)");
-  Table t2{
-      "b_min/b from the outlet reduction (k-section at constant half-angle, with its bracket), "
-      "from the TOMAS fit, "
-      "from Jenike, and the paper's published values. 'floor' is the non-cohesive case: the "
-      "geometric limit "
-      "below which no cohesion level can be resolved. Cases of one reading of Table 1 share a "
-      "group.",
-      "study.json (bmin, cases: tomas_fit); paper Tables 1 and 2",
-      {"case", "reading of Table 1", "k used [J/m^3]", "paper k [J/m^3]", "outlet reduction",
-       "bracket", "DEM runs", "TOMAS fit", "Jenike", "paper"},
-      {}};
+  std::vector<ArchingCase> arching;
+  for (const json& bm : study.at("bmin"))
+    arching.push_back(ReadArchingCase(bm, PaperBminOverB(bm)));
+  const bool probabilistic = AnyProbability(arching);
+  const std::string b50_header = B50Header(arching);
+  Table t2{Table2Caption(probabilistic),
+           "study.json (bmin, cases: tomas_fit); paper Tables 1 and 2",
+           {"case", "reading of Table 1", "k used [J/m^3]", "paper k [J/m^3]", "outlet reduction",
+            probabilistic ? "outlets bracket" : "bracket", b50_header, "b90-b10",
+            "seeds per outlet", "DEM runs", "TOMAS fit", "Jenike", "paper"},
+           {}};
   auto fit_of = [&](const std::string& name) -> std::string {
     for (const json& c : cases)
       if (c.at("name") == name)
@@ -121,10 +140,11 @@ void AddTable2(HtmlReport& report, const json& study, const std::vector<json>& c
                : std::string("-");
   };
   std::vector<std::string> listed;
-  for (const json& bm : study.at("bmin")) {
+  for (std::size_t i = 0; i < arching.size(); ++i) {
+    const json& bm = study.at("bmin")[i];
+    const ArchingCase& a = arching[i];
     const std::string name = bm.at("name").get<std::string>();
     listed.push_back(name);
-    const double paper = PaperBminOverB(bm);
     t2.rows.push_back({name, Reading(bm),
                        bm.contains("cohesion_energy_density")
                            ? Num(bm.at("cohesion_energy_density").get<double>(), 3)
@@ -132,15 +152,16 @@ void AddTable2(HtmlReport& report, const json& study, const std::vector<json>& c
                        paper_k(bm), Num(bm.at("b_min_over_b").get<double>(), 3),
                        fmt::format("[{}, {}]", Num(bm.at("bracket")[0].get<double>(), 3),
                                    Num(bm.at("bracket")[1].get<double>(), 3)),
-                       std::to_string(bm.at("runs").size()), fit_of(name),
-                       JenikeBminCell(study, name), paper >= 0 ? Num(paper, 3) : "-"});
+                       B50Cell(a, b50_header), SpreadCell(a), SeedsCell(a),
+                       DemRunsCell(a, bm.at("runs").size()), fit_of(name),
+                       JenikeBminCell(study, name), a.paper >= 0 ? Num(a.paper, 3) : "-"});
   }
   for (const json& c : cases) {
     const std::string name = c.at("name").get<std::string>();
     if (std::find(listed.begin(), listed.end(), name) != listed.end()) continue;
     const double paper = PaperBminOverB(c);
     t2.rows.push_back({name, Reading(c), Num(c.at("cohesion_energy_density").get<double>(), 3),
-                       paper_k(c), "not studied", "-", "0", fit_of(name),
+                       paper_k(c), "not studied", "-", "-", "-", "-", "0", fit_of(name),
                        JenikeBminCell(study, name), paper >= 0 ? Num(paper, 3) : "-"});
   }
   report.AddTable(t2);
@@ -149,6 +170,8 @@ void AddTable2(HtmlReport& report, const json& study, const std::vector<json>& c
     notes +=
         fmt::format("{}: {}. ", bm.at("name").get<std::string>(), bm.at("note").get<std::string>());
   if (!notes.empty()) report.AddParagraph("How each bracket was found: " + notes);
+  AddArchingNotes(report, arching);
+  AddArchingFigures(report, arching);
   if (!study.contains("fill_checks")) return;
   for (const json& fc : study.at("fill_checks")) {
     Table t{fmt::format("The short-fill rule checked on case {}: every outlet its reduction "
@@ -482,13 +505,16 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
   AddTable2(report, study, cases);
   AddShearTestSection(report, study);
   AddSpeedVsErrorPart(report, study, dir);
-  report.AddMetadata(
-      {{"study", study.at("study").get<std::string>()},
-       {"DEM runs in this invocation", std::to_string(study.at("dem_runs").get<int>())},
-       {"runs reused from the cache", std::to_string(study.at("cached_runs").get<int>())},
-       {"study wall time [s]", Num(study.at("wall_time_s").get<double>(), 4)},
-       {"silo", "0.1.0"}},
-      "study.json");
+  std::vector<std::pair<std::string, std::string>> metadata = {
+      {"study", study.at("study").get<std::string>()},
+      {"DEM runs in this invocation", std::to_string(study.at("dem_runs").get<int>())},
+      {"runs reused from the cache", std::to_string(study.at("cached_runs").get<int>())},
+      {"study wall time [s]", Num(study.at("wall_time_s").get<double>(), 4)}};
+  // Added to every fill seed (an independent replicate of the study); older files have none.
+  if (study.contains("seed_offset"))
+    metadata.emplace_back("fill seed offset", study.at("seed_offset").dump());
+  metadata.emplace_back("silo", "0.1.0");
+  report.AddMetadata(metadata, "study.json");
   report.Write(html_path);
 }
 

@@ -42,10 +42,12 @@ void RunArching(const Options& o) {
   if (o.target_b_min_over_b) study.target.b_min_over_b = *o.target_b_min_over_b;
   std::string message;
   if (!study.target.IsValid(&message)) throw InvalidParameters("--target-b-min-over-b: " + message);
-  const calibration::ArchingCohesionResult r =
-      hopper::CalibrateCohesionByOutletReduction(study, o.out + "/runs", o.threads, !o.json);
-  const nlohmann::json out =
-      nlohmann::json::parse(hopper::ArchingCalibrationJson(study, r, o.study));
+  hopper::ArchingSeedsResult seeds;
+  const calibration::ArchingCohesionResult r = hopper::CalibrateCohesionByOutletReduction(
+      study, o.out + "/runs", o.threads, !o.json, &seeds);
+  const bool replicates = study.reduction.seeds > 0;
+  const nlohmann::json out = nlohmann::json::parse(
+      hopper::ArchingCalibrationJson(study, r, o.study, replicates ? &seeds : nullptr));
   WriteFileAtomically(o.out + "/cohesion_fit.json", out.dump(2) + "\n");
   if (o.json) {
     PrintJson(out);
@@ -60,6 +62,7 @@ void RunArching(const Options& o) {
                                  ? fmt::format("flows at k = {:.4g}, arches at k = {:.4g} J/m^3",
                                                t.bracket.low, t.bracket.high)
                                  : t.note);
+  if (replicates) std::cout << "  " << r.note << "\n";
   std::cout << fmt::format("  k = {:.4g} J/m^3 in [{:.4g}, {:.4g}] ({} DEM runs)\n", r.k, r.k_low,
                            r.k_high, r.dem_runs);
   std::cout << "  wrote " << o.out << "/cohesion_fit.json\n";

@@ -20,11 +20,17 @@ struct StudyOptions {
   bool resume = false;
   bool quiet = false;
   std::vector<std::string> check_fill;
+  int seed_offset = 0;
+  bool skip_shear_tests = false;
+  std::vector<std::string> skip_groups;
 };
 
 void Run(const StudyOptions& o) {
   studies::Study study = studies::ReadStudy(o.study);
   study.fill_check_cases = o.check_fill;
+  studies::AddSeedOffset(study, o.seed_offset);
+  if (o.skip_shear_tests) study.shear_test.reset();
+  studies::SkipGroups(study, o.skip_groups);
   const std::string out = o.out.empty() ? "out/" + study.name : o.out;
   // A study always reuses and resumes what its folder holds; --resume also insists that there is
   // something to resume, so that a mistyped --out does not silently start the study afresh.
@@ -109,6 +115,15 @@ void RegisterStudyCommand(CLI::App& app) {
       "after the outlet reduction, rerun every outlet evaluated for this [bmin] case with the "
       "case's\n"
       "full fill and report whether the short-fill rule gave the same bracket (repeatable)");
+  cmd->add_option("--seed-offset", o->seed_offset,
+                  "added to the study's seed_offset: every fill seed moves by it, an independent "
+                  "replicate of the whole study (study.json seed_offset)")
+      ->check(CLI::Range(0, 1000000));
+  cmd->add_flag("--skip-shear-tests", o->skip_shear_tests,
+                "leave out the study's [shear_test] step (scripts/demo without --full)");
+  cmd->add_option("--skip-group", o->skip_groups,
+                  "leave out the cases of this group (e.g. literal), from the discharges, [bmin] "
+                  "and [shear_test] (repeatable)");
   SetRun(*cmd, o, Run);
 }
 

@@ -96,6 +96,9 @@ Study ReadStudy(const std::string& path) {
     sc.paper_cohesion_energy_density =
         ReadOptionalQuantity(c, "paper_cohesion_energy_density", Dimension::kEnergyDensity);
     sc.discharge = c.GetBool("discharge", true);
+    sc.bmin_start = c.GetDoubleArray("bmin_start");
+    for (double f : sc.bmin_start)
+      if (!(f > 0 && f <= 1)) c.Fail("bmin_start", fmt::format("{}: each must be in (0, 1]", f));
     s.cases.push_back(sc);
   }
   if (s.cases.empty()) throw InputError(t.Where(), "case", "", "at least one [[case]] is required");
@@ -148,6 +151,43 @@ Study ReadStudy(const std::string& path) {
       throw InputError(InputLocation{path, 0}, "case " + c.name, "", message);
   }
   return s;
+}
+
+void AddSeedOffset(Study& study, int offset) {
+  if (offset < 0)
+    throw InputError(InputLocation{study.source, 0}, "seed_offset", std::to_string(offset),
+                     "must be >= 0");
+  study.seed_offset += offset;
+  study.base.fill.seed += std::uint64_t(offset);
+}
+
+void SkipGroups(Study& study, const std::vector<std::string>& groups) {
+  for (const std::string& g : groups) {
+    const bool known = std::any_of(study.cases.begin(), study.cases.end(),
+                                   [&](const StudyCase& c) { return c.group == g; });
+    if (!known)
+      throw InputError(InputLocation{study.source, 0}, "--skip-group", g, "no case has this group");
+  }
+  auto skipped = [&](const std::string& name) {
+    for (const StudyCase& c : study.cases)
+      if (c.name == name) return std::find(groups.begin(), groups.end(), c.group) != groups.end();
+    return false;
+  };
+  auto filter = [&](std::vector<std::string>& names) {
+    names.erase(std::remove_if(names.begin(), names.end(), skipped), names.end());
+  };
+  if (study.bmin) filter(study.bmin->cases);
+  if (study.shear_test) filter(study.shear_test->cases);
+  if (study.bmin && study.bmin->cases.empty()) study.bmin.reset();
+  if (study.shear_test && study.shear_test->cases.empty()) study.shear_test.reset();
+  study.cases.erase(std::remove_if(study.cases.begin(), study.cases.end(),
+                                   [&](const StudyCase& c) {
+                                     return std::find(groups.begin(), groups.end(), c.group) !=
+                                            groups.end();
+                                   }),
+                    study.cases.end());
+  if (study.cases.empty())
+    throw InputError(InputLocation{study.source, 0}, "--skip-group", "", "every case is left out");
 }
 
 HopperScene ApplyCase(const HopperScene& base, const StudyCase& c) {
@@ -492,7 +532,9 @@ json RunOutletReduction(StudyRun& run, const Discharges& discharges) {
   // discharge, or, by monotonicity in k, the discharge of a more cohesive case that flowed.
   std::vector<ReductionCase> reduced;
   for (const std::string& name : spec.cases) {
-    ReductionCase rc{name, ApplyCase(study.base, CaseNamed(study, name)), std::nullopt, "", {}};
+    ReductionCase rc{name, ApplyCase(study.base, CaseNamed(study, name)), std::nullopt, "", {}, {}};
+    for (double f : CaseNamed(study, name).bmin_start)
+      rc.start_outlets.push_back(f * rc.scene.geometry.outlet_diameter);
     const double k = rc.scene.particle_particle.cohesion_energy_density;
     const double b0 = rc.scene.geometry.outlet_diameter;
     rc.full_outcome = [&, name, k, b0]() -> std::optional<std::pair<bool, std::string>> {

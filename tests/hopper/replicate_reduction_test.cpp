@@ -11,6 +11,7 @@
 #include <map>
 
 #include "silo/core/checkpoint_file.hpp"
+#include "silo/hopper/arching_calibration.hpp"
 #include "silo/hopper/outlet_reduction.hpp"
 #include "silo/hopper/scene_io.hpp"
 #include "synthetic_run.hpp"
@@ -56,7 +57,7 @@ struct LogisticHopper {
 ReductionCase Case(std::uint64_t seed) {
   HopperScene s = ReadScene(testing::kScenes + "paper_demo.toml");
   s.fill.seed = seed;
-  return {"case", s, std::nullopt, "", {}};
+  return {"case", s, std::nullopt, "", {}, {}};
 }
 
 BminSpec Spec() {
@@ -169,6 +170,63 @@ TEST(ReplicateReduction, ReplaysOtherWindowsFromTheSameRuns) {
   EXPECT_NEAR(r[0].sensitivity[0].curve.b50, r[0].probability->b50, 1e-12);
   EXPECT_NEAR(r[0].sensitivity[1].curve.b50, r[0].probability->b50, 1e-12);
   EXPECT_EQ(r[0].sensitivity[0].undecided, 0);
+}
+
+}  // namespace
+}  // namespace silo::hopper
+
+namespace silo::hopper {
+namespace {
+
+// The calibration of k with replicate fills (arching_calibration.hpp) against a model whose
+// P(arch | k) at the target outlet is a known logistic in ln k: k50 = 1.2e5 J/m^3, s = 0.1.
+TEST(ReplicateCalibration, RecoversTheModelsK50InsideItsInterval) {
+  const double k50 = 1.2e5, s = 0.1;
+  int covered = 0, replications = 10, runs = 0;
+  for (int rep = 0; rep < replications; ++rep) {
+    ArchingCalibrationStudy study;
+    study.scene = ReadScene(testing::kScenes + "paper_demo.toml");
+    study.scene.fill.seed = 1 + 1000 * std::uint64_t(rep);
+    study.target.b_min_over_b = 0.73;
+    study.fit.k_min = 3e4;
+    study.fit.k_max = 5e5;
+    study.fit.search.rounds = 5;
+    study.jobs = 2;
+    study.reduction = Spec();
+    const std::string root =
+        std::filesystem::path(testing::OutDir(fmt::format("calibration{}", rep)))
+            .parent_path()
+            .string();
+    auto model = [&](const std::vector<HopperScene>& scenes) {
+      std::vector<std::string> dirs;
+      for (const HopperScene& sc : scenes) {
+        EXPECT_NEAR(sc.geometry.outlet_diameter, 0.73 * 0.02, 1e-12);  // the target outlet
+        const double k = sc.particle_particle.cohesion_energy_density;
+        std::uint64_t z = Fnv1a64(fmt::format("{:.17g} {}", k, sc.fill.seed));
+        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+        z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+        z ^= z >> 31;
+        const double u = double(z >> 11) * 0x1.0p-53;
+        SyntheticRun r;
+        r.max_time = sc.discharge.max_time;
+        r.hold = sc.discharge.no_flow_hold;
+        if (u < 1.0 / (1.0 + std::exp(-(std::log(k) - std::log(k50)) / s))) r.arch_at = 0.0205;
+        dirs.push_back(fmt::format("{}/run{}", root, runs++));
+        testing::WriteSyntheticRun(dirs.back(), r);
+      }
+      return dirs;
+    };
+    calibration::ArchingCohesionResult result;
+    const ArchingSeedsResult seeds = CalibrateCohesionWithSeeds(study, model, result);
+    EXPECT_NEAR(result.k, 1.0 / seeds.curve.b50, 1e-9 * result.k);
+    EXPECT_LT(result.k_low, result.k);
+    EXPECT_GT(result.k_high, result.k);
+    EXPECT_EQ(result.dem_runs, int(seeds.runs.size()));
+    covered += result.k_low <= k50 && k50 <= result.k_high ? 1 : 0;
+  }
+  // expected 9 of 10 for a calibrated 90 % interval; 6 or fewer has a binomial probability of
+  // 1.3 %
+  EXPECT_GE(covered, 7) << covered;
 }
 
 }  // namespace

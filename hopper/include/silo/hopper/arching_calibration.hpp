@@ -17,9 +17,20 @@
 //   fill_height_factor = 2.5
 //   no_flow_hold = 0.05
 //   max_time = 0.15
+//   seeds = 4                      # replicate fills (issue 33): see below
+//
+// With `seeds` in [outlet_reduction] every k is run with that many fill seeds at the target
+// outlet f b and P(arch | ln k) is fitted there by maximum likelihood (the outlet reduction's
+// model, calibration/arching_probability.hpp, with x = 1/k so that P falls with x): k50, the k at
+// which half the fills arch at f b, is the k whose b50 is f b (b50 grows with k). Its
+// profile-likelihood interval is the set of k for which f b lies inside the b50 interval that
+// these runs give: the seed scatter is in it. The next k are chosen where the curve is least
+// known (calibration/replicate_design.hpp). halfwidth must then be 0.
 #pragma once
 
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "silo/calibration/arching_cohesion.hpp"
 #include "silo/hopper/outlet_reduction.hpp"
@@ -43,14 +54,35 @@ bool IsArchingCalibrationStudy(const std::string& path);
 
 ArchingCalibrationStudy ReadArchingCalibrationStudy(const std::string& path);
 
-/// Runs the calibration; DEM runs are cached in runs_dir.
+/// With replicate fills (study.reduction.seeds > 0): the fitted curve in k and every run.
+struct ArchingSeedsResult {
+  calibration::ArchingCurve curve;  ///< in x = 1/k [m^3/J]
+  struct Run {
+    double k = 0;  ///< [J/m^3]
+    std::uint64_t seed = 0;
+    RunVerdict verdict;
+    std::string run_dir;
+  };
+  std::vector<Run> runs;
+};
+
+/// The replicate calibration over a batch runner (RunDirBatch: scenes -> finished run folders);
+/// fills `result` (k = k50, the interval, dem_runs, note) and returns the runs and the curve.
+ArchingSeedsResult CalibrateCohesionWithSeeds(const ArchingCalibrationStudy& study,
+                                              const RunDirBatch& run,
+                                              calibration::ArchingCohesionResult& result);
+
+/// Runs the calibration; DEM runs are cached in runs_dir. With seeds, `seeds_result` (if given)
+/// receives the runs and the curve.
 calibration::ArchingCohesionResult CalibrateCohesionByOutletReduction(
-    const ArchingCalibrationStudy& study, const std::string& runs_dir, int threads, bool progress);
+    const ArchingCalibrationStudy& study, const std::string& runs_dir, int threads, bool progress,
+    ArchingSeedsResult* seeds_result = nullptr);
 
 /// cohesion_fit.json of an outlet-reduction calibration: target, k with its interval, each
 /// outlet's bracket in k and runs; `study_path` as the user gave it.
 std::string ArchingCalibrationJson(const ArchingCalibrationStudy& study,
                                    const calibration::ArchingCohesionResult& r,
-                                   const std::string& study_path);
+                                   const std::string& study_path,
+                                   const ArchingSeedsResult* seeds = nullptr);
 
 }  // namespace silo::hopper

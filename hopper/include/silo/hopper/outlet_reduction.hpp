@@ -134,6 +134,9 @@ struct ReductionCase {
   /// (e.g. it waits for a discharge running in parallel); returns the outcome and why, or nullopt
   /// (then the full outlet is run).
   std::function<std::optional<std::pair<bool, std::string>>()> full_outcome;
+  /// Replicate reductions: outlets tried first instead of the smallest [m] (e.g. where an earlier
+  /// study found b50); empty: the smallest.
+  std::vector<double> start_outlets;
 };
 
 /// Outlet reduction of several cases at once (rounds batched across cases), or case by case when

@@ -32,6 +32,7 @@
 //   "floor", ...) paper_b_min_over_b = 0.73         # optional; the paper's Table 2 value for this
 //   level paper_cohesion_energy_density = 3.3e6   # optional; the paper's Table 1 k [J/m^3]
 //   discharge = false                 # optional; only the outlet reduction of this case
+//   bmin_start = [0.65, 0.8]          # optional, with [bmin] seeds: outlets tried first [- of b]
 //   [bmin]                          # optional
 //   cases = ["k1", "k2", "k3"]
 //   lower_fraction = 0.05           # smallest outlet tried, as a fraction of the case's outlet
@@ -95,6 +96,9 @@ struct StudyCase {
   std::optional<double> paper_b_min_over_b;  ///< the paper's Table 2 value for this level [-]
   std::optional<double> paper_cohesion_energy_density;  ///< the paper's Table 1 k [J/m^3]
   bool discharge = true;                                ///< false: only its outlet reduction is run
+  /// Replicate reductions: the outlets tried first, as fractions of b, instead of the smallest
+  /// (the reduction goes beyond them where every seed agrees) [-].
+  std::vector<double> bmin_start;
 };
 
 struct SpeedVsErrorSpec {
@@ -144,6 +148,13 @@ struct FillCheck {
 };
 
 Study ReadStudy(const std::string& path);
+
+/// Moves every fill seed of the study by `offset` more (seed_offset += offset).
+void AddSeedOffset(Study& study, int offset);
+
+/// Leaves out the cases of these groups (StudyCase::group) from the discharges, [bmin] and
+/// [shear_test]; throws InputError for a group no case has.
+void SkipGroups(Study& study, const std::vector<std::string>& groups);
 
 /// The base scene with a case's overrides (through scene_variants: k, then the outlet, then the
 /// modulus, then the rest).
