@@ -48,6 +48,10 @@ BminSpec ReadBminSpec(const InputTable& b, bool with_cases) {
         "undecided_fraction", "undecided_rate", "replay_holds", "replay_windows"})
     only_with_seeds(key);
   if (replicates && spec.max_seeds < spec.seeds) b.Fail("max_seeds", "must be >= seeds");
+  if (replicates && spec.seed_from_previous)
+    b.Fail("seed_from_previous",
+           "not with seeds: a replicate reduction starts every case at its "
+           "smallest outlet or at its bmin_start");
   if (replicates && !(spec.fill_height_factor > 0))
     b.Fail("seeds",
            "replicate fills need a short fill (fill_height_factor > 0): a flowed run is "
@@ -78,10 +82,11 @@ BminSpec ReadBminSpec(const InputTable& b, bool with_cases) {
              fmt::format("{} s: each must be in (0, no_flow_hold = {} s]", h, spec.no_flow_hold));
   spec.replay_windows = b.GetDoubleArray("replay_windows");
   for (double w : spec.replay_windows)
-    if (!(w > spec.no_flow_hold && w <= spec.RunTime()))
+    if (!(w > 0 && w <= spec.RunTime()))
       b.Fail("replay_windows",
-             fmt::format("{} s: each must exceed no_flow_hold and be at most the cap {} s", w,
-                         spec.RunTime()));
+             fmt::format("{} s: each must be > 0 and at most the cap {} s (a window no longer "
+                         "than a hold is skipped)",
+                         w, spec.RunTime()));
   return spec;
 }
 

@@ -21,6 +21,7 @@ struct SeedCase {
   ReductionCase input;
   BminResult result;
   double smallest = 0;
+  int seeds = 0, max_seeds = 0, max_runs = 0;  ///< the spec's, or the case's own
   bool done = false;
   /// Outlets tried: b' -> replicates run there (seeds base + 0 .. n - 1).
   std::map<double, int> seeds_at;
@@ -66,8 +67,9 @@ calibration::ReplicateTally Tally(const SeedCase& c) {
 
 calibration::ReplicateDesignOptions DesignOf(const SeedCase& c, const BminSpec& spec, int points) {
   calibration::ReplicateDesignOptions o;
-  o.seeds = spec.seeds;
-  o.max_seeds = std::max(spec.max_seeds, spec.seeds);
+  (void)spec;
+  o.seeds = c.seeds;
+  o.max_seeds = std::max(c.max_seeds, c.seeds);
   o.points = points;
   o.min_x = c.smallest;
   o.max_x = c.result.outlet_diameter;
@@ -209,6 +211,10 @@ std::vector<BminResult> ReduceOutletsWithSeeds(const std::vector<ReductionCase>&
     cases[i].result.name = inputs[i].name;
     cases[i].result.outlet_diameter = inputs[i].scene.geometry.outlet_diameter;
     cases[i].smallest = Smallest(inputs[i], spec);
+    cases[i].seeds = inputs[i].seeds > 0 ? inputs[i].seeds : spec.seeds;
+    cases[i].max_seeds =
+        inputs[i].seeds > 0 ? std::max(inputs[i].seeds, inputs[i].max_seeds) : spec.max_seeds;
+    cases[i].max_runs = inputs[i].max_runs > 0 ? inputs[i].max_runs : spec.max_runs;
   }
   // Round 0: the smallest outlet of every case, or its start outlets.
   std::vector<Request> todo;
@@ -219,12 +225,12 @@ std::vector<BminResult> ReduceOutletsWithSeeds(const std::vector<ReductionCase>&
     }
     const calibration::ReplicateDesignOptions design = DesignOf(c, spec, points);
     if (c.input.start_outlets.empty())
-      Plan(c, calibration::PlanAt({}, c.smallest, spec.seeds, design), todo);
+      Plan(c, calibration::PlanAt({}, c.smallest, c.seeds, design), todo);
     else
       for (double b : c.input.start_outlets)
         Plan(c,
              calibration::PlanAt(Tally(c), std::clamp(b, c.smallest, c.result.outlet_diameter),
-                                 spec.seeds, design),
+                                 c.seeds, design),
              todo);
   }
   RunRequests(todo, spec, run);
@@ -235,7 +241,7 @@ std::vector<BminResult> ReduceOutletsWithSeeds(const std::vector<ReductionCase>&
       if (!c.done && c.seeds_at.count(c.smallest) && Tally(c).begin()->second.second == 0)
         c.done = true;  // still flows at the smallest outlet: b50 lies below it
       if (c.done) continue;
-      if (spec.max_runs > 0 && RunsOf(c) >= spec.max_runs) continue;
+      if (c.max_runs > 0 && RunsOf(c) >= c.max_runs) continue;
       for (const auto& p :
            calibration::PlanReplicateRound(Tally(c), Fit(c, spec), DesignOf(c, spec, points)))
         Plan(c, p, todo);
@@ -251,7 +257,7 @@ std::vector<BminResult> ReduceOutletsWithSeeds(const std::vector<ReductionCase>&
     for (const auto& o : c.result.outcomes) any_flow = any_flow || !o.verdict.arched;
     if (!any_flow)
       Plan(c,
-           calibration::PlanAt(Tally(c), c.result.outlet_diameter, spec.seeds,
+           calibration::PlanAt(Tally(c), c.result.outlet_diameter, c.seeds,
                                DesignOf(c, spec, points), false),
            todo);
   }

@@ -65,7 +65,9 @@ std::pair<double, double> PairOf(const json& v, const std::string& what, const c
 // The fitted numbers, which only mean something when "fitted" is true, checked for the order the
 // fit guarantees (b90 < b50 < b10, b50 inside its interval): a writer's slip shows here, not as a
 // plot that contradicts its table.
-void ReadFittedNumbers(const json& p, const std::string& where, ArchingProbability& a) {
+// Without `with_curve` (a "verdict_sensitivity" row) there is no "curve" to read.
+void ReadFittedNumbers(const json& p, const std::string& where, bool with_curve,
+                       ArchingProbability& a) {
   auto key = [&](const char* k) { return fmt::format("{} \"{}\"", where, k); };
   a.b50 = PositiveOf(Member(p, "b50_over_b", where), key("b50_over_b"));
   std::tie(a.low, a.high) =
@@ -80,6 +82,8 @@ void ReadFittedNumbers(const json& p, const std::string& where, ArchingProbabili
         fmt::format("{}: b90_over_b = {:g}, b50_over_b = {:g}, b10_over_b = {:g} are not in the "
                     "order b90 <= b50 <= b10",
                     where, a.b90, a.b50, a.b10));
+  if (p.contains("exposure")) a.exposure = NumberOf(p.at("exposure"), key("exposure"));
+  if (!with_curve) return;
   const json& curve = Member(p, "curve", where);
   if (!curve.is_array() || curve.size() < 2)
     throw Error(fmt::format("{} is {}, not a list of at least two [b'/b, P(arch)] points",
@@ -91,10 +95,10 @@ void ReadFittedNumbers(const json& p, const std::string& where, ArchingProbabili
                               key("curve"), i, point.first, point.second));
     a.curve.push_back(point);
   }
-  if (p.contains("exposure")) a.exposure = NumberOf(p.at("exposure"), key("exposure"));
 }
 
-ArchingProbability ReadProbability(const json& p, const std::string& where) {
+ArchingProbability ReadProbability(const json& p, const std::string& where,
+                                   bool with_curve = true) {
   if (!p.is_object()) throw Error(fmt::format("{} is {}, not an object", where, Shown(p)));
   auto key = [&](const char* k) { return fmt::format("{} \"{}\"", where, k); };
   ArchingProbability a;
@@ -112,7 +116,7 @@ ArchingProbability ReadProbability(const json& p, const std::string& where) {
   a.separated = FlagOf(p, "separated", where);
   a.open_low = FlagOf(p, "interval_open_low", where);
   a.open_high = FlagOf(p, "interval_open_high", where);
-  ReadFittedNumbers(p, where, a);
+  ReadFittedNumbers(p, where, with_curve, a);
   return a;
 }
 
@@ -135,9 +139,85 @@ std::vector<ArchingOutcome> ReadOutcomes(const json& list, const std::string& wh
     if (out.outcome != "undecided" && out.arched != (out.outcome == "arched"))
       throw Error(fmt::format("{}: outcome \"{}\" but \"arched\" is {}", at, out.outcome,
                               out.arched ? "true" : "false"));
+    if (o.contains("outcome_at_max_time")) {
+      const std::string k = fmt::format("{} \"outcome_at_max_time\"", at);
+      out.at_max_time = StringOf(o.at("outcome_at_max_time"), k);
+      if (out.at_max_time != "arched" && out.at_max_time != "flowed" &&
+          out.at_max_time != "undecided")
+        throw Error(
+            fmt::format("{} is \"{}\", not arched, flowed or undecided", k, out.at_max_time));
+    }
     outcomes.push_back(out);
   }
   return outcomes;
+}
+
+int CountOf(const json& v, const std::string& what) {
+  if (!v.is_number_integer() || v.get<long long>() < 0 || v.get<long long>() > 1'000'000'000)
+    throw Error(fmt::format("{} is {}, not a whole number >= 0", what, Shown(v)));
+  return v.get<int>();
+}
+
+// One "verdict_sensitivity" row; a malformed one keeps what was read before the fault (the hold
+// and window, for its table row) and says why in `error`.
+VerdictSensitivityRow ReadSensitivityRow(const json& r, const std::string& where) {
+  VerdictSensitivityRow row;
+  try {
+    if (!r.is_object()) throw Error(fmt::format("{} is {}, not an object", where, Shown(r)));
+    auto key = [&](const char* k) { return fmt::format("{} \"{}\"", where, k); };
+    row.hold = PositiveOf(Member(r, "no_flow_hold", where), key("no_flow_hold"));
+    row.window = PositiveOf(Member(r, "window", where), key("window"));
+    if (!(row.window > row.hold))
+      throw Error(fmt::format("{}: window {:g} s is not longer than the hold {:g} s", where,
+                              row.window, row.hold));
+    row.undecided = CountOf(Member(r, "undecided", where), key("undecided"));
+    if (r.contains("observations")) {
+      row.observations = CountOf(r.at("observations"), key("observations"));
+      if (row.undecided > row.observations)
+        throw Error(fmt::format("{}: {} runs undecided of {} observations", where, row.undecided,
+                                row.observations));
+    }
+    if (r.contains("arches")) {
+      row.arches = CountOf(r.at("arches"), key("arches"));
+      if (r.contains("observations") && row.arches > row.observations)
+        throw Error(
+            fmt::format("{}: {} arches of {} observations", where, row.arches, row.observations));
+    }
+    row.curve = ReadProbability(r, where, false);
+  } catch (const std::exception& e) {  // silo::Error from the checks; json's as a last guard
+    row.error = e.what();
+  }
+  return row;
+}
+
+// "max_time", "cap" and "verdict_sensitivity": read apart from the other keys, so that a fault
+// here spoils the sentence or the row it concerns and not the case's Table 2 cells.
+void ReadReplayKeys(const json& bm, const std::string& where, ArchingCase& c) {
+  // Each of the two on its own: a malformed max_time leaves the cap in the sentence.
+  for (auto [key, value] : {std::pair<const char*, double*>{"max_time", &c.max_time},
+                            std::pair<const char*, double*>{"cap", &c.cap}}) {
+    if (!bm.contains(key)) continue;
+    try {
+      *value = PositiveOf(bm.at(key), fmt::format("{} \"{}\"", where, key));
+    } catch (const std::exception& e) {
+      c.timing_error += (c.timing_error.empty() ? "" : "; ") + std::string(e.what());
+    }
+  }
+  if (c.max_time > 0 && c.cap > 0 && c.cap < c.max_time) {
+    c.timing_error =
+        fmt::format("{}: cap {:g} s is shorter than max_time {:g} s", where, c.cap, c.max_time);
+    c.max_time = c.cap = 0;
+  }
+  if (!bm.contains("verdict_sensitivity")) return;
+  c.has_sensitivity = true;
+  const std::string at = where + " \"verdict_sensitivity\"";
+  const json& list = bm.at("verdict_sensitivity");
+  if (!list.is_array()) {
+    c.sensitivity_error = fmt::format("{} is {}, not a list", at, Shown(list));
+    return;
+  }
+  for (std::size_t i = 0; i < list.size(); ++i)
+    c.sensitivity.push_back(ReadSensitivityRow(list[i], fmt::format("{}[{}]", at, i)));
 }
 
 void ReadSeeds(const json& s, const std::string& where, ArchingCase& c) {
@@ -181,6 +261,36 @@ std::string UnfittedGist(const ArchingCase& c) {
   const std::string gist = note.substr(0, note.find_first_of(":;"));
   return gist.empty() ? "not fitted" : "not fitted: " + gist;
 }
+
+// A sensitivity row's unfitted fit in a few words: from its counts, else from its note.
+std::string UnfittedRowGist(const VerdictSensitivityRow& r) {
+  if (r.arches == 0) return "no run arched";
+  if (r.arches > 0 && r.observations > 0 && r.arches == r.observations) return "every run arched";
+  const std::string& note = r.curve.note;
+  const std::string gist = note.substr(0, note.find_first_of(":;"));
+  return gist.empty() ? "not fitted" : "not fitted: " + gist;
+}
+
+// "0.712 [0.690, 0.735]" of a fitted probability (its confidence added when `header` names
+// none).
+std::string FittedB50Text(const ArchingProbability& p, const std::string& header) {
+  const int d = Decimals(p.b50);
+  std::string cell = fmt::format("{} [{}{}, {}{}]", Fixed(p.b50, d), p.open_low ? "≤" : "",
+                                 Fixed(p.low, d), p.open_high ? "≥" : "", Fixed(p.high, d));
+  if (p.separated) cell += " (gap)";
+  if (header.find('%') == std::string::npos) cell += " (" + Percent(p.confidence) + ")";
+  return cell;
+}
+
+std::string SpreadText(const ArchingProbability& p) {
+  const int d = Decimals(p.b50);
+  return Fixed(p.b90, d) + "–" + Fixed(p.b10, d);
+}
+
+// A time as the report writes it: "0.15 s".
+std::string Seconds(double t) { return fmt::format("{:.3g} s", t); }
+
+bool Same(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), 1.0); }
 
 // The confidence every case with a probability shares, if they share one.
 std::optional<double> SharedConfidence(const std::vector<ArchingCase>& cases) {
@@ -351,6 +461,7 @@ ArchingCase ReadArchingCase(const json& bm, double paper_b_min_over_b) {
   c.name = bm.value("name", "?");
   c.paper = paper_b_min_over_b;
   const std::string where = fmt::format("study.json bmin '{}'", c.name);
+  ReadReplayKeys(bm, where, c);
   try {
     if (bm.contains("probability"))
       c.probability = ReadProbability(bm.at("probability"), where + " \"probability\"");
@@ -367,6 +478,12 @@ ArchingCase ReadArchingCase(const json& bm, double paper_b_min_over_b) {
     bad.name = c.name;
     bad.paper = c.paper;
     bad.error = e.what();
+    bad.max_time = c.max_time;
+    bad.cap = c.cap;
+    bad.timing_error = c.timing_error;
+    bad.has_sensitivity = c.has_sensitivity;
+    bad.sensitivity = c.sensitivity;
+    bad.sensitivity_error = c.sensitivity_error;
     return bad;
   }
   return c;
@@ -388,20 +505,13 @@ std::string B50Cell(const ArchingCase& c, const std::string& header) {
   if (!c.probability) return "-";
   const ArchingProbability& p = *c.probability;
   if (!p.fitted) return UnfittedGist(c);
-  const int d = Decimals(p.b50);
-  std::string cell = fmt::format("{} [{}{}, {}{}]", Fixed(p.b50, d), p.open_low ? "≤" : "",
-                                 Fixed(p.low, d), p.open_high ? "≥" : "", Fixed(p.high, d));
-  if (p.separated) cell += " (gap)";
   // Cases with different confidences: the header names none, so each cell names its own.
-  if (header.find('%') == std::string::npos) cell += " (" + Percent(p.confidence) + ")";
-  return cell;
+  return FittedB50Text(p, header);
 }
 
 std::string SpreadCell(const ArchingCase& c) {
   if (!c.probability || !c.probability->fitted) return "-";
-  const ArchingProbability& p = *c.probability;
-  const int d = Decimals(p.b50);
-  return Fixed(p.b90, d) + "–" + Fixed(p.b10, d);
+  return SpreadText(*c.probability);
 }
 
 std::string SeedsCell(const ArchingCase& c) {
@@ -415,12 +525,69 @@ std::string DemRunsCell(const ArchingCase& c, std::size_t runs) {
   return std::to_string(c.outcomes ? c.outcomes->size() : runs);
 }
 
+std::string CapSentence(const ArchingCase& c) {
+  if (!c.outcomes || c.outcomes->empty()) return "";
+  const auto& o = *c.outcomes;
+  if (std::any_of(o.begin(), o.end(), [](const auto& x) { return x.at_max_time.empty(); }))
+    return "";  // older study.json: not said for every run
+  // Runs made only to max_time (no cap beyond it): there was nothing to continue.
+  if (c.max_time > 0 && c.cap > 0 && !(c.cap > c.max_time)) return "";
+  const std::string max_time = c.max_time > 0 ? Seconds(c.max_time) : "max_time";
+  const std::string cap = c.cap > 0 ? Seconds(c.cap) : "the cap";
+  int undecided = 0, arched = 0, flowed = 0, still = 0, changed = 0;
+  for (const ArchingOutcome& x : o) {
+    if (x.at_max_time != "undecided") {
+      changed += x.outcome != x.at_max_time;
+      continue;
+    }
+    ++undecided;
+    arched += x.outcome == "arched";
+    flowed += x.outcome == "flowed";
+    still += x.outcome == "undecided";
+  }
+  std::string text = fmt::format("{}: of {} runs, ", c.name, o.size());
+  if (undecided == 0) {
+    text += fmt::format("none was undecided at {}", max_time);
+  } else {
+    text += fmt::format("{} {} undecided at {}; continued to {}, ", undecided,
+                        undecided == 1 ? "was" : "were", max_time, cap);
+    struct Part {
+      int n;
+      const char* one;   // the verb for one run
+      const char* many;  // and for several
+    };
+    std::vector<Part> parts;
+    for (const Part& p : {Part{arched, "arched", "arched"}, Part{flowed, "flowed", "flowed"},
+                          Part{still, "was still undecided (placed by the verdict rule)",
+                               "were still undecided (placed by the verdict rule)"}})
+      if (p.n > 0) parts.push_back(p);
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      const Part& p = parts[i];
+      if (i > 0) text += i + 1 == parts.size() ? " and " : ", ";
+      if (undecided == 1)
+        text += std::string("it ") + p.one;
+      else if (parts.size() == 1)
+        text += fmt::format("all {} {}", p.n, p.many);
+      else
+        text += fmt::format("{}{} {}", p.n, i == 0 ? " of them" : "", p.n == 1 ? p.one : p.many);
+    }
+  }
+  if (changed > 0)
+    text += fmt::format("; {} {} decided at {} ended otherwise at {}", changed,
+                        changed == 1 ? "run" : "runs", max_time, cap);
+  return text;
+}
+
 void AddArchingNotes(HtmlReport& report, const std::vector<ArchingCase>& cases) {
   if (!AnyProbability(cases)) return;
   for (const ArchingCase& c : cases)
     if (!c.error.empty())
       report.AddNote(fmt::format("The arching probability of case {} could not be shown: {}.",
                                  c.name, c.error));
+  for (const ArchingCase& c : cases)
+    if (!c.timing_error.empty())
+      report.AddNote(
+          fmt::format("The run length of case {} could not be shown: {}.", c.name, c.timing_error));
   std::vector<const ArchingCase*> ruled;
   for (const ArchingCase& c : cases)
     if (!c.verdict_rule.empty()) ruled.push_back(&c);
@@ -453,6 +620,15 @@ void AddArchingNotes(HtmlReport& report, const std::vector<ArchingCase>& cases) 
         "that end is open; (gap): every seed agreed at every outlet, and the interval comes from "
         "the gap between the arching and the flowing outlets): " +
         notes);
+  std::string continued;
+  for (const ArchingCase& c : cases)
+    if (const std::string sentence = CapSentence(c); !sentence.empty())
+      continued += sentence + ". ";
+  if (!continued.empty())
+    report.AddParagraph(
+        "What running on from max_time to the cap changed (runs still undecided at max_time "
+        "were continued; the verdicts above are those at the cap): " +
+        continued);
 }
 
 void AddArchingFigures(HtmlReport& report, const std::vector<ArchingCase>& cases) {
@@ -462,6 +638,85 @@ void AddArchingFigures(HtmlReport& report, const std::vector<ArchingCase>& cases
     report.AddFigure(RenderSvg(ProbabilityPlot(c), fmt::format("sarch{}", figure++)),
                      FigureCaption(c), "study.json (bmin: probability, outcomes)");
   }
+}
+
+namespace {
+
+// The b50 column's header of the sensitivity table: one confidence for every fitted row, or none.
+std::string SensitivityB50Header(const std::vector<ArchingCase>& cases) {
+  std::optional<double> shared;
+  for (const ArchingCase& c : cases)
+    for (const VerdictSensitivityRow& r : c.sensitivity) {
+      if (!r.error.empty() || !r.curve.fitted) continue;
+      if (shared && *shared != r.curve.confidence) return "b50/b [interval]";
+      shared = r.curve.confidence;
+    }
+  return shared ? fmt::format("b50/b [{} interval]", Percent(*shared)) : "b50/b [interval]";
+}
+
+// The row judged as the reduction judged its runs: window = the cap (else the longest window of
+// the case's rows) and the longest hold among the rows at that window; nullptr if none is.
+const VerdictSensitivityRow* RuleRow(const ArchingCase& c) {
+  double window = c.cap;
+  if (!(window > 0))
+    for (const VerdictSensitivityRow& r : c.sensitivity)
+      if (r.error.empty()) window = std::max(window, r.window);
+  const VerdictSensitivityRow* rule = nullptr;
+  for (const VerdictSensitivityRow& r : c.sensitivity)
+    if (r.error.empty() && Same(r.window, window) && (!rule || r.hold > rule->hold)) rule = &r;
+  if (!rule) return nullptr;
+  // The largest hold of all the rows: a longer one at another window means the cap's rows lack it.
+  for (const VerdictSensitivityRow& r : c.sensitivity)
+    if (r.error.empty() && r.hold > rule->hold && !Same(r.hold, rule->hold)) return nullptr;
+  return rule;
+}
+
+}  // namespace
+
+void AddVerdictSensitivity(HtmlReport& report, const std::vector<ArchingCase>& cases) {
+  if (std::none_of(cases.begin(), cases.end(),
+                   [](const ArchingCase& c) { return c.has_sensitivity; }))
+    return;
+  const std::string header = SensitivityB50Header(cases);
+  Table t{
+      "How b50 moves with the no-flow hold and the observation window: each case's runs "
+      "judged again with other no-flow holds (how long the outlet velocity must stay below "
+      "the no-flow velocity for an arch) and observation windows (a run is made up to the "
+      "cap; a verdict at a shorter window or hold is replayed from its time series), and "
+      "P(arch | b') fitted again to those verdicts. Runs undecided at a window are placed by "
+      "the undecided rule. The row marked (the reduction's rule) is judged as Table 2's b50 "
+      "(window = the cap, the longest hold). A b50 that stays put across the rows does not "
+      "depend on the observation window.",
+      "study.json (bmin: verdict_sensitivity, cap)",
+      {"case", "hold [s]", "window [s]", "runs undecided at that window", header, "b90-b10"},
+      {}};
+  std::vector<std::string> problems;
+  for (const ArchingCase& c : cases) {
+    if (!c.sensitivity_error.empty())
+      problems.push_back(fmt::format("The verdict sensitivity of case {} could not be shown: {}.",
+                                     c.name, c.sensitivity_error));
+    const VerdictSensitivityRow* rule = RuleRow(c);
+    for (std::size_t i = 0; i < c.sensitivity.size(); ++i) {
+      const VerdictSensitivityRow& r = c.sensitivity[i];
+      const std::string hold = r.hold > 0 ? fmt::format("{:.3g}", r.hold) : "-";
+      const std::string window = r.window > 0 ? fmt::format("{:.3g}", r.window) : "-";
+      if (!r.error.empty()) {
+        t.rows.push_back({c.name, hold, window, "-", "could not be shown (see below)", "-"});
+        problems.push_back(fmt::format(
+            "Row {} of case {}'s verdict sensitivity could not be shown: {}.", i, c.name, r.error));
+        continue;
+      }
+      const std::string undecided = r.observations > 0
+                                        ? fmt::format("{} of {}", r.undecided, r.observations)
+                                        : std::to_string(r.undecided);
+      t.rows.push_back({&r == rule ? c.name + " (the reduction's rule)" : c.name, hold, window,
+                        undecided,
+                        r.curve.fitted ? FittedB50Text(r.curve, header) : UnfittedRowGist(r),
+                        r.curve.fitted ? SpreadText(r.curve) : "-"});
+    }
+  }
+  if (!t.rows.empty()) report.AddTable(t);
+  for (const std::string& p : problems) report.AddNote(p);
 }
 
 }  // namespace silo::reports

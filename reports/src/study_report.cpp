@@ -165,13 +165,18 @@ void AddTable2(HtmlReport& report, const json& study, const std::vector<json>& c
                        JenikeBminCell(study, name), paper >= 0 ? Num(paper, 3) : "-"});
   }
   report.AddTable(t2);
+  // An element with a probability repeats its fit note in "note": the probability paragraph
+  // (AddArchingNotes) says it once.
   std::string notes;
-  for (const json& bm : study.at("bmin"))
-    notes +=
-        fmt::format("{}: {}. ", bm.at("name").get<std::string>(), bm.at("note").get<std::string>());
+  for (std::size_t i = 0; i < arching.size(); ++i) {
+    const json& bm = study.at("bmin")[i];
+    if (arching[i].probability || !bm.contains("note") || !bm.at("note").is_string()) continue;
+    notes += fmt::format("{}: {}. ", arching[i].name, bm.at("note").get<std::string>());
+  }
   if (!notes.empty()) report.AddParagraph("How each bracket was found: " + notes);
   AddArchingNotes(report, arching);
   AddArchingFigures(report, arching);
+  AddVerdictSensitivity(report, arching);
   if (!study.contains("fill_checks")) return;
   for (const json& fc : study.at("fill_checks")) {
     Table t{fmt::format("The short-fill rule checked on case {}: every outlet its reduction "

@@ -97,6 +97,10 @@ Study ReadStudy(const std::string& path) {
         ReadOptionalQuantity(c, "paper_cohesion_energy_density", Dimension::kEnergyDensity);
     sc.discharge = c.GetBool("discharge", true);
     sc.bmin_start = c.GetDoubleArray("bmin_start");
+    sc.bmin_seeds = static_cast<int>(c.GetInt("bmin_seeds", 0, 0, 1000));
+    sc.bmin_max_seeds = static_cast<int>(c.GetInt("bmin_max_seeds", sc.bmin_seeds, 0, 1000));
+    if (sc.bmin_max_seeds < sc.bmin_seeds) c.Fail("bmin_max_seeds", "must be >= bmin_seeds");
+    sc.bmin_max_runs = static_cast<int>(c.GetInt("bmin_max_runs", 0, 0, 100000));
     for (double f : sc.bmin_start)
       if (!(f > 0 && f <= 1)) c.Fail("bmin_start", fmt::format("{}: each must be in (0, 1]", f));
     s.cases.push_back(sc);
@@ -532,9 +536,12 @@ json RunOutletReduction(StudyRun& run, const Discharges& discharges) {
   // discharge, or, by monotonicity in k, the discharge of a more cohesive case that flowed.
   std::vector<ReductionCase> reduced;
   for (const std::string& name : spec.cases) {
-    ReductionCase rc{name, ApplyCase(study.base, CaseNamed(study, name)), std::nullopt, "", {}, {}};
-    for (double f : CaseNamed(study, name).bmin_start)
-      rc.start_outlets.push_back(f * rc.scene.geometry.outlet_diameter);
+    ReductionCase rc{name, ApplyCase(study.base, CaseNamed(study, name)), std::nullopt, "", {}, {}, 0, 0, 0};
+    const StudyCase& sc = CaseNamed(study, name);
+    for (double f : sc.bmin_start) rc.start_outlets.push_back(f * rc.scene.geometry.outlet_diameter);
+    rc.seeds = sc.bmin_seeds;
+    rc.max_seeds = sc.bmin_max_seeds;
+    rc.max_runs = sc.bmin_max_runs;
     const double k = rc.scene.particle_particle.cohesion_energy_density;
     const double b0 = rc.scene.geometry.outlet_diameter;
     rc.full_outcome = [&, name, k, b0]() -> std::optional<std::pair<bool, std::string>> {

@@ -98,3 +98,18 @@ add_test(NAME cli.study_resume_nothing COMMAND sh -c
   "${SILO} study ${PROJECT_SOURCE_DIR}/studies/paper.toml --out ${CMAKE_BINARY_DIR}/cli_test/no_such_study --resume 2>&1; true")
 set_tests_properties(cli.study_resume_nothing PROPERTIES PASS_REGULAR_EXPRESSION
   "'--resume' = .*no_such_study: no study to resume in this folder")
+# Replicate outlet reductions (issue 33): the options that do not go with them are refused with
+# the file, line and key, and the exit status is checked too ("rc=" after the message: a pass
+# regex alone would ignore it).
+add_test(NAME cli.study_seeds_refuse_seed_from_previous COMMAND sh -c
+  "printf 'scene = \"${PROJECT_SOURCE_DIR}/studies/scenes/small_free_flowing.toml\"\n[[case]]\nname = \"a\"\n[bmin]\ncases = [\"a\"]\nfill_height_factor = 2.0\nseeds = 2\nseed_from_previous = true\n' > ${CMAKE_BINARY_DIR}/cli_seeds_study.toml; ${SILO} study ${CMAKE_BINARY_DIR}/cli_seeds_study.toml --out ${CMAKE_BINARY_DIR}/cli_test/seeds 2>&1; echo rc=$?")
+set_tests_properties(cli.study_seeds_refuse_seed_from_previous PROPERTIES LABELS cli
+  PASS_REGULAR_EXPRESSION "cli_seeds_study.toml:9: key 'bmin.seed_from_previous' = true: not with seeds.*rc=[1-9]")
+add_test(NAME cli.study_seeds_need_a_short_fill COMMAND sh -c
+  "printf 'scene = \"${PROJECT_SOURCE_DIR}/studies/scenes/small_free_flowing.toml\"\n[[case]]\nname = \"a\"\n[bmin]\ncases = [\"a\"]\nseeds = 2\n' > ${CMAKE_BINARY_DIR}/cli_seeds_study2.toml; ${SILO} study ${CMAKE_BINARY_DIR}/cli_seeds_study2.toml --out ${CMAKE_BINARY_DIR}/cli_test/seeds2 2>&1; echo rc=$?")
+set_tests_properties(cli.study_seeds_need_a_short_fill PROPERTIES LABELS cli
+  PASS_REGULAR_EXPRESSION "cli_seeds_study2.toml:6: key 'bmin.seeds' = 2: replicate fills need a short fill.*rc=[1-9]")
+add_test(NAME cli.study_skip_unknown_group COMMAND sh -c
+  "${SILO} study ${PROJECT_SOURCE_DIR}/studies/paper.toml --skip-group nope --out ${CMAKE_BINARY_DIR}/cli_test/skip 2>&1; echo rc=$?")
+set_tests_properties(cli.study_skip_unknown_group PROPERTIES LABELS cli
+  PASS_REGULAR_EXPRESSION "'--skip-group' = nope: no case has this group.*rc=[1-9]")

@@ -151,8 +151,38 @@ const char* kRule =
     "arched: mean axial velocity below 1 mm/s for 0.05 s; flowed: half the fill left; undecided "
     "at the cap 0.4 s: arched if less than 10 % of the fill left";
 
+const char* kFitNote = "profile likelihood, 2 (l_max - l) <= 2.706";
+
+// A "verdict_sensitivity" row as study.cpp writes it (CurveJson and the hold, window, undecided).
+nlohmann::json SensitivityRow(double hold, double window, int undecided, double b50, double low,
+                              double high, double b90, double b10) {
+  return {{"no_flow_hold", hold},
+          {"window", window},
+          {"undecided", undecided},
+          {"model", "logistic"},
+          {"confidence", 0.9},
+          {"fitted", true},
+          {"separated", false},
+          {"b50_over_b", b50},
+          {"b50_interval", {low, high}},
+          {"b10_over_b", b10},
+          {"b90_over_b", b90},
+          {"interval_open_low", false},
+          {"interval_open_high", false},
+          {"location", std::log(b50 * 0.006)},
+          {"scale", 0.05},
+          {"log_likelihood", -7.5},
+          {"observations", 20},
+          {"arches", 9},
+          {"note", kFitNote}};
+}
+
 // With the probability of arching: 4 seeds at each of 0.60, 0.65, ..., 0.80 (one undecided at
-// 0.70) and a logistic curve with b50/b = 0.712, s = 0.05.
+// 0.70) and a logistic curve with b50/b = 0.712, s = 0.05. Runs made to max_time 0.15 s and, if
+// undecided there, on to the cap 0.4 s: runs 7 (arched), 15, 19 (flowed) and 9 (still undecided)
+// were undecided at max_time. The same runs judged with holds 0.02, 0.05 s and windows 0.15,
+// 0.4 s; hold 0.05 s, window 0.4 s is the reduction's own rule (Table 2's b50). The element's
+// "note" repeats the fit note, as new studies write it.
 nlohmann::json NewBmin(const std::string& name) {
   using nlohmann::json;
   json bm = OldBmin(name);
@@ -166,16 +196,20 @@ nlohmann::json NewBmin(const std::string& name) {
       const double x = 0.6 + 0.05 * o;
       const bool arched = x < 0.69 || (x < 0.72 && seed < 2);
       const bool undecided = o == 2 && seed == 1;
-      outcomes.push_back({{"outlet_diameter", 0.006 * x},
-                          {"outlet_over_b", x},
-                          {"seed", seed},
-                          {"outcome", undecided ? "undecided"
-                                      : arched  ? "arched"
-                                                : "flowed"},
-                          {"arched", arched},
-                          {"time", 0.155},
-                          {"grains", 812},
-                          {"run_dir", "runs/abc"}});
+      outcomes.push_back(
+          {{"outlet_diameter", 0.006 * x},
+           {"outlet_over_b", x},
+           {"seed", seed},
+           {"outcome", undecided ? "undecided"
+                       : arched  ? "arched"
+                                 : "flowed"},
+           {"outcome_at_max_time", undecided || (seed == 3 && o != 0 && o != 2) ? "undecided"
+                                   : arched                                     ? "arched"
+                                                                                : "flowed"},
+           {"arched", arched},
+           {"time", 0.155},
+           {"grains", 812},
+           {"run_dir", "runs/abc"}});
     }
   bm["probability"] = {{"model", "logistic"},
                        {"confidence", 0.9},
@@ -189,8 +223,19 @@ nlohmann::json NewBmin(const std::string& name) {
                        {"interval_open_high", false},
                        {"location", std::log(0.712 * 0.006)},
                        {"scale", 0.05},
-                       {"note", "profile likelihood, 2 (l_max - l) <= 2.706"},
+                       {"note", kFitNote},
                        {"curve", curve}};
+  bm["note"] = std::string(
+                   "b50 0.004272 m [0.00414, 0.00441] (90 % interval), logistic model, 20 runs at "
+                   "5 outlets: ") +
+               kFitNote;
+  bm["max_time"] = 0.15;
+  bm["cap"] = 0.4;
+  bm["verdict_sensitivity"] =
+      json::array({SensitivityRow(0.02, 0.15, 2, 0.65, 0.62, 0.68, 0.57, 0.74),
+                   SensitivityRow(0.02, 0.4, 0, 0.7, 0.68, 0.725, 0.62, 0.79),
+                   SensitivityRow(0.05, 0.15, 4, 0.69, 0.66, 0.72, 0.61, 0.78),
+                   SensitivityRow(0.05, 0.4, 1, 0.712, 0.69, 0.735, 0.638, 0.795)});
   bm["verdict_rule"] = kRule;
   bm["seeds_per_outlet"] = {{"min", 4}, {"max", 8}};
   bm["outcomes"] = outcomes;
@@ -312,6 +357,159 @@ TEST_F(StudyReportArching, MalformedProbabilityIsSaidInWordsNotACrash) {
     EXPECT_EQ(Count(html, "Probability that case "), 1);
     ExpectNoBadValues(html);
   }
+}
+
+// The rule's row of the sensitivity table, as the report writes it.
+std::string RuleRowHtml(const std::string& name) {
+  return "<td>" + name +
+         " (the reduction&#39;s rule)</td><td>0.05</td><td>0.4</td><td>1 of 20</td><td>0.712 "
+         "[0.690, 0.735]</td><td>0.638–0.795</td>";
+}
+
+TEST_F(StudyReportArching, VerdictSensitivityTableAndWhatTheCapChanged) {
+  // k3: the brief's example, 4 runs undecided at max_time that all decided by the cap.
+  nlohmann::json k3 = NewBmin("k3");
+  for (int i = 0; i < 20; ++i) {
+    auto& o = k3["outcomes"][i];
+    if (i == 9) o["outcome"] = "arched";  // arched: true already
+    o["outcome_at_max_time"] = i == 0 || i == 1 || i == 9 || i == 19 ? "undecided" : o["outcome"];
+  }
+  // settled: every run decided by max_time; one row of it not fitted (no run arched).
+  nlohmann::json settled = NewBmin("settled");
+  settled["outcomes"][9]["outcome"] = "arched";
+  for (auto& o : settled["outcomes"]) o["outcome_at_max_time"] = o["outcome"];
+  settled["verdict_sensitivity"][0] = {{"no_flow_hold", 0.02},   {"window", 0.15},
+                                       {"undecided", 2},         {"model", "logistic"},
+                                       {"confidence", 0.9},      {"fitted", false},
+                                       {"observations", 20},     {"arches", 0},
+                                       {"b50_over_b", 0},        {"b50_interval", {0, 0}},
+                                       {"note", "no run arched"}};
+  const std::string html = Report({NewBmin("dry"), k3, settled, OldBmin("old")});
+  EXPECT_NE(html.find("How b50 moves with the no-flow hold and the observation window"),
+            std::string::npos);
+  EXPECT_NE(html.find("<th>case</th><th>hold [s]</th><th>window [s]</th><th>runs undecided at "
+                      "that window</th><th>b50/b [90 % interval]</th><th>b90-b10</th>"),
+            std::string::npos);
+  // Every row, in study.json's order; only the rule's row is marked, once per case.
+  EXPECT_NE(html.find("<tr><td>dry</td><td>0.02</td><td>0.15</td><td>2 of 20</td><td>0.650 "
+                      "[0.620, 0.680]</td><td>0.570–0.740</td></tr>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<tr><td>dry</td><td>0.02</td><td>0.4</td><td>0 of 20</td><td>0.700 "
+                      "[0.680, 0.725]</td><td>0.620–0.790</td></tr>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<tr><td>dry</td><td>0.05</td><td>0.15</td><td>4 of 20</td><td>0.690 "
+                      "[0.660, 0.720]</td><td>0.610–0.780</td></tr>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<tr>" + RuleRowHtml("dry") + "</tr>"), std::string::npos);
+  EXPECT_NE(html.find(RuleRowHtml("k3")), std::string::npos);
+  EXPECT_NE(html.find(RuleRowHtml("settled")), std::string::npos);
+  EXPECT_EQ(Count(html, " (the reduction&#39;s rule)</td>"), 3);
+  EXPECT_NE(html.find("<tr><td>settled</td><td>0.02</td><td>0.15</td><td>2 of 20</td><td>no run "
+                      "arched</td><td>-</td></tr>"),
+            std::string::npos);
+  EXPECT_EQ(Count(html, "<td>old"), 1) << "an older element: its Table 2 row, no sensitivity row";
+  // What running on to the cap changed, one sentence per case with outcome_at_max_time.
+  EXPECT_NE(html.find("dry: of 20 runs, 4 were undecided at 0.15 s; continued to 0.4 s, 1 of "
+                      "them arched, 2 flowed and 1 was still undecided (placed by the verdict "
+                      "rule). "),
+            std::string::npos);
+  EXPECT_NE(html.find("k3: of 20 runs, 4 were undecided at 0.15 s; continued to 0.4 s, 3 of them "
+                      "arched and 1 flowed. "),
+            std::string::npos);
+  EXPECT_NE(html.find("settled: of 20 runs, none was undecided at 0.15 s. "), std::string::npos);
+  EXPECT_EQ(html.find("old: of"), std::string::npos);
+  // The fit note once (the probability paragraph), not again as the element's "note"; the older
+  // element keeps its bracket sentence.
+  EXPECT_EQ(Count(html, "dry (logistic, 90 % interval; 20 runs, 3.1e+09 particle-steps): " +
+                            EscapeHtml(kFitNote)),
+            1);
+  EXPECT_EQ(Count(html, "5 outlets: " + EscapeHtml(kFitNote)), 0);
+  EXPECT_NE(html.find("How each bracket was found: old: bisection over 3 outlets."),
+            std::string::npos);
+  EXPECT_EQ(html.find("How each bracket was found: dry"), std::string::npos);
+  ExpectNoBadValues(html);
+}
+
+TEST_F(StudyReportArching, OnlyNewStudiesHaveTheSensitivityTable) {
+  const std::string html = Report({OldBmin("dry")});
+  EXPECT_EQ(html.find("How b50 moves"), std::string::npos);
+  EXPECT_EQ(html.find("What running on from max_time"), std::string::npos);
+  nlohmann::json quiet = NewBmin("dry");  // replicate fills without the replay keys
+  quiet.erase("verdict_sensitivity");
+  for (auto& o : quiet["outcomes"]) o.erase("outcome_at_max_time");
+  const std::string newer = Report({quiet});
+  EXPECT_EQ(newer.find("How b50 moves"), std::string::npos);
+  EXPECT_EQ(newer.find("What running on from max_time"), std::string::npos);
+  EXPECT_EQ(Count(newer, EscapeHtml(kFitNote)), 1);
+  ExpectNoBadValues(newer);
+}
+
+TEST_F(StudyReportArching, MalformedSensitivityIsSaidInWordsNotACrash) {
+  struct Bad {
+    const char* what;
+    void (*spoil)(nlohmann::json&);
+    const char* message;  // as the note shows it (HTML-escaped)
+    const char* cells;    // the spoiled row's cells, "" when the table has no such row
+  };
+  const Bad bad[] = {
+      {"a row that is not an object", [](nlohmann::json& b) { b["verdict_sensitivity"][1] = 3; },
+       "Row 1 of case dry&#39;s verdict sensitivity could not be shown: study.json bmin "
+       "&#39;dry&#39; &quot;verdict_sensitivity&quot;[1] is 3, not an object",
+       "<td>dry</td><td>-</td><td>-</td><td>-</td><td>could not be shown (see below)</td>"},
+      {"no window", [](nlohmann::json& b) { b["verdict_sensitivity"][2].erase("window"); },
+       "&quot;verdict_sensitivity&quot;[2] has no &quot;window&quot;",
+       "<td>dry</td><td>0.05</td><td>-</td><td>-</td><td>could not be shown (see below)</td>"},
+      {"negative undecided",
+       [](nlohmann::json& b) { b["verdict_sensitivity"][0]["undecided"] = -1; },
+       "&quot;verdict_sensitivity&quot;[0] &quot;undecided&quot; is -1, not a whole number &gt;= 0",
+       "<td>dry</td><td>0.02</td><td>0.15</td><td>-</td><td>could not be shown (see below)</td>"},
+      {"b50 outside its interval",
+       [](nlohmann::json& b) {
+         b["verdict_sensitivity"][3]["b50_interval"] = {0.72, 0.735};
+       },
+       "&quot;verdict_sensitivity&quot;[3] &quot;b50_interval&quot; [0.72, 0.735] does not hold "
+       "b50_over_b = 0.712",
+       "<td>dry</td><td>0.05</td><td>0.4</td><td>-</td><td>could not be shown (see below)</td>"},
+      {"a window not longer than the hold",
+       [](nlohmann::json& b) { b["verdict_sensitivity"][0]["window"] = 0.01; },
+       "[0]: window 0.01 s is not longer than the hold 0.02 s",
+       "<td>dry</td><td>0.02</td><td>0.01</td><td>-</td><td>could not be shown (see below)</td>"},
+      {"not a list", [](nlohmann::json& b) { b["verdict_sensitivity"] = "oops"; },
+       "The verdict sensitivity of case dry could not be shown: study.json bmin &#39;dry&#39; "
+       "&quot;verdict_sensitivity&quot; is &quot;oops&quot;, not a list",
+       ""},
+      {"max_time not a number", [](nlohmann::json& b) { b["max_time"] = "long"; },
+       "The run length of case dry could not be shown: study.json bmin &#39;dry&#39; "
+       "&quot;max_time&quot; is &quot;long&quot;, not a finite number",
+       ""},
+      {"an unknown outcome at max_time",
+       [](nlohmann::json& b) { b["outcomes"][4]["outcome_at_max_time"] = "stuck"; },
+       "&quot;outcomes&quot;[4] &quot;outcome_at_max_time&quot; is &quot;stuck&quot;, not "
+       "arched, flowed or undecided",
+       ""},
+  };
+  for (const Bad& b : bad) {
+    SCOPED_TRACE(b.what);
+    nlohmann::json spoiled = NewBmin("dry");
+    b.spoil(spoiled);
+    std::string html;
+    ASSERT_NO_THROW(html = Report({spoiled, NewBmin("fine")}));
+    EXPECT_NE(html.find(b.message), std::string::npos);
+    if (*b.cells) {
+      EXPECT_NE(html.find(b.cells), std::string::npos);
+    }
+    // The other case's rows and sentence are still shown.
+    EXPECT_NE(html.find(RuleRowHtml("fine")), std::string::npos);
+    EXPECT_NE(html.find("fine: of 20 runs, 4 were undecided at 0.15 s"), std::string::npos);
+    ExpectNoBadValues(html);
+  }
+  // A malformed max_time spoils only the words of the sentence, not its counts.
+  nlohmann::json long_run = NewBmin("dry");
+  long_run["max_time"] = "long";
+  const std::string html = Report({long_run});
+  EXPECT_NE(html.find("dry: of 20 runs, 4 were undecided at max_time; continued to 0.4 s"),
+            std::string::npos);
+  EXPECT_NE(html.find(RuleRowHtml("dry")), std::string::npos);
 }
 
 TEST_F(StudyReportArching, SeedOffsetInTheMetadata) {

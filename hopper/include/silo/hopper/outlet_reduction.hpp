@@ -20,8 +20,11 @@
 // depend on the head above a couple of outlet widths (Jenike; Nedderman ch. 5), so a run at b' may
 // be filled only to fill_height_factor x b' above the outlet instead of the whole cone. Such a
 // short-fill run stops once half of its fill has left (it flows) or on the no-flow criterion.
-// The study file states the factor; `silo study` of studies/bmin_fill_check.toml measures that the
-// short-fill bracket equals the full-fill one (docs/scenes.md).
+// The study file states the factor. `silo study STUDY --check-fill CASE` reruns every outlet a
+// single-run reduction evaluated with the case's full fill and says whether the outcomes agree;
+// no such measurement is recorded for the shipped studies yet (an earlier version of this
+// comment cited a studies/bmin_fill_check.toml and a table in docs/scenes.md that never existed),
+// and the check does not cover replicate reductions.
 //
 // The search is a k-section (calibration/threshold_search.hpp) in b or in ln b: each round
 // evaluates points_per_round outlets at once (one per parallel job), optionally starting from the
@@ -137,6 +140,9 @@ struct ReductionCase {
   /// Replicate reductions: outlets tried first instead of the smallest [m] (e.g. where an earlier
   /// study found b50); empty: the smallest.
   std::vector<double> start_outlets;
+  /// Replicate reductions: this case's seeds, max_seeds and max_runs (0: the spec's), e.g. fewer
+  /// seeds for a case whose runs are large.
+  int seeds = 0, max_seeds = 0, max_runs = 0;
 };
 
 /// Outlet reduction of several cases at once (rounds batched across cases), or case by case when

@@ -33,6 +33,9 @@
 //   level paper_cohesion_energy_density = 3.3e6   # optional; the paper's Table 1 k [J/m^3]
 //   discharge = false                 # optional; only the outlet reduction of this case
 //   bmin_start = [0.65, 0.8]          # optional, with [bmin] seeds: outlets tried first [- of b]
+//   bmin_seeds = 2                    # optional: this case's seeds, max_seeds, max_runs (e.g.
+//   bmin_max_seeds = 4                #   fewer for a case whose runs are large)
+//   bmin_max_runs = 12
 //   [bmin]                          # optional
 //   cases = ["k1", "k2", "k3"]
 //   lower_fraction = 0.05           # smallest outlet tried, as a fraction of the case's outlet
@@ -99,6 +102,7 @@ struct StudyCase {
   /// Replicate reductions: the outlets tried first, as fractions of b, instead of the smallest
   /// (the reduction goes beyond them where every seed agrees) [-].
   std::vector<double> bmin_start;
+  int bmin_seeds = 0, bmin_max_seeds = 0, bmin_max_runs = 0;  ///< this case's own (0: [bmin]'s)
 };
 
 struct SpeedVsErrorSpec {
