@@ -8,9 +8,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 
 #include "silo/core/checkpoint_file.hpp"
+#include "silo/core/error.hpp"
 #include "silo/hopper/arching_calibration.hpp"
 #include "silo/hopper/outlet_reduction.hpp"
 #include "silo/hopper/scene_io.hpp"
@@ -57,7 +60,7 @@ struct LogisticHopper {
 ReductionCase Case(std::uint64_t seed) {
   HopperScene s = ReadScene(testing::kScenes + "paper_demo.toml");
   s.fill.seed = seed;
-  return {"case", s, std::nullopt, "", {}, {}};
+  return {"case", s, std::nullopt, "", {}, {}, 0, 0, 0};
 }
 
 BminSpec Spec() {
@@ -227,6 +230,30 @@ TEST(ReplicateCalibration, RecoversTheModelsK50InsideItsInterval) {
   // expected 9 of 10 for a calibrated 90 % interval; 6 or fewer has a binomial probability of
   // 1.3 %
   EXPECT_GE(covered, 7) << covered;
+}
+
+TEST(ReplicateCalibration, ShippedStudyUsesSeedsAndRefusesAHalfwidth) {
+  const std::string path =
+      std::string(SILO_SOURCE_DIR) + "/studies/calibration/paper_k3_outlet_reduction.toml";
+  const ArchingCalibrationStudy s = ReadArchingCalibrationStudy(path);
+  EXPECT_EQ(s.reduction.seeds, 2);
+  EXPECT_DOUBLE_EQ(s.reduction.RunTime(), 0.4);
+  EXPECT_DOUBLE_EQ(s.target.halfwidth, 0.0);
+  // with seeds the interval comes from the seed scatter: a halfwidth is refused, with its line
+  std::ifstream in(path);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text.replace(text.find("halfwidth = 0 "), 14, "halfwidth = 0.03 ");
+  text.replace(text.find("../scenes/"), 10, std::string(SILO_SOURCE_DIR) + "/studies/scenes/");
+  const std::string bad =
+      (std::filesystem::path(testing::OutDir("calibration_halfwidth")).parent_path() / "bad.toml")
+          .string();
+  std::ofstream(bad) << text;
+  try {
+    ReadArchingCalibrationStudy(bad);
+    ADD_FAILURE() << "a halfwidth with seeds was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("halfwidth"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -48,9 +48,21 @@ TEST(Study, ShippedStudiesParse) {
   EXPECT_DOUBLE_EQ(k("floor"), 0.0);
   ASSERT_TRUE(s.bmin.has_value());
   EXPECT_EQ(s.bmin->cases.size(), 7u);
-  EXPECT_TRUE(s.bmin->seed_from_previous);
+  EXPECT_FALSE(s.bmin->seed_from_previous);  // replicate reductions start each case anew
   EXPECT_TRUE(s.bmin->log_scale);
   EXPECT_DOUBLE_EQ(s.bmin->fill_height_factor, 2.0);
+  // Replicate fills (issue 33): the verdict rule runs to the cap, k3 has its own budget.
+  EXPECT_EQ(s.bmin->seeds, 4);
+  EXPECT_DOUBLE_EQ(s.bmin->RunTime(), 0.4);
+  EXPECT_DOUBLE_EQ(s.bmin->max_time, 0.15);
+  for (const auto& c : s.cases)
+    if (c.name == "k3") {
+      EXPECT_EQ(c.bmin_seeds, 2);
+      EXPECT_EQ(c.bmin_max_runs, 12);
+      EXPECT_EQ(c.bmin_start.size(), 2u);
+    }
+  EXPECT_NO_THROW(ReadStudy(kStudies + "floor_b40.toml"));
+  EXPECT_NO_THROW(ReadStudy(kStudies + "bmin_verdict_floor.toml"));
   EXPECT_NO_THROW(ReadStudy(kStudies + "speed_vs_error_strong.toml"));
   EXPECT_NO_THROW(ReadStudy(kStudies + "paper_full.toml"));
   const Study v = ReadStudy(kStudies + "speed_vs_error.toml");
