@@ -38,7 +38,7 @@ HopperScene Base() { return ReadScene(kScenes + "paper_demo.toml"); }
 ReductionCase Case(const std::string& name, double k) {
   HopperScene s = Base();
   s.particle_particle.cohesion_energy_density = s.particle_wall.cohesion_energy_density = k;
-  return {name, s, std::nullopt, "", {}, {}};
+  return {name, s, std::nullopt, "", {}, {}, 0, 0, 0};
 }
 
 BminSpec Spec() {

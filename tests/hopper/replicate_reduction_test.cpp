@@ -25,6 +25,17 @@ namespace {
 
 using testing::SyntheticRun;
 
+// A uniform in [0, 1) from a key (FNV-1a, then splitmix64's finaliser: FNV alone leaves the high
+// bits nearly the same for keys that differ in the last character): the same run always gives
+// the same outcome.
+double UniformOf(const std::string& key) {
+  std::uint64_t z = Fnv1a64(key);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  z ^= z >> 31;
+  return double(z >> 11) * 0x1.0p-53;
+}
+
 struct LogisticHopper {
   double b50 = 0.012, scale = 0.06;  // [m], [-] in ln b'
   std::string root;
@@ -37,13 +48,7 @@ struct LogisticHopper {
     for (const HopperScene& s : scenes) {
       const double b = s.geometry.outlet_diameter;
       const std::string key = fmt::format("{:.17g} {}", b, s.fill.seed);
-      // a uniform in [0, 1) from the key (FNV-1a, then splitmix64's finaliser: FNV alone leaves
-      // the high bits nearly the same for keys that differ in the last character)
-      std::uint64_t z = Fnv1a64(key);
-      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-      z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-      z ^= z >> 31;
-      const double u = double(z >> 11) * 0x1.0p-53;
+      const double u = UniformOf(key);
       SyntheticRun r;
       r.max_time = s.discharge.max_time;
       r.hold = s.discharge.no_flow_hold;
@@ -205,11 +210,7 @@ TEST(ReplicateCalibration, RecoversTheModelsK50InsideItsInterval) {
       for (const HopperScene& sc : scenes) {
         EXPECT_NEAR(sc.geometry.outlet_diameter, 0.73 * 0.02, 1e-12);  // the target outlet
         const double k = sc.particle_particle.cohesion_energy_density;
-        std::uint64_t z = Fnv1a64(fmt::format("{:.17g} {}", k, sc.fill.seed));
-        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-        z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-        z ^= z >> 31;
-        const double u = double(z >> 11) * 0x1.0p-53;
+        const double u = UniformOf(fmt::format("{:.17g} {}", k, sc.fill.seed));
         SyntheticRun r;
         r.max_time = sc.discharge.max_time;
         r.hold = sc.discharge.no_flow_hold;

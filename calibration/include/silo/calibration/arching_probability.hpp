@@ -23,11 +23,19 @@
 // (for the rate model: within N* grains), so b90 < b50 < b10.
 //
 // Interval of b50: profile likelihood, {mu : 2 (l_max - max_s l(mu, s)) <= chi2_1(confidence)}
-// (2.706 for 90 %). When the data are separated (every arched outlet lies below every outlet
-// that flowed, so the likelihood grows without bound as s -> 0), the maximum-likelihood curve is a
-// step somewhere in the gap between the largest arched and the smallest flowed outlet; then
-// `separated` is true, b50 is the geometric midpoint of the gap, and the interval is the gap
-// itself widened by the profile likelihood with s bounded below by `min_scale` (the note says so).
+// (2.706 for 90 %), with s = min_scale + e^t so that s stays above min_scale. When the data are
+// separated (every arched outlet lies below every outlet that flowed, so the likelihood grows
+// without bound as s -> 0), the maximum-likelihood curve is a step somewhere in the gap between
+// the largest arched and the smallest flowed outlet; then `separated` is true, b50 is the
+// geometric midpoint of the gap, and the interval is the union of the gap and the profile
+// interval with s >= min_scale (with 3 or more agreeing seeds at an edge outlet the profile alone
+// ends inside the gap). For the rate model data count as separated only if every arched run
+// arched before any grain left (grains = 0): an arch after some grains keeps the likelihood
+// finite. Mixed outcomes at a single outlet leave s unidentified: s = min_scale, an interval open
+// at both ends, and the note says so. Coverage of the 90 % interval measured in
+// tests/calibration/arching_probability_test.cpp (100 replications, 7 outlets x 6 seeds): 91
+// (logistic), 81 (probit: its steep curve often leaves mixed outcomes at one outlet only, where
+// 0, 1, 5 or 6 arches of 6 are rejected; 83.6 % over 2,000 replications) and 87 (rate).
 #pragma once
 
 #include <string>
