@@ -66,7 +66,18 @@ std::vector<PlannedRuns> PlanReplicateRound(const ReplicateTally& tally, const A
     }
   } else {
     const auto [low, high] = ReplicateGap(tally, o.max_x);
-    if (!(low > 0)) {  // nowhere has every replicate arched yet: the smallest x
+    // The spread of the x tried so far: a start around a guess (two x or more) is widened by
+    // steps of it downwards while nowhere has every replicate arched (a doubling bracket: each
+    // round's steps add to the spread). Upwards the gap to max_x, which is assumed not to arch,
+    // is k-sectioned as before: an upward doubling lowered the interval's coverage on the model
+    // hopper (tests/hopper/replicate_reduction_test.cpp: 13 of 20 instead of 18).
+    const double spread =
+        tally.empty() ? 0.0 : std::log(tally.rbegin()->first / tally.begin()->first);
+    const bool expand = spread > 0.05;
+    if (!(low > 0) && expand) {
+      for (int j = 1; j <= o.points; ++j)
+        xs.push_back(std::max(o.min_x, tally.begin()->first * std::exp(-spread * j)));
+    } else if (!(low > 0)) {  // nowhere has every replicate arched yet: the smallest x
       if (!tally.count(o.min_x)) xs.push_back(o.min_x);
     } else if (high > low) {
       for (int j = 1; j <= o.points; ++j)
@@ -74,6 +85,8 @@ std::vector<PlannedRuns> PlanReplicateRound(const ReplicateTally& tally, const A
             std::clamp(low * std::pow(high / low, double(j) / (o.points + 1)), o.min_x, o.max_x));
     }
   }
+  std::sort(xs.begin(), xs.end());
+  xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
   for (double x : xs) Add(plan, planned, PlanAt(planned, x, o.seeds, o));
   return plan;
 }

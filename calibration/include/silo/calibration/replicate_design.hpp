@@ -5,8 +5,10 @@
 // - where the verdicts at an x are mixed, `seeds` more replicates, up to `max_seeds` (adaptive);
 // - while every replicate agrees everywhere (no fitted curve, or a separated one): `points` new x
 //   evenly in ln x inside the gap between the largest x at which all arched and the smallest at
-//   which none did (a k-section, as calibration/threshold_search.hpp does for single runs); with
-//   no all-arched x yet, the smallest x allowed;
+//   which none did (a k-section, as calibration/threshold_search.hpp does for single runs). While
+//   nothing arched everywhere and the x tried so far spread (a start around a guess), steps of
+//   that spread below the smallest (a doubling bracket); with a single x tried, the smallest x
+//   allowed;
 // - once P(arch | ln x) is fitted (arching_probability.hpp): the x where P = j/(points+1),
 //   j = 1..points, where the curve is least known; a point that lands on an x that already has
 //   max_seeds replicates moves to the next of b50 and the ends of its interval.
