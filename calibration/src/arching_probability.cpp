@@ -112,6 +112,8 @@ struct Data {
   double min_scale = 1e-3;
   double log_rate_offset = 0;  ///< rate model: ln(ln 2 / N*)
   double x_min = 0, x_max = 0;
+  double x_mean = 0;   ///< centre of x for the penalty's sums (det I does not depend on it)
+  bool firth = false;  ///< add Firth's penalty (logistic and probit, more than one outlet)
 };
 
 template <class T>
@@ -134,10 +136,35 @@ T LogLikelihoodTerm(const Data& data, const Sample& sample, const T& mu, const T
   return T(0.0);
 }
 
+/// Firth's penalty 0.5 ln det I(a, b) in the canonical parameters of eta = a + b x (a = mu/s,
+/// b = -1/s): I = sum_i w_i [1 x_i; x_i x_i^2] with the binary model's weight
+/// w = f(eta)^2 / (F(eta) (1 - F(eta))) (logistic: F (1 - F)). Its maximiser is finite for
+/// separated data, and the profile of the penalised likelihood gives intervals that keep their
+/// coverage in small samples (Firth, Biometrika 80 (1993) 27; Heinze & Schemper, Stat. Med. 21
+/// (2002) 2409).
+template <class T>
+T FirthPenalty(const Data& data, const T& mu, const T& s) {
+  using std::exp;
+  using std::log;
+  T s0(0.0), s1(0.0), s2(0.0);
+  for (const auto& sample : data.samples) {
+    const T eta = (mu - sample.x) / s;
+    const T w = data.model == ArchingModel::kLogistic
+                    ? exp(-Softplus(eta) - Softplus(T(-eta)))
+                    : exp(-eta * eta - 2 * kLnSqrt2Pi - LogPhi(eta) - LogPhi(T(-eta)));
+    const double x = sample.x - data.x_mean;
+    s0 += w;
+    s1 += w * x;
+    s2 += w * x * x;
+  }
+  return 0.5 * log(s0 * s2 - s1 * s1);
+}
+
 template <class T>
 T LogLikelihood(const Data& data, const T& mu, const T& s) {
   T sum(0.0);
   for (const auto& sample : data.samples) sum += LogLikelihoodTerm(data, sample, mu, s);
+  if (data.firth) sum += FirthPenalty(data, mu, s);
   return sum;
 }
 
@@ -283,6 +310,10 @@ Data MakeData(const std::vector<ArchingObservation>& observations,
                           [](const Sample& a, const Sample& b) { return a.x < b.x; });
   data.x_min = lo->x;
   data.x_max = hi->x;
+  for (const auto& sample : data.samples) data.x_mean += sample.x / double(data.samples.size());
+  // One outlet: det I = 0 for every (mu, s), the penalty has nothing to say (s is unidentified).
+  data.firth =
+      options.bias_reduction && options.model != ArchingModel::kRate && data.x_max > data.x_min;
   return data;
 }
 
@@ -449,7 +480,8 @@ struct Optimum {
 };
 
 Optimum FindOptimum(const Data& data, const Gap& gap) {
-  if (gap.separated) {  // l -> 0 as s -> 0 anywhere in the gap: take the bounded maximum there
+  if (gap.separated &&
+      !data.firth) {  // l -> 0 as s -> 0 anywhere in the gap: take the bounded maximum there
     const Maximum m = MaximiseProfile(data, gap.low, gap.high);
     return {{m.at, Profile(data, m.at).scale}, m.value, ""};
   }
@@ -483,8 +515,19 @@ Optimum FindOptimum(const Data& data, const Gap& gap) {
 /// Separated data: b50 at the gap's geometric midpoint, and the gap joins the interval (as
 /// s -> 0 the likelihood is flat across the gap; the profile with s >= min_scale can only widen
 /// it). log_likelihood stays the bounded maximum.
-void ApplyGap(ArchingCurve& c, const Gap& gap, const ArchingFitOptions& options) {
+void ApplyGap(ArchingCurve& c, const Gap& gap, const ArchingFitOptions& options, bool firth) {
   c.separated = true;
+  if (firth) {  // the penalised fit is finite: its b50 stands, the gap joins the interval
+    c.gap_low = std::exp(gap.low);
+    c.gap_high = std::exp(gap.high);
+    c.b50_low = std::min(c.b50_low, c.gap_low);
+    c.b50_high = std::max(c.b50_high, c.gap_high);
+    c.note += fmt::format(
+        "; every seed agrees at every outlet (arched at b' <= {:.6g} m, flowed at b' >= {:.6g} "
+        "m): the bias-reduced fit is finite and the gap is inside the interval",
+        c.gap_low, c.gap_high);
+    return;
+  }
   c.location = 0.5 * (gap.low + gap.high);
   c.gap_low = std::exp(gap.low);
   c.gap_high = std::exp(gap.high);
@@ -523,7 +566,8 @@ ArchingCurve FitArchingCurve(const std::vector<ArchingObservation>& observations
   c.interval_open_low = interval.low.open;
   c.interval_open_high = interval.high.open;
   c.note = IntervalNote(c, threshold) + optimum.note;
-  if (gap.separated) ApplyGap(c, gap, options);
+  if (data.firth) c.note += "; bias-reduced (Firth) likelihood";
+  if (gap.separated) ApplyGap(c, gap, options, data.firth);
   c.b50 = std::exp(c.location);
   c.b10 = c.OutletAtProbability(0.1);
   c.b90 = c.OutletAtProbability(0.9);

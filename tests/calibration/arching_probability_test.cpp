@@ -68,8 +68,26 @@ std::vector<ArchingObservation> Synthetic(ArchingModel model, int outlets, int s
 // --- Reference: plain formulas and grids, no Ceres, no golden section ------------------------
 
 double ReferenceLogLikelihood(ArchingModel model, const std::vector<ArchingObservation>& obs,
-                              double mu, double s, double exposure) {
+                              double mu, double s, double exposure, bool firth = false) {
   double l = 0;
+  if (firth) {  // 0.5 ln det of the Fisher information in (a, b), eta = a + b ln b'
+    double s0 = 0, s1 = 0, s2 = 0;
+    for (const auto& o : obs) {
+      const double x = std::log(o.outlet), z = (x - mu) / s;
+      double w;
+      if (model == ArchingModel::kLogistic) {
+        const double p = 1 / (1 + std::exp(z));
+        w = p * (1 - p);
+      } else {
+        const double phi = std::exp(-0.5 * z * z) / std::sqrt(2 * M_PI);
+        w = phi * phi / (0.25 * std::erfc(z / std::sqrt(2.0)) * std::erfc(-z / std::sqrt(2.0)));
+      }
+      s0 += w;
+      s1 += w * x;
+      s2 += w * x * x;
+    }
+    l += 0.5 * std::log(s0 * s2 - s1 * s1);
+  }
   for (const auto& o : obs) {
     const double z = (std::log(o.outlet) - mu) / s;
     if (model == ArchingModel::kLogistic) {
@@ -88,11 +106,11 @@ double ReferenceLogLikelihood(ArchingModel model, const std::vector<ArchingObser
 // max over a grid of n + 1 values of ln s in [ln min_scale, ln 1e3]; n = 200000 is a step of
 // 7e-5, whose shortfall (~ curvature * step^2) is far below 1e-3.
 double ReferenceProfile(ArchingModel model, const std::vector<ArchingObservation>& obs, double mu,
-                        double min_scale, double exposure, int n = 200000) {
+                        double min_scale, double exposure, int n = 200000, bool firth = false) {
   double best = -std::numeric_limits<double>::infinity();
   for (int i = 0; i <= n; ++i) {
     const double ls = std::log(min_scale) + (std::log(1e3) - std::log(min_scale)) * i / n;
-    best = std::max(best, ReferenceLogLikelihood(model, obs, mu, std::exp(ls), exposure));
+    best = std::max(best, ReferenceLogLikelihood(model, obs, mu, std::exp(ls), exposure, firth));
   }
   return best;
 }
@@ -109,42 +127,48 @@ ArchingFitOptions OptionsFor(ArchingModel model) {
 // it and >= chi2 where it does not (1e-3: the root's bisection and the 4000-point grid's
 // shortfall, ~1e-4, are below it). So a count below 90 is the likelihood-ratio interval's own
 // small-sample coverage, not a fitting error.
-int CoveredOutOf100(ArchingModel model) {
+int CoveredOutOf100(ArchingModel model, bool bias_reduction = true) {
   Uniform u(20250733);
   int covered = 0;
   for (int r = 0; r < 100; ++r) {
     const auto obs = Synthetic(model, 7, 6, u);
-    const ArchingFitOptions o = OptionsFor(model);
+    ArchingFitOptions o = OptionsFor(model);
+    o.bias_reduction = bias_reduction;
+    const bool firth = bias_reduction && model != ArchingModel::kRate;
     const ArchingCurve c = FitArchingCurve(obs, o);
     const bool inside = c.fitted && c.b50_low <= kB50 && kB50 <= c.b50_high;
     covered += inside ? 1 : 0;
     if (!c.fitted || c.separated) continue;  // separated: the gap, not the deficit, decides
-    const double deficit = 2 * (c.log_likelihood - ReferenceProfile(model, obs, std::log(kB50),
-                                                                    o.min_scale, o.exposure, 4000));
+    const double deficit =
+        2 * (c.log_likelihood -
+             ReferenceProfile(model, obs, std::log(kB50), o.min_scale, o.exposure, 4000, firth));
     if (inside)
       EXPECT_LE(deficit, kChi2At90 + 1e-3) << "replication " << r;
     else
       EXPECT_GE(deficit, kChi2At90 - 1e-3) << "replication " << r;
   }
-  std::printf("[ coverage ] %s: true b50 inside the 90 %% interval in %d of 100\n",
-              ArchingModelName(model).c_str(), covered);
+  std::printf("[ coverage ] %s%s: true b50 inside the 90 %% interval in %d of 100\n",
+              ArchingModelName(model).c_str(),
+              bias_reduction && model != ArchingModel::kRate ? " (bias-reduced)" : "", covered);
   return covered;
 }
 
 // Acceptance criterion of issue 33: >= 85 of 100 (binomial sd 3 about a nominal 90). The fixed
-// seed makes the count reproducible. Measured over 2000 replications (seed 12345): logistic
-// 88.0 %, probit 83.6 %, rate 89.9 % (the shortfall from 90 % is the likelihood ratio's
-// small-sample behaviour with 42 binary runs; CoveredOutOf100 checks each interval exactly).
+// seed makes the count reproducible. Measured with the default bias-reduced (Firth) likelihood:
+// logistic 92, probit 91 of 100. The plain likelihood: logistic 91, probit 81 (over 2000
+// replications, seed 12345: 88.0 % and 83.6 %): the shortfall is the plain likelihood ratio's
+// small-sample behaviour with 42 binary runs (CoveredOutOf100 checks each interval exactly).
 TEST(ArchingProbability, LogisticIntervalCoversTheTrueB50) {
   EXPECT_GE(CoveredOutOf100(ArchingModel::kLogistic), 85);
+  EXPECT_GE(CoveredOutOf100(ArchingModel::kLogistic, false), 85);
 }
-// The probit at s = 0.08 is steep for this design: often only the outlet at b50 itself has mixed
-// outcomes, and there the likelihood ratio of binomial(6, 1/2) rejects 0, 1, 5 or 6 arches out
-// of 6 (2.91 > 2.71), probability 14/64 = 22 %. Its coverage is 83.6 % (2000 replications), so
-// 85 would fail a correct interval about half the time; 78 is ~1.5 sd (3.7) below 83.6. This
-// departs from the issue's criterion (85) for the probit: see the report.
+// The plain probit at s = 0.08 is steep for this design: often only the outlet at b50 itself has
+// mixed outcomes, and there the likelihood ratio of binomial(6, 1/2) rejects 0, 1, 5 or 6 arches
+// out of 6 (2.91 > 2.71), probability 14/64 = 22 %. Its coverage is 83.6 % (2000 replications),
+// so its bound is 78 (~1.5 sd below); Firth's penalty restores 91.
 TEST(ArchingProbability, ProbitIntervalCoversTheTrueB50) {
-  EXPECT_GE(CoveredOutOf100(ArchingModel::kProbit), 78);
+  EXPECT_GE(CoveredOutOf100(ArchingModel::kProbit), 85);
+  EXPECT_GE(CoveredOutOf100(ArchingModel::kProbit, false), 78);
 }
 TEST(ArchingProbability, RateIntervalCoversTheTrueB50WithCensoredRuns) {
   EXPECT_GE(CoveredOutOf100(ArchingModel::kRate), 85);
@@ -180,16 +204,27 @@ std::vector<ArchingObservation> SeparatedRuns(double arch_grains) {
 
 TEST(ArchingProbability, SeparatedDataGiveTheGapMidpointAndAnIntervalHoldingTheGap) {
   for (auto model : {ArchingModel::kLogistic, ArchingModel::kProbit, ArchingModel::kRate}) {
-    SCOPED_TRACE(ArchingModelName(model));
-    const ArchingCurve c = FitArchingCurve(SeparatedRuns(0), OptionsFor(model));
-    ASSERT_TRUE(c.fitted);
-    EXPECT_TRUE(c.separated);
-    EXPECT_NEAR(c.b50, std::sqrt(9e-3 * 11e-3), 1e-15);  // rounding of exp(ln) only
-    EXPECT_DOUBLE_EQ(c.gap_low, 9e-3);
-    EXPECT_DOUBLE_EQ(c.gap_high, 11e-3);
-    EXPECT_LE(c.b50_low, 9e-3);
-    EXPECT_GE(c.b50_high, 11e-3);
-    EXPECT_NE(c.note.find("every seed agrees at every outlet"), std::string::npos) << c.note;
+    for (bool bias_reduction : {false, true}) {
+      SCOPED_TRACE(ArchingModelName(model) + (bias_reduction ? " bias-reduced" : " plain"));
+      ArchingFitOptions o = OptionsFor(model);
+      o.bias_reduction = bias_reduction;
+      const ArchingCurve c = FitArchingCurve(SeparatedRuns(0), o);
+      ASSERT_TRUE(c.fitted);
+      EXPECT_TRUE(c.separated);
+      if (bias_reduction && model != ArchingModel::kRate) {
+        // Firth's fit is finite: b50 inside the gap (near its middle by symmetry), s > its bound
+        EXPECT_GT(c.b50, 9e-3);
+        EXPECT_LT(c.b50, 11e-3);
+        EXPECT_GT(c.scale, 10 * o.min_scale);
+      } else {
+        EXPECT_NEAR(c.b50, std::sqrt(9e-3 * 11e-3), 1e-15);  // rounding of exp(ln) only
+      }
+      EXPECT_DOUBLE_EQ(c.gap_low, 9e-3);
+      EXPECT_DOUBLE_EQ(c.gap_high, 11e-3);
+      EXPECT_LE(c.b50_low, 9e-3);
+      EXPECT_GE(c.b50_high, 11e-3);
+      EXPECT_NE(c.note.find("every seed agrees at every outlet"), std::string::npos) << c.note;
+    }
   }
 }
 
@@ -317,36 +352,42 @@ std::vector<ArchingObservation> TinyCase(ArchingModel model) {
 }
 
 TEST(ArchingProbability, OptimumAndProfileEndsMatchABruteForceReference) {
-  for (auto model : {ArchingModel::kLogistic, ArchingModel::kProbit, ArchingModel::kRate}) {
-    SCOPED_TRACE(ArchingModelName(model));
-    const auto obs = TinyCase(model);
-    const ArchingFitOptions o = OptionsFor(model);
-    const ArchingCurve c = FitArchingCurve(obs, o);
-    ASSERT_TRUE(c.fitted);
-    ASSERT_FALSE(c.separated);
-    // The reported l is the likelihood of the reported curve (same formula, other code).
-    EXPECT_NEAR(c.log_likelihood,
-                ReferenceLogLikelihood(model, obs, c.location, c.scale, o.exposure), 1e-9);
-    double grid_best = -std::numeric_limits<double>::infinity();
-    for (int i = 0; i <= 600; ++i)
-      for (int j = 0; j <= 600; ++j) {
-        const double mu = std::log(6e-3) + std::log(16.0 / 6.0) * i / 600;
-        const double ls = std::log(0.005) + std::log(2.0 / 0.005) * j / 600;
-        grid_best =
-            std::max(grid_best, ReferenceLogLikelihood(model, obs, mu, std::exp(ls), o.exposure));
+  for (auto model : {ArchingModel::kLogistic, ArchingModel::kProbit, ArchingModel::kRate})
+    for (bool bias_reduction : {true, false}) {
+      SCOPED_TRACE(ArchingModelName(model) + (bias_reduction ? " bias-reduced" : " plain"));
+      const bool firth = bias_reduction && model != ArchingModel::kRate;
+      const auto obs = TinyCase(model);
+      ArchingFitOptions o = OptionsFor(model);
+      o.bias_reduction = bias_reduction;
+      const ArchingCurve c = FitArchingCurve(obs, o);
+      ASSERT_TRUE(c.fitted);
+      ASSERT_FALSE(c.separated);
+      auto reference = [&](double mu, double scale) {
+        return ReferenceLogLikelihood(model, obs, mu, scale, o.exposure, firth);
+      };
+      // The reported l is the (penalised) likelihood of the reported curve (same formula,
+      // other code).
+      EXPECT_NEAR(c.log_likelihood, reference(c.location, c.scale), 1e-9);
+      double grid_best = -std::numeric_limits<double>::infinity();
+      for (int i = 0; i <= 600; ++i)
+        for (int j = 0; j <= 600; ++j) {
+          const double mu = std::log(6e-3) + std::log(16.0 / 6.0) * i / 600;
+          const double ls = std::log(0.005) + std::log(2.0 / 0.005) * j / 600;
+          grid_best = std::max(grid_best, reference(mu, std::exp(ls)));
+        }
+      // Ceres must not lose to the grid (1e-6: its convergence tolerance); the grid (steps
+      // 1.6e-3 in mu, 1e-2 in ln s) must come within 1e-2 of it, or the optimum is not real.
+      EXPECT_GE(c.log_likelihood, grid_best - 1e-6);
+      EXPECT_LE(c.log_likelihood, grid_best + 1e-2);
+      ASSERT_FALSE(c.interval_open_low);
+      ASSERT_FALSE(c.interval_open_high);
+      for (double end : {c.b50_low, c.b50_high}) {
+        const double lp =
+            ReferenceProfile(model, obs, std::log(end), o.min_scale, o.exposure, 200000, firth);
+        // 1e-3: the reference grid's shortfall and the root's bisection are both far below it.
+        EXPECT_NEAR(2 * (c.log_likelihood - lp), kChi2At90, 1e-3) << end;
       }
-    // Ceres must not lose to the grid (1e-6: its convergence tolerance); the grid (steps 1.6e-3
-    // in mu, 1e-2 in ln s) must come within 1e-2 of it, or the reported optimum is not real.
-    EXPECT_GE(c.log_likelihood, grid_best - 1e-6);
-    EXPECT_LE(c.log_likelihood, grid_best + 1e-2);
-    ASSERT_FALSE(c.interval_open_low);
-    ASSERT_FALSE(c.interval_open_high);
-    for (double end : {c.b50_low, c.b50_high}) {
-      const double lp = ReferenceProfile(model, obs, std::log(end), o.min_scale, o.exposure);
-      // 1e-3: the reference grid's shortfall and the root's bisection are both far below it.
-      EXPECT_NEAR(2 * (c.log_likelihood - lp), kChi2At90, 1e-3) << end;
     }
-  }
 }
 
 }  // namespace

@@ -89,15 +89,15 @@ LogisticHopper Hopper(const std::string& name) {
 }
 
 // 100 independent reductions (fill seeds 1, 1001, ...) on the model hopper: how often the true
-// b50 lies inside the 90 % interval when the outlets are chosen adaptively. Measured: 80 of 100
-// (the same interval on a fixed design of 7 outlets x 6 seeds covers 91 of 100,
-// tests/calibration/arching_probability_test.cpp). The adaptive design puts its outlets where
-// the verdicts are mixed, and with 4-8 seeds per outlet the fit is then often quasi-separated
-// (s near its bound), which makes the profile-likelihood interval too narrow; a bias-reduced
-// (Firth) likelihood is the known remedy and is not done. The bound 72 is the measured rate less
-// two binomial standard deviations (sqrt(100 x 0.8 x 0.2) = 4): it fails if the coverage drops
-// below about 75 %, not by chance. The outcomes are a fixed hash of (outlet, seed): the count is
-// the same every time.
+// b50 lies inside the 90 % interval when the outlets are chosen adaptively. Measured: 87 of 100
+// with the default bias-reduced (Firth) likelihood; 80 with the plain likelihood, because the
+// adaptive design puts its outlets where the verdicts are mixed and with 4-8 seeds per outlet
+// the plain fit is then often quasi-separated (s at its bound), which makes the profile interval
+// too narrow. (A fixed design of 7 outlets x 6 seeds: 92 and 91,
+// tests/calibration/arching_probability_test.cpp.) The bound 80 is the measured rate less two
+// binomial standard deviations (sqrt(100 x 0.87 x 0.13) = 3.4): it fails if the coverage drops
+// to the plain likelihood's, not by chance. The outcomes are a fixed hash of (outlet, seed): the
+// count is the same every time.
 TEST(ReplicateReduction, RecoversTheModelsB50InsideItsInterval) {
   int covered = 0, replications = 100;
   std::vector<double> widths;
@@ -112,7 +112,7 @@ TEST(ReplicateReduction, RecoversTheModelsB50InsideItsInterval) {
     widths.push_back(p.b50_high / p.b50_low);
     EXPECT_EQ(int(r[0].outcomes.size()), hopper.runs);
   }
-  EXPECT_GE(covered, 72) << covered << " of " << replications;
+  EXPECT_GE(covered, 80) << covered << " of " << replications;
   // the rounds narrowed the interval: from [4, 20] mm (ratio 5) to a median ratio below 1.2
   std::sort(widths.begin(), widths.end());
   EXPECT_LT(widths[widths.size() / 2], 1.2) << widths[widths.size() / 2];

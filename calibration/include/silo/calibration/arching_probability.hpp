@@ -22,6 +22,13 @@
 // P(arch) falls with b' in every model. b_q is the outlet at which a fraction q of fills arch
 // (for the rate model: within N* grains), so b90 < b50 < b10.
 //
+// Bias reduction (bias_reduction, on by default for logistic and probit): the likelihood is
+// multiplied by Jeffreys' prior sqrt(det I(a, b)) in the canonical parameters eta = a + b ln b'
+// (Firth, Biometrika 80 (1993) 27), so that separated and quasi-separated data (few seeds, all
+// agreeing) give a finite fit, and the profile of the penalised likelihood is the interval
+// (Heinze & Schemper, Stat. Med. 21 (2002) 2409). Without it the plain likelihood is used as
+// below; with it, separated data keep the fit's b50 and the gap joins the interval.
+//
 // Interval of b50: profile likelihood, {mu : 2 (l_max - max_s l(mu, s)) <= chi2_1(confidence)}
 // (2.706 for 90 %), with s = min_scale + e^t so that s stays above min_scale. When the data are
 // separated (every arched outlet lies below every outlet that flowed, so the likelihood grows
@@ -50,9 +57,9 @@ ArchingModel ArchingModelNamed(const std::string& name);
 std::string ArchingModelName(ArchingModel model);
 
 struct ArchingObservation {
-  double outlet = 0;   ///< b' [m], > 0
-  bool arched = false; ///< the run ended in an arch (rate model: false = censored)
-  double grains = 0;   ///< rate model: grains that left before the arch or the end of the run [-]
+  double outlet = 0;    ///< b' [m], > 0
+  bool arched = false;  ///< the run ended in an arch (rate model: false = censored)
+  double grains = 0;    ///< rate model: grains that left before the arch or the end of the run [-]
 };
 
 struct ArchingFitOptions {
@@ -60,6 +67,9 @@ struct ArchingFitOptions {
   double confidence = 0.90;  ///< of the b50 interval, in (0, 1)
   double exposure = 0;       ///< rate model: N* [grains] at which b50 is stated, > 0
   double min_scale = 1e-3;   ///< lower bound of s [-] (ln b' units), > 0
+  /// Logistic and probit: maximise the likelihood with Firth's penalty 0.5 ln det I (the
+  /// Jeffreys prior; see the header comment). The rate model has none.
+  bool bias_reduction = true;
 };
 
 struct ArchingCurve {
@@ -67,10 +77,10 @@ struct ArchingCurve {
   /// false when the observations hold no arch or no flow (then b50 is only bounded: see
   /// `bound_note`, and b50/interval are 0).
   bool fitted = false;
-  bool separated = false;                   ///< see the header comment
-  double location = 0;                      ///< mu = ln(b50 / 1 m)
-  double scale = 0;                         ///< s [-]
-  double exposure = 0;                      ///< rate model: N* [grains]
+  bool separated = false;  ///< see the header comment
+  double location = 0;     ///< mu = ln(b50 / 1 m)
+  double scale = 0;        ///< s [-]
+  double exposure = 0;     ///< rate model: N* [grains]
   double confidence = 0.90;
   double b50 = 0, b50_low = 0, b50_high = 0;  ///< [m]
   double b10 = 0, b90 = 0;                    ///< [m] (see the header comment)
