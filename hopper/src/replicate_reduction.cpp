@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "silo/calibration/replicate_design.hpp"
@@ -242,9 +243,13 @@ std::vector<BminResult> ReduceOutletsWithSeeds(const std::vector<ReductionCase>&
         c.done = true;  // still flows at the smallest outlet: b50 lies below it
       if (c.done) continue;
       if (c.max_runs > 0 && RunsOf(c) >= c.max_runs) continue;
-      for (const auto& p :
-           calibration::PlanReplicateRound(Tally(c), Fit(c, spec), DesignOf(c, spec, points)))
-        Plan(c, p, todo);
+      int left = c.max_runs > 0 ? c.max_runs - RunsOf(c) : std::numeric_limits<int>::max();
+      for (auto p :
+           calibration::PlanReplicateRound(Tally(c), Fit(c, spec), DesignOf(c, spec, points))) {
+        p.count = std::min(p.count, left);  // the budget is a hard cap: the plan's order counts
+        left -= p.count;
+        if (p.count > 0) Plan(c, p, todo);
+      }
     }
     if (todo.empty()) break;
     RunRequests(todo, spec, run);

@@ -23,6 +23,7 @@ struct StudyOptions {
   int seed_offset = 0;
   bool skip_shear_tests = false;
   std::vector<std::string> skip_groups;
+  int budget_scale = 1;
 };
 
 void Run(const StudyOptions& o) {
@@ -31,6 +32,7 @@ void Run(const StudyOptions& o) {
   studies::AddSeedOffset(study, o.seed_offset);
   if (o.skip_shear_tests) study.shear_test.reset();
   studies::SkipGroups(study, o.skip_groups);
+  studies::ScaleReplicateBudgets(study, o.budget_scale);
   const std::string out = o.out.empty() ? "out/" + study.name : o.out;
   // A study always reuses and resumes what its folder holds; --resume also insists that there is
   // something to resume, so that a mistyped --out does not silently start the study afresh.
@@ -119,6 +121,11 @@ void RegisterStudyCommand(CLI::App& app) {
                   "added to the study's seed_offset: every fill seed moves by it, an independent "
                   "replicate of the whole study (study.json seed_offset)")
       ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--bmin-budget-scale", o->budget_scale,
+                  "multiplies every replicate reduction's run budget (bmin_max_runs of a case, "
+                  "max_runs of [bmin]) by this: scripts/demo --full gives k3 three times the "
+                  "demo's runs; finished runs are reused, the rounds go on from them")
+      ->check(CLI::Range(1, 1000));
   cmd->add_flag("--skip-shear-tests", o->skip_shear_tests,
                 "leave out the study's [shear_test] step (scripts/demo without --full)");
   cmd->add_option("--skip-group", o->skip_groups,

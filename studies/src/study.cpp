@@ -165,6 +165,14 @@ void AddSeedOffset(Study& study, int offset) {
   study.base.fill.seed += std::uint64_t(offset);
 }
 
+void ScaleReplicateBudgets(Study& study, int factor) {
+  if (factor < 1)
+    throw InputError(InputLocation{study.source, 0}, "--bmin-budget-scale", std::to_string(factor),
+                     "must be >= 1");
+  for (StudyCase& c : study.cases) c.bmin_max_runs *= factor;
+  if (study.bmin) study.bmin->max_runs *= factor;
+}
+
 void SkipGroups(Study& study, const std::vector<std::string>& groups) {
   for (const std::string& g : groups) {
     const bool known = std::any_of(study.cases.begin(), study.cases.end(),
@@ -536,9 +544,11 @@ json RunOutletReduction(StudyRun& run, const Discharges& discharges) {
   // discharge, or, by monotonicity in k, the discharge of a more cohesive case that flowed.
   std::vector<ReductionCase> reduced;
   for (const std::string& name : spec.cases) {
-    ReductionCase rc{name, ApplyCase(study.base, CaseNamed(study, name)), std::nullopt, "", {}, {}, 0, 0, 0};
+    ReductionCase rc{
+        name, ApplyCase(study.base, CaseNamed(study, name)), std::nullopt, "", {}, {}, 0, 0, 0};
     const StudyCase& sc = CaseNamed(study, name);
-    for (double f : sc.bmin_start) rc.start_outlets.push_back(f * rc.scene.geometry.outlet_diameter);
+    for (double f : sc.bmin_start)
+      rc.start_outlets.push_back(f * rc.scene.geometry.outlet_diameter);
     rc.seeds = sc.bmin_seeds;
     rc.max_seeds = sc.bmin_max_seeds;
     rc.max_runs = sc.bmin_max_runs;

@@ -149,9 +149,8 @@ TEST(ReplicateReduction, StopsAddingOutletsAtTheBudget) {
   spec.max_runs = 12;
   spec.iterations = 10;
   const auto r = ReduceOutletsWithSeeds({Case(1)}, spec, 2, std::ref(hopper));
-  // a round is planned while fewer than max_runs are made: at most one round past the budget
-  EXPECT_LE(hopper.runs, spec.max_runs + 2 * spec.max_seeds) << hopper.runs;
-  EXPECT_LT(hopper.runs, 40);
+  // the budget is a hard cap on the rounds' runs (the smallest outlet's seeds come first)
+  EXPECT_EQ(hopper.runs, spec.max_runs) << hopper.runs;
 }
 
 TEST(ReplicateReduction, FlowAtTheSmallestOutletEndsTheCase) {

@@ -58,7 +58,7 @@ TEST(Study, ShippedStudiesParse) {
   for (const auto& c : s.cases)
     if (c.name == "k3") {
       EXPECT_EQ(c.bmin_seeds, 2);
-      EXPECT_EQ(c.bmin_max_runs, 8);
+      EXPECT_EQ(c.bmin_max_runs, 6);
       EXPECT_EQ(c.bmin_start.size(), 2u);
     }
   EXPECT_NO_THROW(ReadStudy(kStudies + "floor_b40.toml"));

@@ -60,7 +60,7 @@ struct BminSpec {
   // Replicate fills (issue 33); seeds = 0 keeps the single-run k-section.
   int seeds = 0;      ///< fill seeds per outlet tried [-]
   int max_seeds = 0;  ///< adaptive: up to this many where the verdicts are mixed (0: seeds)
-  int max_runs = 0;   ///< per case: no new outlets once this many runs are made (0: no limit)
+  int max_runs = 0;   ///< per case: at most this many runs (0: no limit; the first round's count)
   calibration::ArchingModel model = calibration::ArchingModel::kLogistic;
   double confidence = 0.90;  ///< of the b50 interval [-]
   double exposure = 0;       ///< rate model: grains N* at which b50 is stated [-]

@@ -156,6 +156,10 @@ Study ReadStudy(const std::string& path);
 /// Moves every fill seed of the study by `offset` more (seed_offset += offset).
 void AddSeedOffset(Study& study, int offset);
 
+/// Multiplies every positive run budget of the replicate reduction (cases' bmin_max_runs,
+/// [bmin] max_runs) by `factor` >= 1.
+void ScaleReplicateBudgets(Study& study, int factor);
+
 /// Leaves out the cases of these groups (StudyCase::group) from the discharges, [bmin] and
 /// [shear_test]; throws InputError for a group no case has.
 void SkipGroups(Study& study, const std::vector<std::string>& groups);
