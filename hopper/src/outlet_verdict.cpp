@@ -140,15 +140,17 @@ RunVerdict ReplayVerdict(const std::string& run_dir, const HopperScene& scene,
       throw InputError(InputLocation{path, int(i) + 2}, "t", fmt::format("{}", t[i]),
                        "a non-finite value in the time series");
     if (left[i] >= d.empty_fraction * n0) no_flow.Update(t[i], v[i]);
-    // The run's order of end checks after each sample (DischargeMeasurement::EndCondition).
-    if (t[i] >= rule.window - 0.5 * interval) {
-      decide(RunOutcome::kUndecided, rule.window, out[i]);
+    // After each sample: an arch or an emptied half counts before the end of the window when
+    // they fall on the window's last sample (the run itself checks max_time first,
+    // DischargeMeasurement::EndCondition, but records the arch: summary.json's `arched`).
+    if (no_flow.arched) {
+      decide(RunOutcome::kArched, t[i], out[i]);
       decided = true;
     } else if (left[i] < d.empty_fraction * n0) {
       decide(RunOutcome::kFlowed, t[i], out[i]);
       decided = true;
-    } else if (no_flow.arched) {
-      decide(RunOutcome::kArched, t[i], out[i]);
+    } else if (t[i] >= rule.window - 0.5 * interval) {
+      decide(RunOutcome::kUndecided, rule.window, out[i]);
       decided = true;
     }
   }

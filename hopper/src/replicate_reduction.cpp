@@ -109,12 +109,12 @@ void RunRequests(const std::vector<Request>& todo, const BminSpec& spec, const R
     const RunRecord record = ReadRunRecordIn(dirs[i]);
     o.particle_steps = record.Work();
     // The replay with the run's own settings must give the run's own end (a check of the replay).
-    const bool record_undecided = record.end_reason.rfind("max_time", 0) == 0;
-    const bool replay_undecided = o.verdict.outcome == RunOutcome::kUndecided;
+    const bool record_emptied = record.end_reason.rfind("hopper empty", 0) == 0;
     if (record.arched != (o.verdict.outcome == RunOutcome::kArched) ||
-        record_undecided != replay_undecided)
-      throw Error(fmt::format("{}: the replayed outcome '{}' contradicts the run's end '{}'",
-                              dirs[i], OutcomeName(o.verdict.outcome), record.end_reason));
+        (record_emptied && o.verdict.outcome != RunOutcome::kFlowed))
+      throw Error(fmt::format("{}: the replayed outcome '{}' contradicts the run's end '{}'{}",
+                              dirs[i], OutcomeName(o.verdict.outcome), record.end_reason,
+                              record.arched ? " (arched)" : ""));
     VerdictRule at_max = rule;
     at_max.window = spec.max_time;
     o.at_max_time = ReplayVerdict(dirs[i], scenes[i], at_max).outcome;

@@ -115,6 +115,22 @@ TEST(OutletVerdict, RateRuleKeepsASteadyFlowFlowing) {
   EXPECT_TRUE(ReplayVerdict(dir, SceneOf(r), rule).arched);
 }
 
+// The no-flow hold ends on the window's last sample: the run says "max_time reached" and records
+// the arch; the replay calls it arched (an arch by the window).
+TEST(OutletVerdict, AnArchOnTheLastSampleIsAnArch) {
+  SyntheticRun r;
+  r.flow_rate = 500;   // 175 grains by 0.35 s: never half the fill
+  r.arch_at = 0.3505;  // the velocity is below from the 0.351 s sample on
+  r.hold = 0.0485;     // 0.4 - 0.351 = 0.049 >= 0.0485: it fires on the last sample, t = 0.4 s
+  const std::string dir = Dir("last_sample");
+  WriteSyntheticRun(dir, r);
+  const RunRecord record = ReadRunRecordIn(dir);
+  EXPECT_EQ(record.end_reason, "max_time reached");
+  const RunVerdict v = ReplayVerdict(dir, SceneOf(r), RuleOf(r));
+  EXPECT_EQ(v.outcome, RunOutcome::kArched);
+  EXPECT_NEAR(v.time, 0.4, 1e-9);
+}
+
 TEST(OutletVerdict, RefusesAWindowBeyondTheRunAndADamagedSeries) {
   SyntheticRun r;
   r.flow_rate = 500;
@@ -161,10 +177,12 @@ TEST(OutletVerdict, ReplayGivesTheEndOfARealRun) {
     const RunRecord record = ReadRunRecordIn(o.out_dir);
     const RunVerdict v = ReplayVerdict(o.out_dir, s, VerdictRuleOf(s, spec));
     EXPECT_EQ(v.outcome == RunOutcome::kArched, record.arched) << record.end_reason;
-    EXPECT_EQ(v.outcome == RunOutcome::kUndecided, record.end_reason == "max_time reached")
-        << record.end_reason;
-    EXPECT_EQ(v.outcome == RunOutcome::kFlowed, record.end_reason.rfind("hopper empty", 0) == 0)
-        << record.end_reason;
+    if (record.end_reason.rfind("hopper empty", 0) == 0) {
+      EXPECT_EQ(v.outcome, RunOutcome::kFlowed);
+    }
+    if (v.outcome == RunOutcome::kUndecided) {
+      EXPECT_EQ(record.end_reason, "max_time reached");
+    }
   }
 }
 

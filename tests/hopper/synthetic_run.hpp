@@ -68,7 +68,7 @@ inline void WriteSyntheticRun(const std::string& dir, const SyntheticRun& r) {
   rec.scene = "synthetic";
   rec.completed = true;
   rec.end_reason = end;
-  rec.arched = end.rfind("arched", 0) == 0;
+  rec.arched = arched;  // the detector's state, as the run records it (also at max_time)
   rec.particles = std::uint64_t(r.particles);
   rec.initial_mass = r.particles * r.grain_mass;
   rec.discharged_mass = out * r.grain_mass;

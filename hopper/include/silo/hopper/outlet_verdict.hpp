@@ -13,11 +13,14 @@
 //              same run, bit for bit, as resuming it from a checkpoint at the window).
 //
 // Every verdict is replayed from the run's time series (timeseries.csv: t, v_mean_axial,
-// particles_left, discharged_mass), in the order the run checks its end (hopper_run.cpp,
-// DischargeMeasurement::EndCondition: window, then empty, then no flow). So one run made with the
-// longest hold and the longest cap gives the verdict for every shorter hold and window too: the
-// hold-time and cap table of docs/scenes.md costs no extra runs. ReplayVerdict with the run's own
-// settings gives the run's own outcome (checked against its summary.json by the reduction).
+// particles_left, discharged_mass) sample by sample, as the run checks its end (hopper_run.cpp,
+// DischargeMeasurement::EndCondition), except that on the window's last sample an arch, then an
+// emptied half, counts before the window's end (the run checks max_time first but records the
+// arch in summary.json's `arched`: a run that arched on its last sample arched). So one run made
+// with the longest hold and the longest cap gives the verdict for every shorter hold and window
+// too: the hold-time and cap table of docs/scenes.md costs no extra runs. ReplayVerdict with the
+// run's own settings gives the run's own outcome (checked against its summary.json by the
+// reduction: `arched` there is an arch here, and a run that ended "hopper empty" flowed).
 //
 // Undecided rules (`undecided` in [bmin]):
 //   "fraction"  arched if less than undecided_fraction of the fill left by the cap (the rule of
