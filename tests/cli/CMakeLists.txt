@@ -104,7 +104,7 @@ set_tests_properties(cli.study_resume_nothing PROPERTIES PASS_REGULAR_EXPRESSION
 add_test(NAME cli.study_seeds_refuse_seed_from_previous COMMAND sh -c
   "printf 'scene = \"${PROJECT_SOURCE_DIR}/studies/scenes/small_free_flowing.toml\"\n[[case]]\nname = \"a\"\n[bmin]\ncases = [\"a\"]\nfill_height_factor = 2.0\nseeds = 2\nseed_from_previous = true\n' > ${CMAKE_BINARY_DIR}/cli_seeds_study.toml; ${SILO} study ${CMAKE_BINARY_DIR}/cli_seeds_study.toml --out ${CMAKE_BINARY_DIR}/cli_test/seeds 2>&1; echo rc=$?")
 set_tests_properties(cli.study_seeds_refuse_seed_from_previous PROPERTIES LABELS cli
-  PASS_REGULAR_EXPRESSION "cli_seeds_study.toml:9: key 'bmin.seed_from_previous' = true: not with seeds.*rc=[1-9]")
+  PASS_REGULAR_EXPRESSION "cli_seeds_study.toml:8: key 'bmin.seed_from_previous' = true: not with seeds.*rc=[1-9]")
 add_test(NAME cli.study_seeds_need_a_short_fill COMMAND sh -c
   "printf 'scene = \"${PROJECT_SOURCE_DIR}/studies/scenes/small_free_flowing.toml\"\n[[case]]\nname = \"a\"\n[bmin]\ncases = [\"a\"]\nseeds = 2\n' > ${CMAKE_BINARY_DIR}/cli_seeds_study2.toml; ${SILO} study ${CMAKE_BINARY_DIR}/cli_seeds_study2.toml --out ${CMAKE_BINARY_DIR}/cli_test/seeds2 2>&1; echo rc=$?")
 set_tests_properties(cli.study_seeds_need_a_short_fill PROPERTIES LABELS cli
