@@ -55,7 +55,16 @@ std::vector<PlannedRuns> PlanReplicateRound(const ReplicateTally& tally, const A
     return false;
   };
   std::vector<double> xs;
-  if (curve.fitted && !curve.separated) {
+  const double spread =
+      tally.empty() ? 0.0 : std::log(tally.rbegin()->first / tally.begin()->first);
+  if (curve.fitted && !curve.separated && (curve.interval_open_low || curve.interval_open_high)) {
+    // The data do not close the interval (e.g. mixed verdicts at one outlet only: s is not
+    // identified): step outwards from the outlets tried by their spread (at least 0.1 in ln x)
+    // rather than to the open interval's far ends.
+    const double step = std::max(spread, 0.1);
+    xs.push_back(std::max(o.min_x, tally.begin()->first * std::exp(-step)));
+    if (o.points > 1) xs.push_back(std::min(o.max_x, tally.rbegin()->first * std::exp(step)));
+  } else if (curve.fitted && !curve.separated) {
     std::vector<double> candidates;
     for (int j = 1; j <= o.points; ++j)
       candidates.push_back(curve.OutletAtProbability(double(o.points + 1 - j) / (o.points + 1)));
@@ -71,8 +80,6 @@ std::vector<PlannedRuns> PlanReplicateRound(const ReplicateTally& tally, const A
     // round's steps add to the spread). Upwards the gap to max_x, which is assumed not to arch,
     // is k-sectioned as before: an upward doubling lowered the interval's coverage on the model
     // hopper (tests/hopper/replicate_reduction_test.cpp: 13 of 20 instead of 18).
-    const double spread =
-        tally.empty() ? 0.0 : std::log(tally.rbegin()->first / tally.begin()->first);
     const bool expand = spread > 0.05;
     if (!(low > 0) && expand) {
       for (int j = 1; j <= o.points; ++j)

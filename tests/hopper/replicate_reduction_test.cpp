@@ -89,13 +89,13 @@ LogisticHopper Hopper(const std::string& name) {
 }
 
 // 100 independent reductions (fill seeds 1, 1001, ...) on the model hopper: how often the true
-// b50 lies inside the 90 % interval when the outlets are chosen adaptively. Measured: 87 of 100
+// b50 lies inside the 90 % interval when the outlets are chosen adaptively. Measured: 91 of 100
 // with the default bias-reduced (Firth) likelihood; 80 with the plain likelihood, because the
 // adaptive design puts its outlets where the verdicts are mixed and with 4-8 seeds per outlet
 // the plain fit is then often quasi-separated (s at its bound), which makes the profile interval
 // too narrow. (A fixed design of 7 outlets x 6 seeds: 92 and 91,
-// tests/calibration/arching_probability_test.cpp.) The bound 80 is the measured rate less two
-// binomial standard deviations (sqrt(100 x 0.87 x 0.13) = 3.4): it fails if the coverage drops
+// tests/calibration/arching_probability_test.cpp.) The bound 84 is the measured rate less two
+// binomial standard deviations (sqrt(100 x 0.91 x 0.09) = 2.9): it fails if the coverage drops
 // to the plain likelihood's, not by chance. The outcomes are a fixed hash of (outlet, seed): the
 // count is the same every time.
 TEST(ReplicateReduction, RecoversTheModelsB50InsideItsInterval) {
@@ -112,7 +112,7 @@ TEST(ReplicateReduction, RecoversTheModelsB50InsideItsInterval) {
     widths.push_back(p.b50_high / p.b50_low);
     EXPECT_EQ(int(r[0].outcomes.size()), hopper.runs);
   }
-  EXPECT_GE(covered, 80) << covered << " of " << replications;
+  EXPECT_GE(covered, 84) << covered << " of " << replications;
   // the rounds narrowed the interval: from [4, 20] mm (ratio 5) to a median ratio below 1.2
   std::sort(widths.begin(), widths.end());
   EXPECT_LT(widths[widths.size() / 2], 1.2) << widths[widths.size() / 2];

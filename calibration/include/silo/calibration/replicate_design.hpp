@@ -11,7 +11,10 @@
 //   allowed;
 // - once P(arch | ln x) is fitted (arching_probability.hpp): the x where P = j/(points+1),
 //   j = 1..points, where the curve is least known; a point that lands on an x that already has
-//   max_seeds replicates moves to the next of b50 and the ends of its interval.
+//   max_seeds replicates moves to the next of b50 and the ends of its interval. While the
+//   interval is open (mixed verdicts at one x only), one step of the spread of the x tried (at
+//   least 0.1 in ln x) below and above them instead: the open ends lie far out (a study of the
+//   b/d = 40 floor went from mixed verdicts at 1.0 mm to 8 seeds at 7.6 mm, 11,000 spheres each).
 // A new x closer than `same_x` in ln x to one tried is that x (its replicates continue).
 #pragma once
 
