@@ -481,13 +481,29 @@ void AddSpeedVsErrorPart(HtmlReport& report, const json& study, const std::strin
   }
 }
 
+// The paper's floor at its own b/d = 40 (studies/floor_b40.toml, which scripts/demo --full runs
+// into DIR/floor_b40/): its outlet-reduction cases join Table 2, beside the paper's k1 and k2.
+void AddCompanionFloor(json& study, const std::string& dir) {
+  const std::string path = dir + "/floor_b40/study.json";
+  if (!fs::exists(path) || !study.contains("bmin")) return;
+  const json floor = json::parse(ReadFile(path));
+  for (json bm : floor.value("bmin", json::array())) {
+    bm["label"] =
+        "the paper's b/d = 40 (d = 0.5 mm, floor_b40/study.json): beside the paper's k1 "
+        "and k2, 0.075 and 0.080";
+    bm["group"] = "floor at b/d = 40";
+    study["bmin"].push_back(bm);
+  }
+}
+
 }  // namespace
 
 void WriteStudyReport(const std::string& dir, const std::string& html_path) {
   const std::string study_json = dir + "/study.json";
   if (!fs::exists(study_json))
     throw Error("silo report: " + study_json + " not found (not a study folder)");
-  const json study = json::parse(ReadFile(study_json));
+  json study = json::parse(ReadFile(study_json));
+  AddCompanionFloor(study, dir);
   const std::string scene_path = study.at("scene").get<std::string>();
   const hopper::HopperScene base = hopper::ReadScene(scene_path);
   const std::string out_dir = fs::path(html_path).parent_path().string();

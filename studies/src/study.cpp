@@ -575,14 +575,24 @@ json RunOutletReduction(StudyRun& run, const Discharges& discharges) {
   if (progress)
     std::cerr << fmt::format("study {}: b_min by outlet reduction of {} cases\n", study.name,
                              reduced.size());
-  if (spec.seeds > 0)
-    result.bmin =
-        ReduceOutletsWithSeeds(reduced, spec, points, [&](const std::vector<HopperScene>& batch) {
-          std::vector<std::string> dirs;
-          for (const CachedRun& r : run_all(batch)) dirs.push_back(r.dir);
-          return dirs;
-        });
-  else
+  if (spec.seeds > 0) {
+    // Each case's rounds go on by themselves, all on the study's `jobs` slots: a round of a case
+    // with small runs (the floor) does not wait for the slowest run of another case's round (k3,
+    // ~100 s). Every case's outlets and outcomes are the same as in one joint batch; only the
+    // order in which the runs take the slots changes.
+    std::vector<std::future<std::vector<BminResult>>> per_case;
+    for (const ReductionCase& rc : reduced)
+      per_case.push_back(std::async(std::launch::async, [&, rc] {
+        return ReduceOutletsWithSeeds({rc}, spec, points,
+                                      [&](const std::vector<HopperScene>& batch) {
+                                        std::vector<std::string> dirs;
+                                        for (const CachedRun& r : run_all(batch))
+                                          dirs.push_back(r.dir);
+                                        return dirs;
+                                      });
+      }));
+    for (auto& f : per_case) result.bmin.push_back(f.get().at(0));
+  } else
     result.bmin = ReduceOutlets(reduced, spec, points, [&](const std::vector<HopperScene>& batch) {
       std::vector<bool> arched;
       for (const CachedRun& r : run_all(batch)) arched.push_back(ArchedInRun(r.dir));

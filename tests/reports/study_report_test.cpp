@@ -300,6 +300,22 @@ TEST_F(StudyReportArching, ProbabilityColumnsNotesAndOnePlotPerFittedCase) {
   ExpectNoBadValues(html);
 }
 
+// scripts/demo --full writes the b/d = 40 floor into DIR/floor_b40/: its case joins Table 2 with
+// its own group and the paper's k1, k2 named beside it; without the folder it is absent.
+TEST_F(StudyReportArching, TheB40FloorJoinsTable2WhenItsFolderIsThere) {
+  const fs::path floor = dir_ / "out/floor_b40";
+  fs::create_directories(floor);
+  nlohmann::json companion = study_;
+  companion["bmin"] = std::vector<nlohmann::json>{NewBmin("floor_b40")};
+  std::ofstream(floor / "study.json") << companion.dump(1);
+  const std::string with = Report({NewBmin("dry")});
+  EXPECT_NE(with.find("floor at b/d = 40"), std::string::npos);
+  EXPECT_NE(with.find("k1 and k2, 0.075 and 0.080"), std::string::npos);  // ' is escaped
+  fs::remove_all(floor);
+  const std::string without = Report({NewBmin("dry")});
+  EXPECT_EQ(without.find("floor at b/d = 40"), std::string::npos);
+}
+
 TEST_F(StudyReportArching, OlderStudyJsonShowsDashesInTheNewColumns) {
   const nlohmann::json offset = study_.value("seed_offset", nlohmann::json());
   study_.erase("seed_offset");  // as written before replicate fills
