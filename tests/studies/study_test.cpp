@@ -63,6 +63,7 @@ TEST(Study, ShippedStudiesParse) {
     }
   EXPECT_NO_THROW(ReadStudy(kStudies + "floor_b40.toml"));
   EXPECT_NO_THROW(ReadStudy(kStudies + "bmin_verdict_floor.toml"));
+  EXPECT_NO_THROW(ReadStudy(kStudies + "bmin_verdict_k3.toml"));
   EXPECT_NO_THROW(ReadStudy(kStudies + "speed_vs_error_strong.toml"));
   EXPECT_NO_THROW(ReadStudy(kStudies + "paper_full.toml"));
   const Study v = ReadStudy(kStudies + "speed_vs_error.toml");
