@@ -90,6 +90,11 @@ BminSpec ReadBminSpec(const InputTable& b, bool with_cases) {
   return spec;
 }
 
+double SmallestOutlet(const HopperScene& scene, const BminSpec& spec) {
+  return std::max(spec.lower_fraction * scene.geometry.outlet_diameter,
+                  2.05 * scene.particles.diameter_max);
+}
+
 VerdictRule VerdictRuleOf(const HopperScene& scene, const BminSpec& spec) {
   VerdictRule rule;
   rule.window = spec.RunTime();
@@ -170,8 +175,7 @@ std::vector<bool> RunBatch(const std::vector<std::pair<CaseState*, double>>& tod
 }
 
 double Smallest(const CaseState& c, const BminSpec& spec) {
-  return std::max(spec.lower_fraction * c.result.outlet_diameter,
-                  2.05 * c.input.scene.particles.diameter_max);
+  return SmallestOutlet(c.input.scene, spec);
 }
 
 void SetArchesAtFull(CaseState& c) {

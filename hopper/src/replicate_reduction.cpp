@@ -28,11 +28,6 @@ struct SeedCase {
   std::map<double, int> seeds_at;
 };
 
-double Smallest(const ReductionCase& c, const BminSpec& spec) {
-  return std::max(spec.lower_fraction * c.scene.geometry.outlet_diameter,
-                  2.05 * c.scene.particles.diameter_max);
-}
-
 calibration::ArchingFitOptions FitOptions(const BminSpec& spec) {
   calibration::ArchingFitOptions o;
   o.model = spec.model;
@@ -66,9 +61,8 @@ calibration::ReplicateTally Tally(const SeedCase& c) {
   return t;
 }
 
-calibration::ReplicateDesignOptions DesignOf(const SeedCase& c, const BminSpec& spec, int points) {
+calibration::ReplicateDesignOptions DesignOf(const SeedCase& c, int points) {
   calibration::ReplicateDesignOptions o;
-  (void)spec;
   o.seeds = c.seeds;
   o.max_seeds = std::max(c.max_seeds, c.seeds);
   o.points = points;
@@ -211,7 +205,7 @@ std::vector<BminResult> ReduceOutletsWithSeeds(const std::vector<ReductionCase>&
     cases[i].input = inputs[i];
     cases[i].result.name = inputs[i].name;
     cases[i].result.outlet_diameter = inputs[i].scene.geometry.outlet_diameter;
-    cases[i].smallest = Smallest(inputs[i], spec);
+    cases[i].smallest = SmallestOutlet(inputs[i].scene, spec);
     cases[i].seeds = inputs[i].seeds > 0 ? inputs[i].seeds : spec.seeds;
     cases[i].max_seeds =
         inputs[i].seeds > 0 ? std::max(inputs[i].seeds, inputs[i].max_seeds) : spec.max_seeds;
@@ -224,7 +218,7 @@ std::vector<BminResult> ReduceOutletsWithSeeds(const std::vector<ReductionCase>&
       c.done = true;
       continue;
     }
-    const calibration::ReplicateDesignOptions design = DesignOf(c, spec, points);
+    const calibration::ReplicateDesignOptions design = DesignOf(c, points);
     if (c.input.start_outlets.empty())
       Plan(c, calibration::PlanAt({}, c.smallest, c.seeds, design), todo);
     else
@@ -244,8 +238,7 @@ std::vector<BminResult> ReduceOutletsWithSeeds(const std::vector<ReductionCase>&
       if (c.done) continue;
       if (c.max_runs > 0 && RunsOf(c) >= c.max_runs) continue;
       int left = c.max_runs > 0 ? c.max_runs - RunsOf(c) : std::numeric_limits<int>::max();
-      for (auto p :
-           calibration::PlanReplicateRound(Tally(c), Fit(c, spec), DesignOf(c, spec, points))) {
+      for (auto p : calibration::PlanReplicateRound(Tally(c), Fit(c, spec), DesignOf(c, points))) {
         p.count = std::min(p.count, left);  // the budget is a hard cap: the plan's order counts
         left -= p.count;
         if (p.count > 0) Plan(c, p, todo);
@@ -262,8 +255,8 @@ std::vector<BminResult> ReduceOutletsWithSeeds(const std::vector<ReductionCase>&
     for (const auto& o : c.result.outcomes) any_flow = any_flow || !o.verdict.arched;
     if (!any_flow)
       Plan(c,
-           calibration::PlanAt(Tally(c), c.result.outlet_diameter, c.seeds,
-                               DesignOf(c, spec, points), false),
+           calibration::PlanAt(Tally(c), c.result.outlet_diameter, c.seeds, DesignOf(c, points),
+                               false),
            todo);
   }
   RunRequests(todo, spec, run);

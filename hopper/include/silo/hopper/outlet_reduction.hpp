@@ -85,6 +85,10 @@ BminSpec ReadBminSpec(const InputTable& t, bool with_cases);
 HopperScene OutletReductionScene(const HopperScene& scene, double outlet, const BminSpec& spec,
                                  int replicate = 0);
 
+/// The smallest outlet a reduction of `scene` tries [m]: lower_fraction x b, at least 2.05
+/// particle diameters (the smallest outlet a sphere passes freely).
+double SmallestOutlet(const HopperScene& scene, const BminSpec& spec);
+
 /// The verdict rule of a replicate reduction's runs of `scene` (the case's scene): window = the
 /// cap, the spec's hold, the scene's no-flow velocity, half the short fill.
 VerdictRule VerdictRuleOf(const HopperScene& scene, const BminSpec& spec);
