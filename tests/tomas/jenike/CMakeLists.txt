@@ -10,28 +10,24 @@ silo_add_test(jenike
     critical_outlet_test.cpp
   LIBS silo::tomas silo::core)
 
-# CLI smoke tests: the binary must print the JSON keys of the contract and name a bad flag.
+# CLI smoke tests: the binary must print the JSON keys of the contract and name a bad flag. Each
+# checks the exit status too (silo_cli_test, tests/CMakeLists.txt: a pass regex alone ignores it).
 if(TARGET silo)
-  add_test(NAME jenike_cli_json
-    COMMAND silo jenike ${PROJECT_SOURCE_DIR}/tests/data/jenike/limestone.toml
+  silo_cli_test(jenike_cli_json LABELS jenike
+    REGEX "\"b_min\": 0\\.[0-9]+.*\"flow_factor\": 1\\.[0-9]+.*\"mass_flow_limit_deg\": 2[0-9]\\..*\"sigma_c_crit\": [0-9].*\"verdict\": \"ok\""
+    COMMAND $<TARGET_FILE:silo> jenike ${PROJECT_SOURCE_DIR}/tests/data/jenike/limestone.toml
             --half-angle 20 --json)
-  set_tests_properties(jenike_cli_json PROPERTIES LABELS "jenike"
-    PASS_REGULAR_EXPRESSION "\"b_min\": 0\\.[0-9]+.*\"flow_factor\": 1\\.[0-9]+.*\"mass_flow_limit_deg\": 2[0-9]\\..*\"sigma_c_crit\": [0-9].*\"verdict\": \"ok\"")
-  add_test(NAME jenike_cli_rhodes
-    COMMAND silo jenike --flow-function ${PROJECT_SOURCE_DIR}/tests/data/jenike/rhodes_flow_function.csv
+  silo_cli_test(jenike_cli_rhodes LABELS jenike REGEX "\"b_min\": 0\\.15[5-9]"
+    COMMAND $<TARGET_FILE:silo> jenike --flow-function ${PROJECT_SOURCE_DIR}/tests/data/jenike/rhodes_flow_function.csv
             --flow-factor 1.8 --bulk-density 1300 --phi-e 30 --phi-x 19 --half-angle 27.5
             --flow-function-model linear --json)
-  set_tests_properties(jenike_cli_rhodes PROPERTIES LABELS "jenike"
-    PASS_REGULAR_EXPRESSION "\"b_min\": 0\\.15[5-9]")
   # Angles only (issue 15, point 7): ff and the mass-flow limit, b_min null (it needs a flow function).
   # Rhodes' worked example reads ff ~ 1.8 from the chart for these angles.
-  add_test(NAME jenike_cli_angles_only
-    COMMAND silo jenike --phi-e 30 --phi-x 19 --half-angle 27.5 --json)
-  set_tests_properties(jenike_cli_angles_only PROPERTIES LABELS "jenike"
-    PASS_REGULAR_EXPRESSION "\"b_min\": null.*\"flow_factor\": 1\\.8[0-9]+.*\"mass_flow_limit_deg\": 30\\.1.*\"verdict\": \"needs flow function\"")
-  add_test(NAME jenike_cli_bad_flag
-    COMMAND silo jenike --flow-function ${PROJECT_SOURCE_DIR}/tests/data/jenike/rhodes_flow_function.csv
+  silo_cli_test(jenike_cli_angles_only LABELS jenike
+    REGEX "\"b_min\": null.*\"flow_factor\": 1\\.8[0-9]+.*\"mass_flow_limit_deg\": 30\\.1.*\"verdict\": \"needs flow function\""
+    COMMAND $<TARGET_FILE:silo> jenike --phi-e 30 --phi-x 19 --half-angle 27.5 --json)
+  silo_cli_test(jenike_cli_bad_flag LABELS jenike RC 2
+    REGEX "--bulk-density' = -5: must be in \\(0, 1e5\\) kg/m\\^3"
+    COMMAND $<TARGET_FILE:silo> jenike --flow-function ${PROJECT_SOURCE_DIR}/tests/data/jenike/rhodes_flow_function.csv
             --bulk-density -5 --phi-e 30 --phi-x 19 --half-angle 27.5)
-  set_tests_properties(jenike_cli_bad_flag PROPERTIES LABELS "jenike"
-    PASS_REGULAR_EXPRESSION "--bulk-density' = -5: must be in \\(0, 1e5\\) kg/m\\^3")
 endif()
