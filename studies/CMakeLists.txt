@@ -2,7 +2,7 @@
 # speed-vs-error and shear tests over the experiment's runs (hopper/), with the run cache; and the
 # `silo` command-line program (build/bin/silo, cli/). Scenes and studies are data files here.
 if(TARGET silo::hopper)  # studies run DEM (SILO_WITH_DEM)
-  add_library(silo_studies src/study.cpp src/study_shear_test.cpp)
+  add_library(silo_studies src/study.cpp src/study_shear_test.cpp src/shear_speed_vs_error.cpp)
   add_library(silo::studies ALIAS silo_studies)
   target_include_directories(silo_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(silo_studies PUBLIC silo::hopper silo::calibration silo::tomas silo::core

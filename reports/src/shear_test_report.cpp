@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "silo/core/atomic_file.hpp"
 #include "silo/core/csv.hpp"
 #include "silo/reports/svg_plot.hpp"
 
@@ -132,19 +133,160 @@ Plot YieldLociPlot(const json& t, const std::string& label) {
   return p;
 }
 
+// The setting whose tests stand for the study in Table 2 and the detailed section: the
+// speed-vs-error reference, else the first test's (a study without [[shear_test.setting]] has
+// one, unnamed).
+std::string PrimarySetting(const json& study) {
+  if (study.contains("shear_speed_vs_error"))
+    return study.at("shear_speed_vs_error").at("reference").get<std::string>();
+  const json& tests = study.at("shear_tests");
+  return tests.empty() ? std::string() : tests[0].value("setting", std::string());
+}
+
+json PrimaryTests(const json& study) {
+  const std::string setting = PrimarySetting(study);
+  json tests = json::array();
+  for (const json& t : study.at("shear_tests"))
+    if (t.value("setting", std::string()) == setting) tests.push_back(t);
+  return tests;
+}
+
+// "53.8 +- 4.1 (+2.3)": the setting's mean and seed sd, and its difference from the reference;
+// a cross where the difference exceeds the seed scatter.
+std::string QuantityCell(const json& q) {
+  if (!q.at("mean").is_number())
+    return q.at("reference_mean").is_number() ? "none (the reference has one) x" : "none";
+  std::string cell = Num(q.at("mean"));
+  if (q.at("sd").is_number()) cell += " +- " + Num(q.at("sd"), 2);
+  if (q.at("difference").is_number())
+    cell += fmt::format(" ({:+.2g})", q.at("difference").get<double>());
+  return cell + (q.at("within_seed_scatter").get<bool>() ? "" : " x");
+}
+
+// The largest |difference| / scatter of a row (0 where nothing is comparable).
+double WorstRatio(const json& row) {
+  double worst = 0;
+  for (const json& q : row.at("quantities"))
+    if (q.at("difference").is_number() && q.at("scatter").is_number() &&
+        q.at("scatter").get<double>() > 0)
+      worst = std::max(worst,
+                       std::abs(q.at("difference").get<double>()) / q.at("scatter").get<double>());
+  return worst;
+}
+
+void AddShearSpeedTable(HtmlReport& report, const json& sve, const std::string& source) {
+  const json& rows = sve.at("rows");
+  std::vector<std::string> cases;
+  for (const json& r : rows)
+    if (std::find(cases.begin(), cases.end(), r.at("case").get<std::string>()) == cases.end())
+      cases.push_back(r.at("case").get<std::string>());
+  const std::string reference = sve.at("reference").get<std::string>();
+  for (const std::string& c : cases) {
+    double reference_steps = 0;
+    for (const json& r : rows)
+      if (r.at("case") == c && r.at("setting") == reference)
+        reference_steps = r.at("particle_steps").get<double>();
+    Table t{fmt::format("Case {}: each setting's mean +- seed sd over its fill seeds and (in "
+                        "brackets) its difference from the reference {}; x: outside the seed "
+                        "scatter.",
+                        c, reference),
+            source,
+            {"setting", "I", "width [d]", "seeds", "particle-steps per test", "cost / reference",
+             "wall time per test [s]"},
+            {}};
+    bool header_done = false;
+    for (const json& r : rows) {
+      if (r.at("case") != c) continue;
+      if (!header_done) {
+        for (const json& q : r.at("quantities"))
+          t.header.push_back(q.at("name").get<std::string>() + " [" +
+                             q.at("unit").get<std::string>() + "]");
+        t.header.push_back("within the seed scatter");
+        header_done = true;
+      }
+      const double steps = r.at("particle_steps").get<double>();
+      std::vector<std::string> cells{r.at("setting").get<std::string>(),
+                                     Num(r.at("inertial_number")),
+                                     Num(r.at("cell_width_diameters")),
+                                     std::to_string(r.at("seeds").get<int>()),
+                                     Num(steps),
+                                     reference_steps > 0 ? Num(steps / reference_steps, 2) : "-",
+                                     Num(r.at("wall_seconds"))};
+      for (const json& q : r.at("quantities")) cells.push_back(QuantityCell(q));
+      cells.push_back(r.at("comparable").get<bool>() ? "yes" : "no");
+      t.rows.push_back(cells);
+    }
+    report.AddTable(t);
+  }
+  Plot p{"Shear tester: cost against the largest error in units of the seed scatter",
+         "particle-steps per test",
+         "largest |mean - reference mean| / seed scatter",
+         {},
+         std::nullopt};
+  p.log_x = true;
+  int hue = 0;
+  double lo = 0, hi = 0;
+  for (const std::string& c : cases) {
+    Series s{c, {}, {}, SeriesStyle::kPoints, kHues[hue++ % 6], false};
+    for (const json& r : rows)
+      if (r.at("case") == c && r.at("particle_steps").get<double>() > 0) {
+        s.x.push_back(r.at("particle_steps").get<double>());
+        s.y.push_back(WorstRatio(r));
+        lo = lo == 0 ? s.x.back() : std::min(lo, s.x.back());
+        hi = std::max(hi, s.x.back());
+      }
+    if (!s.x.empty()) p.series.push_back(s);
+  }
+  if (p.series.empty()) return;
+  p.series.push_back(
+      Series{"seed scatter", {lo, hi}, {1, 1}, SeriesStyle::kLines, "#7f7f7f", true});
+  report.AddFigure(RenderSvg(p, "jsve"),
+                   "Each (case, setting): its cost and its largest difference from the reference "
+                   "in units of the pooled single-seed standard deviation; at or below the dashed "
+                   "line the setting moves no quantity more than a change of fill seed does.",
+                   source);
+}
+
 }  // namespace
 
 std::string JenikeBminCell(const json& study, const std::string& case_name) {
   if (!study.contains("shear_tests")) return "no [shear_test] in this study";
   std::string cell;
-  for (const json& t : study.at("shear_tests"))
+  for (const json& t : PrimaryTests(study))
     if (t.at("name") == case_name) cell += (cell.empty() ? "" : "; ") + BminOf(t);
   return cell.empty() ? "not shear-tested" : cell;
 }
 
+void AddShearSpeedVsErrorSection(HtmlReport& report, const json& study, const std::string& dir) {
+  json sve;
+  std::string source = "study.json (shear_speed_vs_error)";
+  if (study.contains("shear_speed_vs_error")) {
+    sve = study.at("shear_speed_vs_error");
+  } else if (fs::exists(dir + "/shear_speed_vs_error/study.json")) {
+    const json other = json::parse(ReadFile(dir + "/shear_speed_vs_error/study.json"));
+    if (!other.contains("shear_speed_vs_error")) return;
+    sve = other.at("shear_speed_vs_error");
+    source = "shear_speed_vs_error/study.json (shear_speed_vs_error)";
+  } else {
+    return;
+  }
+  report.AddSection("Shear tester: speed against error");
+  report.AddParagraph(
+      "The virtual shear test of the same materials at several settings (inertial number of the "
+      "shear phases, cell width), each with several cell fill seeds, against the reference "
+      "setting " +
+      sve.at("reference").get<std::string>() +
+      " (studies/shear_speed_vs_error.toml). Rule: " + sve.at("rule").get<std::string>() +
+      ". With few seeds the test has little power against a bias smaller than the scatter; the "
+      "differences are shown so that it can be judged. Recommendation: " +
+      sve.at("recommendation").get<std::string>() + ".");
+  AddShearSpeedTable(report, sve, source);
+}
+
 void AddShearTestSection(HtmlReport& report, const json& study) {
   if (!study.contains("shear_tests") || study.at("shear_tests").empty()) return;
-  const json& tests = study.at("shear_tests");
+  const json tests = PrimaryTests(study);
+  if (tests.empty()) return;
   const bool seeds = SeveralSeeds(tests);
   report.AddSection("Virtual shear test and Jenike's b_min");
   report.AddParagraph(

@@ -15,7 +15,14 @@ namespace silo::reports {
 /// several), the verdict, or why there is none.
 std::string JenikeBminCell(const nlohmann::json& study, const std::string& case_name);
 
-/// The section; nothing when the study has no shear tests.
+/// The section; nothing when the study has no shear tests. With [[shear_test.setting]]s it shows
+/// the tests of the speed-vs-error reference (else of the first setting).
 void AddShearTestSection(HtmlReport& report, const nlohmann::json& study);
+
+/// The shear tester's speed against its error (study.json "shear_speed_vs_error", or the one
+/// scripts/demo --full writes into DIR/shear_speed_vs_error/): a table per case and a cost-error
+/// figure; nothing when neither exists.
+void AddShearSpeedVsErrorSection(HtmlReport& report, const nlohmann::json& study,
+                                 const std::string& dir);
 
 }  // namespace silo::reports

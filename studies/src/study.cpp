@@ -25,6 +25,7 @@
 #include "silo/hopper/run_record.hpp"
 #include "silo/hopper/scene_io.hpp"
 #include "silo/hopper/scene_variants.hpp"
+#include "silo/studies/shear_speed_vs_error.hpp"
 #include "silo/tomas/outflow_prediction.hpp"
 
 namespace silo::studies {
@@ -520,8 +521,9 @@ std::future<std::vector<ShearTestCaseResult>> StartShearTests(StudyRun& run) {
   for (const std::string& name : run.study.shear_test->cases)
     tested.emplace_back(name, ApplyCase(run.study.base, CaseNamed(run.study, name)));
   if (run.progress)
-    std::cerr << fmt::format("study {}: shear tests of {} cases x {} seeds\n", run.study.name,
-                             tested.size(), run.study.shear_test->seeds.size());
+    std::cerr << fmt::format("study {}: shear tests of {} cases x {} seeds x {} settings\n",
+                             run.study.name, tested.size(), run.study.shear_test->seeds.size(),
+                             run.study.shear_test->settings.size());
   return std::async(std::launch::async, [&run, tested] {
     return RunShearTestStep(*run.study.shear_test, tested, run.out_dir, &run.slots,
                             run.study.threads, run.progress);
@@ -779,6 +781,10 @@ StudyResult RunStudy(const Study& study, const std::string& out_dir, bool progre
               {"contact_curve", "contact_curve.csv"}};
   if (!fill_checks.empty()) out["fill_checks"] = fill_checks;
   if (study.shear_test) out["shear_tests"] = shear;
+  if (study.shear_test && !study.shear_test->speed_vs_error_reference.empty())
+    out["shear_speed_vs_error"] = json::parse(ShearSpeedVsErrorJson(CompareShearSettings(
+        result.shear_tests, study.shear_test->settings, study.shear_test->speed_vs_error_reference,
+        study.shear_test->procedure.pre_shear_stresses)));
   if (study.speed_vs_error) out["speed_vs_error"] = speed;
   WriteFileAtomically(out_dir + "/study.json", out.dump(2) + "\n");
   return result;

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <future>
@@ -23,6 +24,41 @@ using namespace hopper;  // a study is made of the experiment's scenes and runs
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
+namespace {
+
+// [[shear_test.setting]]: each overrides the scene's inertial number and/or cell width. None: the
+// scene's own setting, unnamed.
+std::vector<ShearTestSetting> ReadSettings(const std::vector<InputTable>& tables,
+                                           const ShearTestSpec& spec) {
+  std::vector<ShearTestSetting> settings;
+  for (const InputTable& st : tables) {
+    ShearTestSetting s;
+    s.name = st.RequireString("name");
+    if (s.name.empty() || s.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTU"
+                                                   "VWXYZ0123456789_.-") != std::string::npos)
+      st.Fail("name", "'" + s.name + "' must be letters, digits, '_', '.' or '-'");
+    for (const ShearTestSetting& other : settings)
+      if (other.name == s.name) st.Fail("name", "'" + s.name + "' names two settings");
+    s.inertial_number = st.GetDouble("inertial_number", spec.procedure.inertial_number);
+    if (!(s.inertial_number > 0 && s.inertial_number <= 0.1))
+      st.Fail("inertial_number",
+              fmt::format("{} must be in (0, 0.1] (above 0.1 the flow is no longer dense)",
+                          s.inertial_number));
+    s.width_diameters = st.GetDouble("width", spec.cell.width_diameters);
+    ShearCellGeometry cell = spec.cell;
+    cell.width_diameters = s.width_diameters;
+    std::string why;
+    if (!cell.IsValid(&why)) st.Fail("width", why);
+    st.RejectUnknownKeys();
+    settings.push_back(s);
+  }
+  if (settings.empty())
+    settings.push_back({"", spec.procedure.inertial_number, spec.cell.width_diameters});
+  return settings;
+}
+
+}  // namespace
+
 ShearTestSpec ReadShearTestSpec(const InputTable& t, const std::string& study_dir) {
   ShearTestSpec spec;
   const std::string scene = t.RequireString("scene");
@@ -41,11 +77,24 @@ ShearTestSpec ReadShearTestSpec(const InputTable& t, const std::string& study_di
   }
   spec.arch_factor = tomas::jenike::ParseArchFactorChoice(
       t.GetChoice("arch_factor", {"jenike", "leung", "tomas"}, "jenike"));
-  t.RejectUnknownKeys();
+  const std::vector<InputTable> setting_tables = t.TableArray("setting");
+  std::optional<InputTable> speed = t.OptionalTable("speed_vs_error");
   const ShearCellScene cell_scene =
       ReadShearCellScene(spec.scene_path);  // its errors name its file
   spec.cell = cell_scene.cell;
   spec.procedure = cell_scene.procedure;
+  spec.settings = ReadSettings(setting_tables, spec);
+  if (speed) {
+    spec.speed_vs_error_reference = speed->RequireString("reference");
+    speed->RejectUnknownKeys();
+    if (setting_tables.empty())
+      speed->Fail("reference", "a speed-vs-error table needs [[shear_test.setting]]s");
+    if (std::none_of(spec.settings.begin(), spec.settings.end(), [&](const ShearTestSetting& s) {
+          return s.name == spec.speed_vs_error_reference;
+        }))
+      speed->Fail("reference", "'" + spec.speed_vs_error_reference + "' is no setting's name");
+  }
+  t.RejectUnknownKeys();  // last: the settings' own keys are read above
   if (spec.procedure.wall_stresses.empty())
     t.Fail("scene",
            spec.scene_path + " has no [wall_test]: the flow factor needs phi_x of the hopper wall");
@@ -121,16 +170,27 @@ void Evaluate(ShearTestCaseResult& r, const ShearTestSpec& spec) {
 }
 
 ShearTestCaseResult RunOne(const ShearTestSpec& spec, const std::string& name,
-                           const HopperScene& scene, std::uint64_t seed,
-                           const std::string& tests_dir, int threads, bool progress) {
+                           const HopperScene& scene, const ShearTestSetting& setting,
+                           std::uint64_t seed, const std::string& tests_dir, int threads,
+                           bool progress) {
   ShearCellGeometry cell = spec.cell;
   cell.seed = seed;
-  ShearCellScene s = MakeShearCellScene(scene, cell, spec.procedure);
+  cell.width_diameters = setting.width_diameters;
+  ShearProcedure procedure = spec.procedure;
+  procedure.inertial_number = setting.inertial_number;
+  // A named setting faster than the quasi-static limit is what a speed-vs-error study measures:
+  // it runs, and the tester's warning says it is rate-dependent.
+  if (!setting.name.empty() && setting.inertial_number > procedure.max_inertial_number)
+    procedure.allow_fast_shear = true;
+  ShearCellScene s = MakeShearCellScene(scene, cell, procedure);
   s.name = scene.name + "_shear";
   s.source = spec.scene_path;
   ShearTestCaseResult r;
   r.name = name;
   r.seed = seed;
+  r.setting = setting.name;
+  r.inertial_number = setting.inertial_number;
+  r.width_diameters = setting.width_diameters;
   r.cohesion_energy_density = s.particle_particle.cohesion_energy_density;
   r.outlet_diameter = scene.geometry.outlet_diameter;
   r.half_angle = scene.geometry.half_angle;
@@ -145,8 +205,9 @@ ShearTestCaseResult RunOne(const ShearTestSpec& spec, const std::string& name,
     ShearRunOptions ro;
     ro.threads = threads;
     if (progress)
-      ro.progress = [name, seed](const std::string& line) {
-        std::cerr << fmt::format("shear test {} (seed {}): {}\n", name, seed, line);
+      ro.progress = [name, seed, setting = setting.name](const std::string& line) {
+        const std::string at = setting.empty() ? "" : ", " + setting;
+        std::cerr << fmt::format("shear test {} (seed {}{}): {}\n", name, seed, at, line);
       };
     const ShearTestResult result = RunShearTests(s, ro);
     WriteShearTestFile(result, r.dir + "/shear_test.toml");
@@ -171,19 +232,22 @@ std::vector<ShearTestCaseResult> RunShearTestStep(
   const std::string tests_dir = out_dir + "/shear_tests";
   std::vector<std::future<ShearTestCaseResult>> futures;
   for (const auto& [name, scene] : scenes)
-    for (std::uint64_t seed : spec.seeds)
-      futures.push_back(std::async(std::launch::async, [&, name = name, seed] {
-        // One slot per shear test, shared with the study's DEM runs.
-        if (slots != nullptr) slots->Acquire();
-        try {
-          ShearTestCaseResult r = RunOne(spec, name, scene, seed, tests_dir, threads, progress);
-          if (slots != nullptr) slots->Release();
-          return r;
-        } catch (...) {
-          if (slots != nullptr) slots->Release();
-          throw;
-        }
-      }));
+    for (const ShearTestSetting& setting : spec.settings)
+      for (std::uint64_t seed : spec.seeds)
+        futures.push_back(
+            std::async(std::launch::async, [&, name = name, seed, &setting = setting] {
+              // One slot per shear test, shared with the study's DEM runs.
+              if (slots != nullptr) slots->Acquire();
+              try {
+                ShearTestCaseResult r =
+                    RunOne(spec, name, scene, setting, seed, tests_dir, threads, progress);
+                if (slots != nullptr) slots->Release();
+                return r;
+              } catch (...) {
+                if (slots != nullptr) slots->Release();
+                throw;
+              }
+            }));
   std::vector<ShearTestCaseResult> results;
   std::exception_ptr first_error;
   for (auto& f : futures) {  // every test finishes; the first error (in case order) is rethrown
@@ -221,6 +285,9 @@ std::string ShearTestCaseJson(const ShearTestCaseResult& r) {
   for (const auto& [s, t] : r.wall) wall.push_back({s, t});
   json j = {{"name", r.name},
             {"seed", r.seed},
+            {"setting", r.setting},
+            {"inertial_number", r.inertial_number},
+            {"cell_width_diameters", r.width_diameters},
             {"dir", r.dir},
             {"cohesion_energy_density", r.cohesion_energy_density},
             {"outlet_diameter", r.outlet_diameter},

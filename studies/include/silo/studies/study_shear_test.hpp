@@ -11,6 +11,13 @@
 //   cases = ["floor", "k1", "k2", "k3"]      # names of [[case]]s
 //   seeds = [1]                              # cell fill seeds (several: the seed scatter)
 //   arch_factor = "jenike"                   # H(theta): jenike | leung | tomas
+//   [[shear_test.setting]]                   # optional (issue 35): run every (case, seed) at
+//   name = "I1e-2_w8"                        # each setting instead of the scene's own; each
+//   inertial_number = 1e-2                   # overrides the scene's inertial number and/or
+//   width = 8                                # the cell width [d] (fast shear is allowed: the
+//                                            # study measures what it costs)
+//   [shear_test.speed_vs_error]              # optional: every setting against the reference
+//   reference = "I1e-3_w8"                   # (shear_speed_vs_error.hpp)
 //
 // Each test is cached like a DEM run: <out>/shear_tests/<16-hex hash of the shear-cell scene>/
 // holds shear_test.toml, curves/*.csv and summary.json (written last: a folder without it is run
@@ -36,6 +43,13 @@ using hopper::RunSlots;
 using hopper::ShearCellGeometry;
 using hopper::ShearProcedure;
 
+/// A variant of the tester's procedure: the cell and procedure of the scene with these changed.
+struct ShearTestSetting {
+  std::string name;            ///< "" = the scene's own setting (no [[shear_test.setting]])
+  double inertial_number = 0;  ///< I of every shear phase [-]
+  double width_diameters = 0;  ///< cell width L / d [-]
+};
+
 struct ShearTestSpec {
   std::string scene_path;  ///< the shear-cell scene file (cell and procedure)
   ShearCellGeometry cell;
@@ -43,6 +57,9 @@ struct ShearTestSpec {
   std::vector<std::string> cases;  ///< study cases to test
   std::vector<std::uint64_t> seeds{1};
   tomas::jenike::ArchFactorChoice arch_factor = tomas::jenike::ArchFactorChoice::kJenike;
+  /// One entry (the scene's own, name "") unless the study gives [[shear_test.setting]]s.
+  std::vector<ShearTestSetting> settings;
+  std::string speed_vs_error_reference;  ///< a setting's name; "" = no speed-vs-error table
 };
 
 /// Reads [shear_test]; `study_dir` resolves the scene path. Case names are checked by the caller.
@@ -62,7 +79,10 @@ struct ShearLevelSummary {
 struct ShearTestCaseResult {
   std::string name;  ///< the case
   std::uint64_t seed = 1;
-  std::string dir;  ///< the cached test's folder
+  std::string setting;         ///< the setting's name ("" = the scene's own)
+  double inertial_number = 0;  ///< requested I of the shear phases [-]
+  double width_diameters = 0;  ///< cell width [d]
+  std::string dir;             ///< the cached test's folder
   bool reused = false;
   double cohesion_energy_density = 0;  ///< k [J/m^3]
   double outlet_diameter = 0;          ///< the case's b [m]
@@ -80,7 +100,8 @@ struct ShearTestCaseResult {
   bool extrapolated = false;  ///< the critical point lies outside the tested stresses
 };
 
-/// Runs (or reuses) the shear test of every (case, seed) on the study's slots and evaluates each.
+/// Runs (or reuses) the shear test of every (case, setting, seed) on the study's slots and
+/// evaluates each; results in that order.
 /// `scenes` holds the cases' hopper scenes, by name, in the order of spec.cases.
 std::vector<ShearTestCaseResult> RunShearTestStep(
     const ShearTestSpec& spec, const std::vector<std::pair<std::string, HopperScene>>& scenes,
