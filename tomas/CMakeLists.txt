@@ -13,6 +13,7 @@ set(SILO_TOMAS_SOURCES
   src/shear_test.cpp
   src/yield_locus.cpp
   src/flow_function.cpp
+  src/flowability.cpp
   src/wall_friction.cpp
   src/stress_curve.cpp
   src/shear_test_evaluation.cpp

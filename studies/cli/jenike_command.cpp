@@ -19,6 +19,7 @@
 #include "silo/tomas/critical_outlet.hpp"
 #include "silo/tomas/enstad_flow_factor.hpp"
 #include "silo/tomas/flow_factor.hpp"
+#include "silo/tomas/flowability.hpp"
 #include "silo/tomas/shear_test.hpp"
 #include "silo/tomas/shear_test_evaluation.hpp"
 #include "silo/tomas/shear_test_material.hpp"
@@ -104,6 +105,11 @@ std::vector<jk::FlowFunctionPoint> ReadFlowFunctionCsv(const std::string& path,
 
 json Optional(const std::optional<double>& v, double scale = 1.0) {
   return v ? json(*v * scale) : json(nullptr);
+}
+
+// A level's class on Jenike's scale of ffc (tomas/flowability.hpp: the one rule for every output).
+const char* LevelFlowability(const jk::LevelEvaluation& l) {
+  return jk::FlowabilityName(jk::ClassifyFlowability(l.circles.sigma_1, l.circles.sigma_c));
 }
 
 void WriteFlowFactorTable(const std::string& path) {
@@ -302,6 +308,7 @@ void PrintJenikeJson(const JenikeOptions& o, const JenikeInputs& in,
                  {"sigma_c", c.sigma_c},
                  {"phi_e_deg", RadToDeg(c.phi_e)},
                  {"ffc", l.ffc},
+                 {"flowability", LevelFlowability(l)},
                  {"cohesion_clamped", c.cohesion_clamped},
                  {"bulk_density", Optional(l.bulk_density)}};
       if (l.warren_spring)
@@ -367,17 +374,18 @@ void PrintTable(const JenikeOptions& o, const JenikeInputs& in, const jk::Critic
                              test->name.empty() ? "" : " \"" + test->name + "\"",
                              ev->levels.size());
     std::cout << " lvl  sig_pre  tau_pre  phi_lin   tau_c  rms_res  sigma_1  sigma_2  sigma_c   "
-                 "phi_e    ffc   rho_b  WS n\n";
+                 "phi_e    ffc   rho_b  WS n  flowability\n";
     for (std::size_t i = 0; i < ev->levels.size(); ++i) {
       const auto& l = ev->levels[i];
       const auto& c = l.circles;
       std::cout << fmt::format(
           "{:4d} {:8.4g} {:8.4g} {:8.3f} {:7.4g} {:8.2g} {:8.4g} {:8.4g} {:8.4g} {:7.3f} {:6.3g} "
-          "{:7.5g} {}\n",
+          "{:7.5g} {:>5} {}\n",
           i + 1, test->levels[i].pre_shear.sigma / 1e3, test->levels[i].pre_shear.tau / 1e3,
           RadToDeg(c.phi_lin), c.tau_c / 1e3, l.locus.rms_residual / 1e3, c.sigma_1 / 1e3,
           c.sigma_2 / 1e3, c.sigma_c / 1e3, RadToDeg(c.phi_e), l.ffc, l.bulk_density.value_or(0.0),
-          l.warren_spring ? fmt::format("{:.3f}", l.warren_spring->exponent) : "-");
+          l.warren_spring ? fmt::format("{:.3f}", l.warren_spring->exponent) : "-",
+          LevelFlowability(l));
     }
   }
   std::cout << fmt::format("  flow function           {} ({})\n", fits->chosen.Describe(),

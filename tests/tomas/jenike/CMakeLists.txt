@@ -7,6 +7,7 @@ silo_add_test(jenike
     yield_locus_test.cpp
     shear_test_io_test.cpp
     flow_function_test.cpp
+    flowability_test.cpp
     critical_outlet_test.cpp
   LIBS silo::tomas silo::core)
 

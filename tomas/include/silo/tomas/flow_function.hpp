@@ -6,8 +6,7 @@
 //              when every sigma_c > 0)
 // and chooses one (FlowFunctionChoice::kAuto: the smaller root-mean-square residual in sigma_c, the
 // linear fit on a tie or when the power law is unavailable). The choice and the reason are
-// reported. ffc = sigma_1 / sigma_c classifies flowability (< 1 not flowing, 1-2 very cohesive, 2-4
-// cohesive, 4-10 easy-flowing, > 10 free-flowing).
+// reported. ffc = sigma_1 / sigma_c classifies flowability on Jenike's scale: flowability.hpp.
 #pragma once
 
 #include <optional>
