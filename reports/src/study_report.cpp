@@ -11,8 +11,10 @@
 #include "arching_report.hpp"
 #include "shear_test_report.hpp"
 #include "silo/core/atomic_file.hpp"
+#include "silo/core/constants.hpp"
 #include "silo/core/csv.hpp"
 #include "silo/core/error.hpp"
+#include "silo/dem/material.hpp"
 #include "silo/hopper/scene_io.hpp"
 #include "silo/hopper/scene_variants.hpp"
 #include "silo/reports/html_report.hpp"
@@ -48,16 +50,26 @@ std::string RelativeTo(const std::string& path, const std::string& base) {
   return fs::relative(fs::path(path), fs::path(base)).generic_string();
 }
 
-// The paper's Fig. 4 statement, measured: DEM against Eq. (1) fitted and predicted without fitting.
-void AddPredictionSection(HtmlReport& report, const std::vector<json>& cases,
-                          const Plot& predicted) {
-  Table t{
+// What the DEM / predicted column is and is not: Eq. (1)'s drag term holds d and the porosity, so
+// the ratio at this study's d is not the paper's "DEM faster than Eq. (1)" at its d = 0.5 mm.
+std::string PredictionCaption(double diameter) {
+  return fmt::format(
       "Steady outlet velocity and mass flow of the DEM against Eq. (1): fitted (t76, b_min free) "
-      "and predicted "
-      "without fitting (b_min from the case's outlet reduction, t76 from geometry and drag, the "
-      "run's outlet "
-      "porosity). The paper reports the DEM faster than Eq. (1); the ratio column measures by how "
-      "much.",
+      "and predicted without fitting (b_min from the case's outlet reduction, t76 from geometry "
+      "and drag, the run's outlet porosity). DEM / predicted is the DEM's steady outlet velocity "
+      "over that prediction at this study's particle diameter d = {:.3g} mm and each run's "
+      "porosity. It is not a measurement of the paper's statement that the DEM is faster than "
+      "Eq. (1): that comparison holds the paper's d = 0.5 mm and porosity, and the ratio "
+      "measures it only for a study run at those.",
+      1e3 * diameter);
+}
+
+// DEM against Eq. (1) fitted and predicted without fitting (the paper's Fig. 4 comparison, at this
+// study's d [m]).
+void AddPredictionSection(HtmlReport& report, const std::vector<json>& cases, const Plot& predicted,
+                          double diameter) {
+  Table t{
+      PredictionCaption(diameter),
       "study.json (cases: v_outlet_steady, mass_flow_steady, tomas_fit, tomas_predicted)",
       {"case", "v_st DEM [m/s]", "v_st Eq. 1 fitted", "v_st Eq. 1 predicted", "DEM / predicted",
        "mass flow DEM [g/s]", "mass flow predicted [g/s]", "t76 fitted [ms]", "t76 predicted [ms]"},
@@ -88,10 +100,57 @@ void AddPredictionSection(HtmlReport& report, const std::vector<json>& cases,
                      "each run's timeseries.csv; study.json (tomas_predicted)");
 }
 
+// What a Table 2 row's level is, in words, from its group (the groups of studies/paper.toml): a
+// reader sees what each reading of Table 1 is, not the study file's short name for it.
+std::string ReadingOfGroup(const std::string& group) {
+  if (group == "floor") return "no cohesion (the geometric floor)";
+  if (group == "literal") return "Table 1 at 3 GPa, rescaled";
+  if (group == "calibrated") return "calibrated";
+  if (group == "scaled") return "scaled from calibrated k3 by Table 1's ratios";
+  return group;
+}
+
 std::string Reading(const json& c) {
-  const std::string group = c.value("group", ""), label = c.value("label", "");
-  if (group.empty()) return label.empty() ? "-" : label;
-  return label.empty() ? group : group + ": " + label;
+  const std::string words = ReadingOfGroup(c.value("group", "")), label = c.value("label", "");
+  if (words.empty()) return label.empty() ? "-" : label;
+  return label.empty() || label == words ? words : words + ": " + label;
+}
+
+// The pull-off Bond number Bo_po = F_po / W of a particle pair (models.md section 8): sjkr holds
+// two touching spheres at delta_eq = (3 pi k sqrt(R*) / (2 Y*))^2, where the contact carries
+// F_po = k 2 pi R* delta_eq; W = rho g (4/3) pi R^3. The scene's particle material and mean
+// diameter; k [J/m^3].
+double PullOffBondNumber(const hopper::HopperScene& scene, double k) {
+  const dem::Material& m = scene.materials.at(scene.MaterialIndex(scene.particles.material));
+  const double radius = 0.5 * scene.particles.MeanDiameter();
+  const double r_eff = 0.5 * radius;  // R* of two equal spheres
+  const double y_eff = dem::EffectiveYoungsModulus(m, m);
+  const double delta_eq = std::pow(3.0 * kPi * k * std::sqrt(r_eff) / (2.0 * y_eff), 2);
+  const double pull_off = k * 2.0 * kPi * r_eff * delta_eq;
+  const double weight = m.density * kStandardGravity * 4.0 / 3.0 * kPi * std::pow(radius, 3);
+  return pull_off / weight;
+}
+
+// Two significant digits, whole numbers from 10 on (31, 233, 0.88, 7e-09).
+std::string BondCell(double bond) {
+  if (!(bond > 0)) return "0";
+  return bond >= 10 ? fmt::format("{:.0f}", bond) : Num(bond, 2);
+}
+
+// Table 1's cohesion levels by their printed k [J/m^3].
+std::string Table1LevelName(double paper_k) {
+  if (paper_k == 0.2e6) return "k1";
+  if (paper_k == 1.0e6) return "k2";
+  if (paper_k == 3.3e6) return "k3";
+  return "k = " + Num(paper_k, 3);
+}
+
+// The paper's b_min/b beside a row; a calibrated level's is its calibration target, so agreeing
+// with it is by construction (the cell says so where the number stands).
+std::string PaperCell(const json& c, double paper) {
+  if (paper < 0) return "-";
+  if (c.value("group", "") == "calibrated") return Num(paper, 3) + " (its calibration target)";
+  return Num(paper, 3);
 }
 
 // Table 2's caption: the k-section's bracket, and with several seeds per outlet the fitted
@@ -101,7 +160,9 @@ std::string Table2Caption(bool probabilistic) {
       "b_min/b from the outlet reduction (k-section at constant half-angle, with its bracket), "
       "from the TOMAS fit, from Jenike, and the paper's published values. 'floor' is the "
       "non-cohesive case: the geometric limit below which no cohesion level can be resolved. "
-      "Cases of one reading of Table 1 share a group.";
+      "'reading of Table 1' says what each level is; Bo_po is the pull-off Bond number of the "
+      "row's k and material (sjkr's pull-off force over the particle weight, models.md section "
+      "8).";
   if (probabilistic)
     caption +=
         " Each evaluated outlet was run with several fill seeds: b50/b is the outlet at which "
@@ -112,8 +173,138 @@ std::string Table2Caption(bool probabilistic) {
   return caption;
 }
 
-// Table 2 with every outlet-reduction case (and discharged cases without one), grouped by reading.
-void AddTable2(HtmlReport& report, const json& study, const std::vector<json>& cases) {
+// One row of Table 2 with the paper's k and b_min/b it stands for (< 0: none), so that the
+// as-printed reading of that k can be put beside it.
+struct Table2Row {
+  double paper_k = -1;
+  double paper_b_min_over_b = -1;
+  std::vector<std::string> cells;
+};
+
+double PaperKOf(const json& c) {
+  return c.contains("paper_cohesion_energy_density")
+             ? c.at("paper_cohesion_energy_density").get<double>()
+             : -1.0;
+}
+
+// The row of Table 1 as printed (E = 3000 GPa, d = 0.5 mm: hopper::PaperScene) at `paper_k`: not
+// run, its Bo_po computed from that material.
+Table2Row AsPrintedRow(double paper_k, double paper_b_min_over_b) {
+  const double bond = PullOffBondNumber(hopper::PaperScene(), paper_k);
+  return {paper_k,
+          paper_b_min_over_b,
+          {Table1LevelName(paper_k) + " as printed", "Table 1 as printed (E = 3000 GPa)", "not run",
+           Num(paper_k, 3), BondCell(bond), "not run", "-", "-", "-", "-", "0", "-", "-",
+           paper_b_min_over_b >= 0 ? Num(paper_b_min_over_b, 3) : "-"}};
+}
+
+// Before the first row of each paper k, the row of Table 1 as printed at that k.
+std::vector<Table2Row> WithAsPrintedRows(const std::vector<Table2Row>& rows) {
+  std::vector<Table2Row> out;
+  std::vector<double> shown;
+  for (const Table2Row& r : rows) {
+    if (r.paper_k > 0 && std::find(shown.begin(), shown.end(), r.paper_k) == shown.end()) {
+      shown.push_back(r.paper_k);
+      out.push_back(AsPrintedRow(r.paper_k, r.paper_b_min_over_b));
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
+// What the rows of Table 2 read besides the "bmin" elements: the cases (their TOMAS fits), the
+// scenes (Bo_po of each row's material) and the shear tests (Jenike's b_min).
+struct Table2Sources {
+  const json& study;
+  const std::vector<json>& cases;
+  const hopper::HopperScene& base;
+  const std::map<std::string, hopper::HopperScene>& scenes;
+
+  std::string FitOf(const std::string& name) const {
+    for (const json& c : cases)
+      if (c.at("name") == name)
+        return c.at("tomas_fit").contains("b_min_over_b")
+                   ? Num(c.at("tomas_fit").at("b_min_over_b").get<double>(), 3)
+                   : "no fit";
+    return "not discharged";
+  }
+  // Bo_po of k [J/m^3] with the case's own scene where the study file gives it, else the base
+  // scene's material (a case from another study file, as the b/d = 40 floor, which has k = 0).
+  std::string BondOf(const std::string& name, double k) const {
+    const auto it = scenes.find(name);
+    return BondCell(PullOffBondNumber(it == scenes.end() ? base : it->second, k));
+  }
+};
+
+std::string PaperKCell(const json& c) {
+  return c.contains("paper_cohesion_energy_density")
+             ? Num(c.at("paper_cohesion_energy_density").get<double>(), 3)
+             : std::string("-");
+}
+
+// What each reading of Table 1 in the table is, said once under it; only the readings present.
+std::string ReadingsNote(const std::vector<Table2Row>& rows) {
+  auto has = [&](const std::string& reading) {
+    return std::any_of(rows.begin(), rows.end(),
+                       [&](const Table2Row& r) { return r.cells[1].rfind(reading, 0) == 0; });
+  };
+  std::string note;
+  if (has("Table 1 as printed"))
+    note += fmt::format(
+        "Table 1 as printed (E = 3000 GPa, G = 1064 GPa, d = 0.5 mm) is not run: its Bo_po is {} "
+        "even at k3, so sjkr's pull-off force is a negligible fraction of the particle weight and "
+        "the printed levels would show no cohesion at all. ",
+        BondCell(PullOffBondNumber(hopper::PaperScene(), 3.3e6)));
+  if (has("Table 1 at 3 GPa, rescaled"))
+    note +=
+        "Table 1 at 3 GPa, rescaled: the printed moduli read as 3 GPa, and k rescaled to this "
+        "hopper's E and d, k (E_red/E)^(2/3) (R_red/R)^(1/3), so that Bo_po is that reading's. ";
+  if (has("calibrated"))
+    note +=
+        "Calibrated: k was chosen (silo calibrate cohesion) so that half the fills arch at the "
+        "paper's b_min/b, so its b50/b meets the paper's value by construction: the agreement is "
+        "not a test of the model, and its interval is the seed scatter of the runs (with one run "
+        "per outlet, the bracket is the search's resolution). ";
+  if (has("scaled from calibrated k3"))
+    note +=
+        "Scaled from calibrated k3 by Table 1's ratios (0.2 : 1 : 3.3): not calibrated; the "
+        "paper's values beside them are not targets. ";
+  return note;
+}
+
+// The row of one "bmin" element.
+Table2Row BminRow(const json& bm, const ArchingCase& a, const std::string& b50_header,
+                  const Table2Sources& from) {
+  const std::string name = bm.at("name").get<std::string>();
+  const bool has_k = bm.contains("cohesion_energy_density");
+  const double k = has_k ? bm.at("cohesion_energy_density").get<double>() : 0.0;
+  return {
+      PaperKOf(bm),
+      a.paper,
+      {name, Reading(bm), has_k ? Num(k, 3) : "-", PaperKCell(bm),
+       has_k ? from.BondOf(name, k) : "-", Num(bm.at("b_min_over_b").get<double>(), 3),
+       fmt::format("[{}, {}]", Num(bm.at("bracket")[0].get<double>(), 3),
+                   Num(bm.at("bracket")[1].get<double>(), 3)),
+       B50Cell(a, b50_header), SpreadCell(a), SeedsCell(a), DemRunsCell(a, bm.at("runs").size()),
+       from.FitOf(name), JenikeBminCell(from.study, name), PaperCell(bm, a.paper)}};
+}
+
+// The row of a discharged case without an outlet reduction.
+Table2Row DischargeOnlyRow(const json& c, const Table2Sources& from) {
+  const std::string name = c.at("name").get<std::string>();
+  const double k = c.at("cohesion_energy_density").get<double>(), paper = PaperBminOverB(c);
+  return {
+      PaperKOf(c),
+      paper,
+      {name, Reading(c), Num(k, 3), PaperKCell(c), from.BondOf(name, k), "not studied", "-", "-",
+       "-", "-", "0", from.FitOf(name), JenikeBminCell(from.study, name), PaperCell(c, paper)}};
+}
+
+// Table 2 with every outlet-reduction case (and discharged cases without one), grouped by reading,
+// each Table 1 level led by its as-printed reading.
+void AddTable2(HtmlReport& report, const json& study, const std::vector<json>& cases,
+               const hopper::HopperScene& base,
+               const std::map<std::string, hopper::HopperScene>& scenes) {
   report.AddSection("Minimum outlet b_min/b (paper Table 2)");
   std::vector<ArchingCase> arching;
   for (const json& bm : study.at("bmin"))
@@ -122,49 +313,25 @@ void AddTable2(HtmlReport& report, const json& study, const std::vector<json>& c
   const std::string b50_header = B50Header(arching);
   Table t2{Table2Caption(probabilistic),
            "study.json (bmin, cases: tomas_fit); paper Tables 1 and 2",
-           {"case", "reading of Table 1", "k used [J/m^3]", "paper k [J/m^3]", "outlet reduction",
-            probabilistic ? "outlets bracket" : "bracket", b50_header, "b90-b10",
-            "seeds per outlet", "DEM runs", "TOMAS fit", "Jenike", "paper"},
+           {"case", "reading of Table 1", "k used [J/m^3]", "paper k [J/m^3]", "Bo_po",
+            "outlet reduction", probabilistic ? "outlets bracket" : "bracket", b50_header,
+            "b90-b10", "seeds per outlet", "DEM runs", "TOMAS fit", "Jenike", "paper"},
            {}};
-  auto fit_of = [&](const std::string& name) -> std::string {
-    for (const json& c : cases)
-      if (c.at("name") == name)
-        return c.at("tomas_fit").contains("b_min_over_b")
-                   ? Num(c.at("tomas_fit").at("b_min_over_b").get<double>(), 3)
-                   : "no fit";
-    return "not discharged";
-  };
-  auto paper_k = [](const json& c) {
-    return c.contains("paper_cohesion_energy_density")
-               ? Num(c.at("paper_cohesion_energy_density").get<double>(), 3)
-               : std::string("-");
-  };
+  const Table2Sources from{study, cases, base, scenes};
+  std::vector<Table2Row> rows;
   std::vector<std::string> listed;
   for (std::size_t i = 0; i < arching.size(); ++i) {
-    const json& bm = study.at("bmin")[i];
-    const ArchingCase& a = arching[i];
-    const std::string name = bm.at("name").get<std::string>();
-    listed.push_back(name);
-    t2.rows.push_back({name, Reading(bm),
-                       bm.contains("cohesion_energy_density")
-                           ? Num(bm.at("cohesion_energy_density").get<double>(), 3)
-                           : "-",
-                       paper_k(bm), Num(bm.at("b_min_over_b").get<double>(), 3),
-                       fmt::format("[{}, {}]", Num(bm.at("bracket")[0].get<double>(), 3),
-                                   Num(bm.at("bracket")[1].get<double>(), 3)),
-                       B50Cell(a, b50_header), SpreadCell(a), SeedsCell(a),
-                       DemRunsCell(a, bm.at("runs").size()), fit_of(name),
-                       JenikeBminCell(study, name), a.paper >= 0 ? Num(a.paper, 3) : "-"});
+    rows.push_back(BminRow(study.at("bmin")[i], arching[i], b50_header, from));
+    listed.push_back(arching[i].name);
   }
-  for (const json& c : cases) {
-    const std::string name = c.at("name").get<std::string>();
-    if (std::find(listed.begin(), listed.end(), name) != listed.end()) continue;
-    const double paper = PaperBminOverB(c);
-    t2.rows.push_back({name, Reading(c), Num(c.at("cohesion_energy_density").get<double>(), 3),
-                       paper_k(c), "not studied", "-", "-", "-", "-", "0", fit_of(name),
-                       JenikeBminCell(study, name), paper >= 0 ? Num(paper, 3) : "-"});
-  }
+  for (const json& c : cases)
+    if (std::find(listed.begin(), listed.end(), c.at("name").get<std::string>()) == listed.end())
+      rows.push_back(DischargeOnlyRow(c, from));
+  rows = WithAsPrintedRows(rows);
+  for (const Table2Row& r : rows) t2.rows.push_back(r.cells);
   report.AddTable(t2);
+  if (const std::string note = ReadingsNote(rows); !note.empty())
+    report.AddParagraph("What each reading of Table 1 is: " + note);
   // An element with a probability repeats its fit note in "note": the probability paragraph
   // (AddArchingNotes) says it once.
   std::string notes;
@@ -397,7 +564,7 @@ void AddTimeSeriesSections(HtmlReport& report, const std::vector<json>& cases,
       "Mean axial velocity of the particles in the outlet zone (points) and the TOMAS curve "
       "fitted to each (dashed).",
       "each run's timeseries.csv (t, v_outlet); fits from study.json (tomas_fit)");
-  AddPredictionSection(report, cases, predicted);
+  AddPredictionSection(report, cases, predicted, base.particles.MeanDiameter());
   report.AddSection("Mass flow over time (paper Fig. 8)");
   report.AddFigure(RenderSvg(massflow, "sm"),
                    "Mass flow through the outlet plane, each particle counted once.",
@@ -523,8 +690,9 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
   AddSteadyTable(report, cases, base.geometry.outlet_diameter, out_dir);
   AddTimeSeriesSections(report, cases, base, case_scenes);
   AddContactCurveSection(report, dir);
-  AddTable2(report, study, cases);
+  AddTable2(report, study, cases, base, case_scenes);
   AddShearTestSection(report, study);
+  AddShearSpeedVsErrorSection(report, study, dir);
   AddSpeedVsErrorPart(report, study, dir);
   std::vector<std::pair<std::string, std::string>> metadata = {
       {"study", study.at("study").get<std::string>()},

@@ -115,9 +115,12 @@ class StudyReportArching : public ::testing::Test {
 
   // The report of the study with `bmin` as its "bmin" array.
   // (A vector: a one-element braced list would make a json of the element, not an array.)
-  static std::string Report(const std::vector<nlohmann::json>& bmin) {
+  // `scene`: another base scene (the material of each row's Bo_po), else the tiny hopper's.
+  static std::string Report(const std::vector<nlohmann::json>& bmin,
+                            const std::string& scene = "") {
     nlohmann::json study = study_;
     study["bmin"] = bmin;
+    if (!scene.empty()) study["scene"] = scene;
     std::ofstream(dir_ / "out/study.json") << study.dump(1);
     WriteStudyReport((dir_ / "out").string(), (dir_ / "out/report.html").string());
     return ReadFile((dir_ / "out/report.html").string());
@@ -314,6 +317,88 @@ TEST_F(StudyReportArching, TheB40FloorJoinsTable2WhenItsFolderIsThere) {
   fs::remove_all(floor);
   const std::string without = Report({NewBmin("dry")});
   EXPECT_EQ(without.find("floor at b/d = 40"), std::string::npos);
+}
+
+// A row of paper.toml's Table 2: its group, label, k used and the paper's k and b_min/b.
+nlohmann::json Table1Row(const std::string& name, const std::string& group,
+                         const std::string& label, double k, double paper_k, double paper) {
+  nlohmann::json bm = NewBmin(name);
+  bm["group"] = group;
+  bm["label"] = label;
+  bm["cohesion_energy_density"] = k;
+  if (paper_k > 0) bm["paper_cohesion_energy_density"] = paper_k;
+  bm["paper_b_min_over_b"] = paper;
+  return bm;
+}
+
+// The Bo_po cell (the fifth) of the Table 2 row whose case cell is `name`; NaN if there is none.
+double BondCellOf(const std::string& html, const std::string& name) {
+  std::smatch m;
+  const std::regex row("<tr><td>" + name + "</td>(?:<td>[^<]*</td>){3}<td>([^<]*)</td>");
+  return std::regex_search(html, m, row) ? std::stod(m[1].str()) : std::nan("");
+}
+
+// Issue 40: each level of Table 2 is named for what it is (as printed, 3 GPa rescaled,
+// calibrated, scaled from calibrated), with the pull-off Bond number of its k and material. The
+// oracle is models.md section 8's table (Bo_po of Table 1 read as 3000 GPa and as 3 GPa, d =
+// 0.5 mm); the rescaled rows run on the demo's material (d = 1 mm, E = 5 MPa), whose rescaling
+// keeps the 3 GPa reading's Bo_po.
+TEST_F(StudyReportArching, Table2SaysWhatEachReadingOfTable1IsWithItsBondNumber) {
+  const std::string demo = std::string(SILO_SOURCE_DIR) + "/studies/scenes/paper_demo.toml";
+  const std::string html = Report(
+      {Table1Row("floor", "floor", "the geometric limit", 0, -1, -1),
+       Table1Row("k1_literal", "literal", "Table 1 at 3 GPa, rescaled", 3.54e3, 0.2e6, 0.075),
+       Table1Row("k1", "scaled", "k3 x 0.2/3.3", 6.909e3, 0.2e6, 0.075),
+       Table1Row("k2", "scaled", "k3 x 1/3.3", 3.455e4, 1.0e6, 0.080),
+       Table1Row("k3_literal", "literal", "Table 1 at 3 GPa, rescaled", 5.84e4, 3.3e6, 0.73),
+       Table1Row("k3", "calibrated", "half the fills arch at 0.73 b", 1.14e5, 3.3e6, 0.73)},
+      demo);
+  // The labels: what each level is, in its "reading of Table 1" cell.
+  EXPECT_NE(html.find("<tr><td>floor</td><td>no cohesion (the geometric floor): the geometric "
+                      "limit</td>"),
+            std::string::npos);
+  for (const char* level : {"k1", "k2", "k3"})
+    EXPECT_EQ(Count(html, std::string("<tr><td>") + level +
+                              " as printed</td><td>Table 1 as printed (E = 3000 GPa)</td>"),
+              1)
+        << level << ": one as-printed row per Table 1 level";
+  EXPECT_NE(html.find("<tr><td>k1_literal</td><td>Table 1 at 3 GPa, rescaled</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<tr><td>k3_literal</td><td>Table 1 at 3 GPa, rescaled</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<tr><td>k1</td><td>scaled from calibrated k3 by Table 1&#39;s ratios: "
+                      "k3 x 0.2/3.3</td>"),
+            std::string::npos);
+  EXPECT_NE(html.find("<tr><td>k3</td><td>calibrated: half the fills arch at 0.73 b</td>"),
+            std::string::npos);
+  EXPECT_EQ(Count(html, "<td>calibrated"), 1) << "k1, k2 are scaled, not calibrated";
+  // The as-printed row leads its level: k1 as printed, then k1_literal, then k1.
+  EXPECT_LT(html.find("<td>k1 as printed</td>"), html.find("<td>k1_literal</td>"));
+  EXPECT_LT(html.find("<td>k3 as printed</td>"), html.find("<td>k3_literal</td>"));
+  // k3's agreement with the paper is by construction, said beside the number and under the table.
+  EXPECT_NE(html.find("<td>0.73 (its calibration target)</td></tr>"), std::string::npos);
+  EXPECT_EQ(Count(html, "(its calibration target)"), 1);
+  EXPECT_NE(html.find("meets the paper&#39;s value by construction"), std::string::npos);
+  // Bo_po against models.md section 8 (one significant digit there).
+  struct Bond {
+    const char* row;
+    double models_md;
+  };
+  for (const Bond& b :
+       {Bond{"k1 as printed", 7e-9}, Bond{"k2 as printed", 9e-7}, Bond{"k3 as printed", 3e-5},
+        Bond{"k1_literal", 0.007}, Bond{"k3_literal", 31}}) {
+    SCOPED_TRACE(b.row);
+    const double bond = BondCellOf(html, b.row);
+    EXPECT_GT(bond, 0.85 * b.models_md);
+    EXPECT_LT(bond, 1.15 * b.models_md);
+  }
+  EXPECT_EQ(BondCellOf(html, "floor"), 0.0);
+  // Bo_po grows as k^3: k2 (scaled) over k1 (scaled) is (1/0.2)^3 = 125 on the same material.
+  EXPECT_NEAR(BondCellOf(html, "k2") / BondCellOf(html, "k1"), 125, 125 * 0.02);
+  // The DEM / predicted ratio says at which d it stands and that it is not the paper's statement.
+  EXPECT_NE(html.find("at this study&#39;s particle diameter d = 1 mm"), std::string::npos);
+  EXPECT_NE(html.find("It is not a measurement of the paper&#39;s statement"), std::string::npos);
+  ExpectNoBadValues(html);
 }
 
 TEST_F(StudyReportArching, OlderStudyJsonShowsDashesInTheNewColumns) {
