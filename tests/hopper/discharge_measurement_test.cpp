@@ -1,15 +1,18 @@
 // The engine-independent measurement of a discharge (discharge_measurement.hpp) on synthetic
 // particle arrays whose outlet velocity follows a known curve: the steady velocity and t76 are
-// the curve's, the end conditions fire where the scene says, and the checkpointed state restores
-// to the same measurement.
+// the curve's, the end conditions fire where the scene says, and the state saved in a checkpoint
+// file and read back measures the rest of the curve as the measurement that never stopped.
 #include "silo/hopper/discharge_measurement.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <vector>
 
+#include "run_checkpoint.hpp"  // private to the run (hopper/src): the checkpoint sections
+#include "silo/core/checkpoint_file.hpp"
 #include "silo/hopper/scene_io.hpp"
 #include "test_paths.hpp"
 
@@ -89,20 +92,62 @@ TEST(DischargeMeasurement, EndConditionsFireWhereTheSceneSays) {
   EXPECT_EQ(m.EndCondition(0.01, 1), "hopper empty (below empty_fraction)");
 }
 
+// The measurement's state goes through a checkpoint file on disk as a run's does (SaveRunState,
+// CheckpointFile::Write and Read, ReadRunState: run_checkpoint.hpp), halfway through the curve;
+// the restored measurement then takes the second half's samples. Its series and its results must
+// be those of the measurement that never stopped, bit for bit: a checkpoint stores doubles as
+// they are, so any difference is a lost or altered value.
 TEST(DischargeMeasurement, RestoredStateMeasuresTheSame) {
   const HopperScene scene = ReadScene(kScenes + "small_free_flowing.toml");
   const std::string dir = OutDir("measurement_restore");
   std::filesystem::create_directories(dir);
-  const DischargeMeasurement a = Measured(scene, dir, 0.3);
-  DischargeMeasurement b(scene, 10, kInterval, dir);
-  const auto below = a.no_flow().below_since();
-  b.Restore(a.series(), a.counter().CrossedIds(), a.counter().AboveIds(), a.counter().total_mass(),
-            below, a.no_flow().arched(), OutputSchedule{});
-  RunSummary ra, rb;
-  EXPECT_EQ(a.Finish(ra), b.Finish(rb));
-  EXPECT_EQ(ra.v_outlet_steady, rb.v_outlet_steady);
-  EXPECT_EQ(ra.t76_measured, rb.t76_measured);
-  EXPECT_EQ(ra.discharged_mass, rb.discharged_mass);
+  const double t_half = 0.15, t_end = 0.3;
+  const DischargeMeasurement whole = Measured(scene, dir, t_end);
+  const DischargeMeasurement first_half = Measured(scene, dir, t_half);
+
+  RunState state;
+  state.phase = 1;  // discharging: a checkpoint that holds samples
+  state.settled = true;
+  CheckpointFile saved;
+  SaveRunState(saved, scene, state, first_half);
+  const std::string path = dir + "/checkpoint.bin";
+  saved.Write(path);
+  RunCheckpointLimits limits;
+  limits.field_count = scene.output.field_times.size();
+  limits.profile_bins = int(first_half.series().profile_sum.size() /
+                            std::max<std::size_t>(1, first_half.series().size()));
+  limits.next_particle_id = 10;  // ZoneParticles' ids are 0-9
+  limits.time = t_half;
+  const CheckpointFile read = CheckpointFile::Read(path);
+  CheckCheckpointScene(read, path, scene);
+  const RestoredRun restored = ReadRunState(read, path, limits);
+
+  DischargeMeasurement resumed(scene, 10, kInterval, dir);
+  resumed.Restore(restored.series, restored.crossed, restored.above, restored.crossed_mass,
+                  restored.below_since, restored.arched, restored.state.outputs);
+  const double h = resumed.zone().height, r = resumed.zone().outlet_radius;
+  // The same sample times as Measured's loop (t += kInterval from kInterval), so that the two
+  // series meet sample for sample.
+  double t = kInterval;
+  for (; t <= t_half + 1e-12; t += kInterval) {
+  }
+  for (; t <= t_end + 1e-12; t += kInterval)
+    resumed.Sample(t, analysis::ViewOfArrays(ZoneParticles(h, r, kSteady * std::tanh(t / kT76))));
+
+  ASSERT_EQ(resumed.series().size(), whole.series().size());
+  EXPECT_EQ(resumed.series().t, whole.series().t);
+  EXPECT_EQ(resumed.series().v_outlet, whole.series().v_outlet);
+  EXPECT_EQ(resumed.series().discharged, whole.series().discharged);
+  EXPECT_EQ(resumed.series().profile_sum, whole.series().profile_sum);
+  EXPECT_EQ(resumed.series().profile_n, whole.series().profile_n);
+  RunSummary rw, rr;
+  EXPECT_EQ(whole.Finish(rw), resumed.Finish(rr));
+  ASSERT_TRUE(rw.stationary_found);
+  EXPECT_EQ(rr.v_outlet_steady, rw.v_outlet_steady);
+  EXPECT_EQ(rr.t76_measured, rw.t76_measured);
+  EXPECT_EQ(rr.discharged_mass, rw.discharged_mass);
+  EXPECT_EQ(rr.stationary_start, rw.stationary_start);
+  EXPECT_EQ(rr.stationary_end, rw.stationary_end);
 }
 
 }  // namespace

@@ -5,12 +5,17 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <limits>
 #include <regex>
 #include <string>
+#include <thread>
 
+#include "silo/core/atomic_file.hpp"
 #include "silo/core/checkpoint_file.hpp"
 #include "silo/core/error.hpp"
 #include "silo/core/input_table.hpp"
@@ -185,12 +190,16 @@ class RunCheckpoint : public ::testing::Test {
     const RunSummary s = RunHopper(*scene_, OptionsIn(*dir_));
     ASSERT_TRUE(s.completed) << s.end_reason;
     good_ = new CheckpointFile(CheckpointFile::Read(*dir_ + "/checkpoint.bin"));
+    uninterrupted_ = new RunSummary(s);
+    uninterrupted_series_ = new std::string(ReadFile(*dir_ + "/timeseries.csv"));
   }
   static void TearDownTestSuite() {
     std::filesystem::remove_all(std::filesystem::path(*dir_).parent_path());
     delete scene_;
     delete dir_;
     delete good_;
+    delete uninterrupted_;
+    delete uninterrupted_series_;
   }
   // A quiet run in `dir`, resuming from its checkpoint if `resume`.
   static RunOptions OptionsIn(const std::string& dir, bool resume = false) {
@@ -216,10 +225,31 @@ class RunCheckpoint : public ::testing::Test {
   static HopperScene* scene_;
   static std::string* dir_;
   static CheckpointFile* good_;
+  static RunSummary* uninterrupted_;          // the fixture's run, which never stopped
+  static std::string* uninterrupted_series_;  // its timeseries.csv
 };
 HopperScene* RunCheckpoint::scene_ = nullptr;
 std::string* RunCheckpoint::dir_ = nullptr;
 CheckpointFile* RunCheckpoint::good_ = nullptr;
+RunSummary* RunCheckpoint::uninterrupted_ = nullptr;
+std::string* RunCheckpoint::uninterrupted_series_ = nullptr;
+
+// A resumed run ends as the run that never stopped, bit for bit (a restart is bit-identical:
+// tests/hopper/restart_test.sh), in its results and in the time series it writes.
+void ExpectSameResult(const RunSummary& resumed, const RunSummary& whole, const std::string& dir,
+                      const std::string& series, const std::string& what) {
+  EXPECT_TRUE(resumed.completed) << what;
+  EXPECT_EQ(resumed.end_reason, whole.end_reason) << what;
+  EXPECT_EQ(resumed.steps, whole.steps) << what;
+  EXPECT_EQ(resumed.particles, whole.particles) << what;
+  EXPECT_EQ(resumed.discharged_mass, whole.discharged_mass) << what;
+  EXPECT_EQ(resumed.remaining_mass, whole.remaining_mass) << what;
+  EXPECT_EQ(resumed.v_outlet_steady, whole.v_outlet_steady) << what;
+  EXPECT_EQ(resumed.mass_flow_steady, whole.mass_flow_steady) << what;
+  EXPECT_EQ(resumed.t76_measured, whole.t76_measured) << what;
+  EXPECT_EQ(resumed.arched, whole.arched) << what;
+  EXPECT_EQ(ReadFile(dir + "/timeseries.csv"), series) << what;
+}
 
 // The run's scalar fields in the order of the old positional "run.scalars" array.
 const char* const kScalarNames[] = {
@@ -280,17 +310,56 @@ TEST_F(RunCheckpoint, WrongContentIsRefusedNamingTheSection) {
     v.at(0) = 1000000;
     f.PutU32("dem.particles.id", v);
   });
-  // An older checkpoint (positional scalars, 12 or 14 values) still resumes to the same result.
-  for (const std::size_t count : {std::size(kScalarNames), std::size_t(12)}) {
-    CheckpointFile legacy = *good_;
-    ToPositionalScalars(legacy, count);
-    legacy.Write(*dir_ + "/checkpoint.bin");
-    EXPECT_TRUE(RunHopper(*scene_, OptionsIn(*dir_, true)).completed)
-        << count << " positional scalars";
+  // An older checkpoint (positional scalars, 12 or 14 values) still resumes to the same result:
+  // that of the run that never stopped. The fixture's last checkpoint is at the run's end (a
+  // resume from it runs no step), so the one resumed here is from mid-run: a watcher asks the run
+  // to stop once its first periodic checkpoint exists, and the run stops at its next poll
+  // (kStopPollSteps) writing one there. Where the stop is does not matter (a restart is
+  // bit-identical anywhere); that it comes before the end does: a run that finished first (a
+  // descheduled watcher on a loaded machine) is tried again, three times at most.
+  const std::string mid = (std::filesystem::path(*dir_).parent_path() / "stopped").string();
+  bool stopped = false;
+  for (int attempt = 0; attempt < 3 && !stopped; ++attempt) {
+    std::filesystem::remove_all(mid);
+    std::atomic<bool> stop{false}, done{false};
+    std::thread watcher([&] {
+      while (!done.load()) {
+        if (std::filesystem::exists(mid + "/checkpoint.bin")) {
+          stop.store(true);
+          return;
+        }
+        std::this_thread::sleep_for(std::chrono::microseconds(50));
+      }
+    });
+    RunOptions stopping = OptionsIn(mid);
+    stopping.stop_requested = &stop;
+    stopped = !RunHopper(*scene_, stopping).completed;
+    done.store(true);
+    watcher.join();
   }
-  // The good checkpoint still resumes.
+  ASSERT_TRUE(stopped) << "three runs finished before their stop";
+  const CheckpointFile at_stop = CheckpointFile::Read(mid + "/checkpoint.bin");
+  const std::size_t rows =
+      std::size_t(std::count(uninterrupted_series_->begin(), uninterrupted_series_->end(), '\n'));
+  ASSERT_LT(at_stop.Doubles("run.ts").size() + 1, rows) << "the stop came at the run's end";
+  // 12 values lack pending_steps (and particle_steps, a cost counter no result here depends on),
+  // which then read 0. A stop between polls leaves steps pending (383 here), so the mid-run
+  // checkpoint resumes the same only with 14 values; the older 12-value form (from builds that
+  // stopped only at whole intervals) is resumed from the fixture's end checkpoint, where none are.
+  const bool none_pending = at_stop.Double("run.pending_steps") == 0;
+  for (const std::size_t count : {std::size(kScalarNames), std::size_t(12)}) {
+    const bool from_mid = count == std::size(kScalarNames) || none_pending;
+    const std::string run_dir = from_mid ? mid : *dir_;
+    CheckpointFile legacy = from_mid ? at_stop : *good_;
+    ToPositionalScalars(legacy, count);
+    legacy.Write(run_dir + "/checkpoint.bin");
+    ExpectSameResult(RunHopper(*scene_, OptionsIn(run_dir, true)), *uninterrupted_, run_dir,
+                     *uninterrupted_series_, std::to_string(count) + " positional scalars");
+  }
+  // The good checkpoint still resumes, to the same result.
   good_->Write(*dir_ + "/checkpoint.bin");
-  EXPECT_TRUE(RunHopper(*scene_, OptionsIn(*dir_, true)).completed);
+  ExpectSameResult(RunHopper(*scene_, OptionsIn(*dir_, true)), *uninterrupted_, *dir_,
+                   *uninterrupted_series_, "named scalars");
 }
 
 // The thread adapter's counts (RunSummary, summary.json) cover every process of a run: a resumed
