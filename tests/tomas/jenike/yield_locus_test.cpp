@@ -78,16 +78,21 @@ TEST(YieldLocus, MohrCircleIdentities) {
 }
 
 TEST(YieldLocus, ResidualsOfANoisyLocus) {
-  // Least-squares residuals sum to zero (normal equations; 1e-9 Pa of rounding) and their rms is
-  // what was put in (the +-10 Pa pattern below has rms sqrt(200/3) after the line absorbs its mean
-  // and trend; checked loosely to 50 %).
+  // Worked by hand: the +10, -10, +10 Pa pattern on tau = 0.6 sigma + 800 has mean 10/3 Pa and no
+  // trend, so the least-squares line is tau = 0.6 sigma + 803.33 and the residuals are exactly
+  // +20/3, -40/3, +20/3 Pa (they sum to zero: normal equations). The rms under the header's
+  // definition sqrt(sum r^2 / n) is sqrt((800/3) / 3) = sqrt(800/9) = 9.428 Pa; the other
+  // normalisations give sqrt(800/3 / 2) = 11.55 (n - 1) and sqrt(800/3) = 16.33 (n - 2), so the
+  // 1e-9 Pa tolerance (rounding on stresses of ~3e3 Pa) tells them apart.
   std::vector<StressPoint> pts = {{1000, 1400 + 10}, {2000, 2000 - 10}, {3000, 2600 + 10}};
   const auto l = FitLinearYieldLocus(pts);
-  double sum = 0;
-  for (double r : l.residuals) sum += r;
-  EXPECT_NEAR(sum, 0.0, 1e-9);
-  EXPECT_GT(l.rms_residual, 4.0);
-  EXPECT_LT(l.rms_residual, 12.0);
+  ASSERT_EQ(l.residuals.size(), 3u);
+  EXPECT_NEAR(l.residuals[0], 20.0 / 3, 1e-9);
+  EXPECT_NEAR(l.residuals[1], -40.0 / 3, 1e-9);
+  EXPECT_NEAR(l.residuals[2], 20.0 / 3, 1e-9);
+  EXPECT_NEAR(l.rms_residual, std::sqrt(800.0 / 9), 1e-9);
+  EXPECT_NEAR(std::tan(l.phi_lin), 0.6, 1e-12);
+  EXPECT_NEAR(l.tau_c, 800 + 10.0 / 3, 1e-9);
 }
 
 TEST(YieldLocus, NearZeroCohesionIsClampedNotNegative) {
