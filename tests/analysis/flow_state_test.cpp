@@ -27,7 +27,32 @@ TEST(StationaryWindow, FindsThePlateauOfARiseAndEmptying) {
   // The end is trimmed where the 5-sample moving average feels the drop: up to 3 samples early.
   EXPECT_NEAR(w.t_end, 1.0, 0.0035);
   EXPECT_NEAR(w.mean, 0.4, 0.01);
-  EXPECT_NEAR(w.stddev, 0.004, 0.0025);
+  // stddev is of the raw values (the header), not of the smoothed ones. Two oracles:
+  // (a) the definition, evaluated here on the window's samples: the population sd about their
+  //     mean. The detector centres on the smoothed series' mean, which differs from the raw mean
+  //     only by the moving average's edge terms (~2 samples of noise over ~900: ~1e-5 m/s), so
+  //     1e-3 relative is rounding plus that;
+  // (b) the generator: sqrt(sigma_noise^2 + variance of the noise-free signal over the window),
+  //     the signal's part because the window starts on the tanh rise. The estimate's sampling
+  //     error is sd / sqrt(2 N) ~ 2.4 % for N ~ 900 samples: 8 % is over 3 of those. The 5-sample
+  //     smoothed series would give a noise part of 0.004 / sqrt(5), about 20 % lower in total.
+  ASSERT_GT(w.last, w.first + 500);
+  const double n = double(w.last - w.first + 1);
+  double raw_mean = 0, clean_mean = 0;
+  for (std::size_t k = w.first; k <= w.last; ++k) {
+    raw_mean += v[k] / n;
+    clean_mean += 0.4 * std::tanh(t[k] / 0.05) / n;
+  }
+  double raw_var = 0, clean_var = 0;
+  for (std::size_t k = w.first; k <= w.last; ++k) {
+    raw_var += (v[k] - raw_mean) * (v[k] - raw_mean) / n;
+    const double c = 0.4 * std::tanh(t[k] / 0.05) - clean_mean;
+    clean_var += c * c / n;
+  }
+  EXPECT_NEAR(w.stddev / std::sqrt(raw_var), 1.0, 1e-3);
+  EXPECT_NEAR(w.mean / raw_mean, 1.0, 1e-3);
+  EXPECT_NEAR(w.stddev / std::sqrt(0.004 * 0.004 + clean_var), 1.0, 0.08)
+      << "clean part " << std::sqrt(clean_var);
 }
 
 TEST(StationaryWindow, ReportsACurveThatNeverSettles) {

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <thread>
 #include <vector>
 
@@ -47,10 +48,30 @@ TEST(SpinBarrier, NoWakeUpIsLostOverManyRounds) {
 
 TEST(SpinBarrier, MoreThreadsThanCoresStillMeet) { CheckRounds(6, 3000, 20e-6); }
 
+// A lone thread is its round's last arrival: it must return at once, never spin or sleep. Ten
+// rounds with a 1 s spin must take well under one spin: 0.5 s leaves room for a loaded CI machine
+// descheduling the thread (tens of ms), while a barrier that spun before returning would take 10
+// s. Then the same barrier must still serve two threads: a lone round that left its count
+// unreset would let the first of two through alone (a stale slot) or hang.
 TEST(SpinBarrier, OneThreadPassesAtOnce) {
   SpinBarrier barrier;
-  for (int r = 0; r < 10; ++r) barrier.Wait(1, 1.0);  // would hang for a second per round if not
-  SUCCEED();
+  const auto start = std::chrono::steady_clock::now();
+  for (int r = 0; r < 10; ++r) barrier.Wait(1, 1.0);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_LT(seconds, 0.5);
+  std::vector<int> slot(2, -1);
+  int stale = 0;
+  std::thread other([&] {
+    slot[1] = 1;
+    barrier.Wait(2, 1e-3);
+    stale += slot[0] != 1;
+  });
+  slot[0] = 1;
+  barrier.Wait(2, 1e-3);
+  const int mine = slot[1] != 1;
+  other.join();
+  EXPECT_EQ(stale + mine, 0);
 }
 
 }  // namespace
