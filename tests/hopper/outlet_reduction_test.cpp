@@ -1,14 +1,18 @@
 // The outlet reduction's search logic against a model hopper with a known b_min(k) (no DEM): the
 // short-fill rule of each run, the end checks, the seeded chain of cases in order of k, and what
-// a known outcome at the full outlet saves.
+// a known outcome at the full outlet saves; and the verdict of a single-run reduction's finished
+// run (ArchedInRun) on run folders written by hand.
 #include "silo/hopper/outlet_reduction.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <tuple>
 
 #include "silo/hopper/scene_io.hpp"
 #include "silo/hopper/scene_variants.hpp"
+#include "synthetic_run.hpp"
 #include "test_paths.hpp"
 
 namespace silo::hopper {
@@ -152,6 +156,47 @@ TEST(OutletReduction, BminTableRules) {
   EXPECT_DOUBLE_EQ(s.fill_height_factor, 2.5);
   EXPECT_TRUE(s.log_scale);
   EXPECT_TRUE(s.seed_from_previous);
+}
+
+// ArchedInRun, the verdict of the single-run reduction, the cohesion calibration and the fill
+// checks: a run arched if its no-flow detector fired, or if less than 10 % of its fill left by the
+// end (outlet_reduction.hpp, outlet_verdict.hpp's "fraction" rule: a trickle through a jammed
+// outlet is not a discharge). Synthetic runs of 1000 grains flowing at 2e4 grains/s, then
+// trickling at 200 grains/s above the 1 mm/s no-flow velocity (so the detector never fires) up to
+// a 0.2 s cap: trickling from 2 ms, 40 + 200 x 0.198 = 79.6 grains leave (8 %: arched); from 4 ms,
+// 80 + 200 x 0.196 = 119.2 (12 %: not arched, though it never emptied either).
+TEST(OutletReduction, ArchedInRunCountsATrickleAsAnArch) {
+  const std::string root = testing::OutDir("arched_in_run");
+  std::filesystem::remove_all(root);
+  auto verdict = [&](const std::string& name, const testing::SyntheticRun& r) {
+    testing::WriteSyntheticRun(root + "/" + name, r);
+    const RunRecord rec = ReadRunRecordIn(root + "/" + name);
+    return std::make_tuple(ArchedInRun(root + "/" + name), rec.arched,
+                           rec.discharged_mass / rec.initial_mass);
+  };
+  testing::SyntheticRun trickle;
+  trickle.max_time = 0.2;
+  trickle.trickle_after = 0.002;
+  const auto [t_arched, t_detector, t_out] = verdict("trickle_8", trickle);
+  EXPECT_NEAR(t_out, 0.0796, 1e-3);  // the count above (1e-3: the trickle's last sample)
+  EXPECT_FALSE(t_detector);          // the detector did not fire: the trickle branch decides
+  EXPECT_TRUE(t_arched);
+  trickle.trickle_after = 0.004;
+  const auto [u_arched, u_detector, u_out] = verdict("trickle_12", trickle);
+  EXPECT_NEAR(u_out, 0.1192, 1e-3);
+  EXPECT_FALSE(u_detector);
+  EXPECT_FALSE(u_arched);
+  testing::SyntheticRun arch;  // stops for good at 10 ms: the detector fires after its hold
+  arch.arch_at = 0.01;
+  const auto [a_arched, a_detector, a_out] = verdict("arch", arch);
+  EXPECT_TRUE(a_detector);
+  EXPECT_GT(a_out, 0.1);  // 20 % left before the arch: arched by the detector, not the fraction
+  EXPECT_TRUE(a_arched);
+  const auto [f_arched, f_detector, f_out] = verdict("flow", testing::SyntheticRun{});
+  EXPECT_FALSE(f_detector);
+  EXPECT_GE(f_out, 0.5);  // half the fill out: it flowed
+  EXPECT_FALSE(f_arched);
+  std::filesystem::remove_all(root);
 }
 
 }  // namespace
