@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "silo/calibration/replicate_design.hpp"
@@ -99,14 +100,25 @@ ArchingSeedsResult CalibrateCohesionWithSeeds(const ArchingCalibrationStudy& stu
     for (const auto& r : out.runs) obs.push_back({1.0 / r.k, r.verdict.arched, r.verdict.grains});
     return calibration::FitArchingCurve(obs, fit);
   };
+  // Every k gets fill seeds of its own: block j (the j-th k tried) holds replicates
+  // j max_seeds .. (j + 1) max_seeds - 1. All runs share one outlet, so the same seed at two k
+  // starts from the same inserted positions, and its outcome follows that one fill's threshold
+  // in k (measured: seeds 1 and 2 each switched once, between the same two k, in the 14 runs of
+  // paper_k3_outlet_reduction.toml); the fit's independent-fills assumption then does not hold.
+  std::map<double, int> seed_block;
+  auto replicate_of = [&](double x, int r) {
+    const auto [it, added] = seed_block.emplace(x, static_cast<int>(seed_block.size()));
+    return it->second * design.max_seeds + r;
+  };
   auto run_plan = [&](const std::vector<calibration::PlannedRuns>& plan) {
     std::vector<HopperScene> scenes;
     std::vector<double> ks;
     for (const auto& p : plan)
       for (int r = p.first; r < p.first + p.count; ++r) {
         const double k = 1.0 / p.x;
-        scenes.push_back(OutletReductionScene(
-            WithCohesion(study.scene, k, study.wall_cohesion_follows), outlet, spec, r));
+        scenes.push_back(
+            OutletReductionScene(WithCohesion(study.scene, k, study.wall_cohesion_follows), outlet,
+                                 spec, replicate_of(p.x, r)));
         ks.push_back(k);
       }
     if (scenes.empty()) return false;

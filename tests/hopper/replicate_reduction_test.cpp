@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <set>
 
 #include "silo/core/checkpoint_file.hpp"
 #include "silo/core/error.hpp"
@@ -236,6 +237,45 @@ TEST(ReplicateCalibration, RecoversTheModelsK50InsideItsInterval) {
   // expected 9 of 10 for a calibrated 90 % interval; 6 or fewer has a binomial probability of
   // 1.3 %
   EXPECT_GE(covered, 7) << covered;
+}
+
+// All runs share one outlet, so a seed used at two k would start both from the same inserted
+// fill: every k must get fill seeds of its own.
+TEST(ReplicateCalibration, EveryKHasFillSeedsOfItsOwn) {
+  ArchingCalibrationStudy study;
+  study.scene = ReadScene(testing::kScenes + "paper_demo.toml");
+  study.target.b_min_over_b = 0.73;
+  study.fit.k_min = 3e4;
+  study.fit.k_max = 5e5;
+  study.fit.search.rounds = 4;
+  study.jobs = 2;
+  study.reduction = Spec();
+  const std::string root =
+      std::filesystem::path(testing::OutDir("calibration_seeds")).parent_path().string();
+  std::map<std::uint64_t, std::set<double>> ks_of_seed;
+  std::set<double> ks;
+  int runs = 0;
+  auto model = [&](const std::vector<HopperScene>& scenes) {
+    std::vector<std::string> dirs;
+    for (const HopperScene& sc : scenes) {
+      const double k = sc.particle_particle.cohesion_energy_density;
+      ks_of_seed[sc.fill.seed].insert(k);
+      ks.insert(k);
+      SyntheticRun r;
+      r.max_time = sc.discharge.max_time;
+      r.hold = sc.discharge.no_flow_hold;
+      // a logistic in ln k around 1.2e5 J/m^3, drawn per (k, seed) as in the test above
+      const double u = UniformOf(fmt::format("{:.17g} {}", k, sc.fill.seed));
+      if (u < 1.0 / (1.0 + std::exp(-(std::log(k) - std::log(1.2e5)) / 0.1))) r.arch_at = 0.0205;
+      dirs.push_back(fmt::format("{}/run{}", root, runs++));
+      testing::WriteSyntheticRun(dirs.back(), r);
+    }
+    return dirs;
+  };
+  calibration::ArchingCohesionResult result;
+  CalibrateCohesionWithSeeds(study, model, result);
+  ASSERT_GE(ks.size(), 3u);  // the test means something only with several k
+  for (const auto& [seed, at] : ks_of_seed) EXPECT_EQ(at.size(), 1u) << "seed " << seed;
 }
 
 TEST(ReplicateCalibration, ShippedStudyUsesSeedsAndRefusesAHalfwidth) {
