@@ -12,6 +12,8 @@
 
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/error.hpp"
+#include "silo/hopper/hopper_run.hpp"
+#include "silo/hopper/outlet_reduction.hpp"
 #include "silo/hopper/scene_io.hpp"
 
 namespace silo::studies {
@@ -149,6 +151,63 @@ TEST(Study, TinyBisectionStudyAndItsCachedRerun) {
   EXPECT_EQ(again.dem_runs, 0);
   EXPECT_EQ(again.cached_runs, first.dem_runs + first.cached_runs);
   EXPECT_DOUBLE_EQ(again.bmin[0].b_min_over_b, b.b_min_over_b);
+}
+
+// The short-fill check (silo study --check-fill): every outlet the case's reduction evaluated is
+// run again with the case's full fill, and each pair's verdicts are reported. On the tiny cohesive
+// hopper (k = 6e4 J/m^3, 3 outlets, short fills 1.5 b' above the outlet against the scene's 9 mm):
+// the points are the reduction's own runs and verdicts; each full-fill verdict is that of the same
+// run made here directly (RunHopper on OutletReductionScene with fill_height_factor = 0, read by
+// the fraction rule of outlet_reduction.hpp: arched, or less than 10 % of the fill out); the full
+// fills hold more grains; same_bracket is whether every pair agrees.
+TEST(Study, FillCheckRerunsEveryEvaluatedOutletWithTheFullFill) {
+  const std::string path = WriteStudy(
+      "fill_check.toml",
+      "name = \"fill_check\"\nscene = \"" + std::string(SILO_SOURCE_DIR) +
+          "/tests/data/hopper/tiny_cohesive.toml\"\njobs = 2\n"
+          "[[case]]\nname = \"known\"\ncohesion_energy_density = 6e4\ndischarge = false\n"
+          "[bmin]\ncases = [\"known\"]\nlower_fraction = 0.5\niterations = 2\nscale = \"log\"\n"
+          "fill_height_factor = 1.5\nno_flow_hold = 0.03\nmax_time = 0.08\n");
+  Study study = ReadStudy(path);
+  study.fill_check_cases = {"known"};
+  const std::string out = (std::filesystem::temp_directory_path() /
+                           ("silo_study_test_" + std::to_string(::getpid())) / "fill_check_out")
+                              .string();
+  std::filesystem::remove_all(out);
+  const StudyResult result = RunStudy(study, out, false);
+  ASSERT_EQ(result.bmin.size(), 1u);
+  ASSERT_EQ(result.fill_checks.size(), 1u);
+  const FillCheck& check = result.fill_checks[0];
+  EXPECT_EQ(check.name, "known");
+  const auto& runs = result.bmin[0].runs;
+  ASSERT_EQ(check.points.size(), runs.size());
+  ASSERT_GE(runs.size(), 2u);
+  BminSpec full = *study.bmin;
+  full.fill_height_factor = 0;
+  const HopperScene scene = ApplyCase(study.base, study.cases[0]);
+  bool same = true;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const FillCheckPoint& p = check.points[k];
+    EXPECT_EQ(p.outlet, runs[k].first);
+    EXPECT_EQ(p.arched_short, runs[k].second) << "outlet " << p.outlet;
+    hopper::RunOptions o;
+    o.out_dir = out + "/direct_" + std::to_string(k);
+    o.progress = false;
+    const RunSummary direct = RunHopper(OutletReductionScene(scene, p.outlet, full), o);
+    ASSERT_TRUE(direct.completed);
+    const bool arched = direct.arched || direct.discharged_mass < 0.1 * direct.initial_mass;
+    EXPECT_EQ(p.arched_full, arched) << "outlet " << p.outlet;
+    same = same && p.arched_short == p.arched_full;
+  }
+  EXPECT_EQ(check.same_bracket, same);
+  EXPECT_GT(check.particles_short, 0.0);
+  EXPECT_GT(check.particles_full, check.particles_short);
+  EXPECT_GT(check.particle_steps_full, 0.0);
+  const auto j = nlohmann::json::parse(ReadFile(out + "/study.json"));
+  ASSERT_TRUE(j.contains("fill_checks"));
+  EXPECT_EQ(j["fill_checks"][0]["same_bracket"].get<bool>(), check.same_bracket);
+  EXPECT_EQ(j["fill_checks"][0]["points"].size(), runs.size());
+  RecordProperty("same_bracket", check.same_bracket ? "true" : "false");
 }
 
 }  // namespace
