@@ -78,21 +78,24 @@ TEST(ShearCell, ServoHoldsTheNormalStress) {
 }
 
 TEST(ShearCell, FrictionAngleOfNonCohesiveSpheres) {
-  // Published DEM values for monodisperse frictional spheres at mu = 0.5 in quasi-static steady
-  // shear: tau/sigma ~ 0.38-0.40, about 21-22 deg (from memory: Chialvo, Sun & Sundaresan, PRE 85,
-  // 021305 (2012), mu_c(mu_p = 0.5) ~ 0.38; Sun & Sundaresan, JFM 682 (2011)); the issue quotes
-  // 20-25 deg. Tolerance 19-26 deg: the small cell's steady tau/sigma scatters by ~5 %.
+  // Reference: this cell's own ensemble, 112 fills (seeds 1-56 on two builds, docs/dem.md, issue
+  // 12's eighth pass): steady pre-shear tau/sigma 0.374, sd 0.037 between fills. One fill is one
+  // draw from that spread, so it is held within 3.5 sd (0.244-0.504, 13.7-26.7 deg: a correct
+  // cell fails 1 in 2000). The published quasi-static value for mu = 0.5 spheres (about 0.38,
+  // Chialvo, Sun & Sundaresan, PRE 85, 021305 (2012), quoted from memory in docs/shear_test.md and
+  // not checked against the paper) is not a test bound here. The mean over fills is tested
+  // tighter in ShearCellMaterial.SeedEnsembleOfATinyCell.
   const auto& r = NonCohesive();
   const auto& pre = r.levels[0].pre_shear;
-  const double angle = std::atan(pre.tau / pre.sigma) * kDeg;
+  const double ratio = pre.tau / pre.sigma;
+  const double angle = std::atan(ratio) * kDeg;
   RecordProperty("steady_friction_angle_deg", std::to_string(angle));
-  std::printf("steady tau/sigma %.4f (%.2f deg), bulk density %.4g kg/m^3\n", pre.tau / pre.sigma,
-              angle, pre.bulk_density);
-  EXPECT_GT(angle, 19.0);
-  EXPECT_LT(angle, 26.0);
-  // Bulk density of a sheared random packing of spheres: solid fraction 0.55-0.62.
-  EXPECT_GT(pre.bulk_density, 0.55 * 1190);
-  EXPECT_LT(pre.bulk_density, 0.62 * 1190);
+  std::printf("steady tau/sigma %.4f (%.2f deg), bulk density %.4g kg/m^3\n", ratio, angle,
+              pre.bulk_density);
+  EXPECT_NEAR(ratio, 0.374, 3.5 * 0.037);
+  // Bulk density: the same ensemble's 699.5 kg/m^3, sd 5.4, within 3.5 sd (solid fraction
+  // 0.572-0.604, inside the 0.55-0.62 of a sheared random packing of spheres).
+  EXPECT_NEAR(pre.bulk_density, 699.5, 3.5 * 5.4);
   // The Jenike chain on the measured points: near zero unconfined yield strength, free flowing.
   tomas::jenike::ShearTest test;
   tomas::jenike::ConsolidationLevel level;
@@ -155,10 +158,12 @@ TEST(ShearCell, WrittenFileIsReadByTheJenikeReader) {
 }
 
 TEST(ShearCell, SceneFile) {
+  // A file of the tests' own: the shipped shear_paper_demo.toml is tuned by the studies.
   const auto s =
-      ReadShearCellScene(std::string(SILO_SOURCE_DIR) + "/studies/scenes/shear_paper_demo.toml");
+      ReadShearCellScene(std::string(SILO_TEST_DATA_DIR) + "/hopper/shear_scene_file.toml");
   EXPECT_EQ(s.procedure.pre_shear_stresses, (std::vector<double>{50, 150, 450}));
-  EXPECT_EQ(s.particle_material.youngs_modulus, 5e6);  // from paper_demo.toml
+  EXPECT_EQ(s.procedure.inertial_number, 1e-3);
+  EXPECT_EQ(s.particle_material.youngs_modulus, 5e6);  // from tiny_cohesive.toml
   EXPECT_EQ(s.procedure.wall_stresses.size(), 3u);
   EXPECT_EQ(s.particle_particle.friction, 0.5);
 }
