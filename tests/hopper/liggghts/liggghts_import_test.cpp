@@ -1,6 +1,7 @@
 // Reading LIGGGHTS back without LIGGGHTS: a dump fixture read back exactly, malformed dumps
-// refused with file, line and column, and the import of synthetic frames (a column of spheres
-// falling through the outlet at constant speed) into silo's outputs.
+// refused with file, line and column, the import of synthetic frames (a column of spheres
+// falling through the outlet at constant speed) into silo's outputs, and the import of a real run
+// that LIGGGHTS wrote (tests/data/liggghts/tiny_run, README.md there).
 #include "silo/hopper/liggghts_import.hpp"
 
 #include <fmt/format.h>
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/csv.hpp"
@@ -201,6 +203,65 @@ TEST(LiggghtsStudy, EngineKeysAreReadAndKeyTheCache) {
   EXPECT_NE(RunDirOf(s.base, "runs", s.engine), RunDirOf(s.base, "runs"));
   EXPECT_THROW(study("engine = \"lammps\""), InputError);
   EXPECT_THROW(study("engine = \"liggghts\"\nallow_missing = [\"gravity\"]"), InputError);
+}
+
+// The frames of a run LIGGGHTS 3.8 wrote from the exporter's own deck (tests/data/liggghts/
+// tiny_run: 40 spheres, 11 frames from the opening to max_time): every frame parses, and the
+// imported series is what the frames say, measured here from the dump text itself with the
+// scene's definitions: sample k at step open + 447 k, t = 447 k dt (dt from silo_deck.json); the
+// outlet velocity the mean -vz of the spheres in the outlet zone (the disc of the 6 mm outlet,
+// 0 <= z < 1.5 d: zone_height = 1.5); the discharged mass that of the spheres below the outlet
+// plane z = 0 (the sink is further down: none is removed by then). Tolerances: the series is
+// written with 10 significant digits (timeseries.csv), so 1e-9 relative and 1e-12 m/s.
+TEST(LiggghtsImport, ARealLiggghtsRunMeasuresAsItsFramesSay) {
+  const std::string deck = kData + "tiny_run";
+  const std::vector<std::string> frames = ListLiggghtsFrames(deck);
+  ASSERT_EQ(frames.size(), 11u);
+  for (const std::string& f : frames) EXPECT_EQ(ReadLiggghtsDump(f).size(), 40u) << f;
+  const std::string out = (fs::temp_directory_path() / "silo_liggghts_real_import").string();
+  fs::remove_all(out);
+  const RunSummary s = ImportLiggghtsRun(deck, out);
+  EXPECT_TRUE(s.completed);
+  EXPECT_EQ(s.particles, 40u);
+  EXPECT_EQ(s.end_reason, "max_time reached");
+  const auto deck_json = nlohmann::json::parse(ReadFile(deck + "/silo_deck.json"));
+  const double dt = deck_json.at("time_step").get<double>();
+  const auto open_step = std::stoll(ReadFile(deck + "/open_step.txt"));
+  const CsvTable ts = CsvTable::Read(out + "/timeseries.csv");
+  ASSERT_EQ(ts.rows.size(), 10u);
+  double discharged = 0;
+  for (std::size_t k = 1; k <= ts.rows.size(); ++k) {
+    // The dump text, read without the reader under test: 9 header lines, then one sphere a line
+    // (id type x y z vx vy vz omegax omegay omegaz radius mass).
+    const std::string path =
+        deck + "/frames/frame_" + std::to_string(open_step + 447 * std::int64_t(k)) + ".dump";
+    std::istringstream in(ReadFile(path));
+    std::string line;
+    for (int i = 0; i < 9; ++i) std::getline(in, line);
+    double v_sum = 0, below = 0;
+    int in_zone = 0;
+    while (std::getline(in, line)) {
+      std::istringstream row(line);
+      double id, type, x, y, z, vx, vy, vz, wx, wy, wz, radius, mass;
+      if (!(row >> id >> type >> x >> y >> z >> vx >> vy >> vz >> wx >> wy >> wz >> radius >> mass))
+        continue;
+      if (z < 0) below += mass;
+      if (z >= 0 && z < 1.5e-3 && std::hypot(x, y) < 3e-3) {
+        v_sum -= vz;
+        ++in_zone;
+      }
+    }
+    const auto& row = ts.rows[k - 1];
+    EXPECT_NEAR(row[0], 447.0 * double(k) * dt, 1e-9 * row[0]) << "sample " << k;
+    const double v = in_zone > 0 ? v_sum / in_zone : 0.0;
+    EXPECT_NEAR(row[1], v, 1e-9 * std::abs(v) + 1e-12) << "sample " << k;
+    EXPECT_NEAR(row[3], below, 1e-9 * below + 1e-20) << "sample " << k;
+    EXPECT_EQ(row[7], double(in_zone)) << "sample " << k;
+    discharged = below;
+  }
+  EXPECT_NEAR(s.discharged_mass, discharged, 1e-12 * discharged);
+  EXPECT_GT(discharged, 0.0);  // the run did discharge: 34 of 40 spheres by max_time
+  fs::remove_all(out);
 }
 
 }  // namespace
