@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/csv.hpp"
+#include "silo/hopper/run_fit.hpp"
 #include "silo/hopper/scene_io.hpp"
 #include "silo/tomas/beverloo.hpp"
 #include "test_paths.hpp"
@@ -78,6 +80,39 @@ TEST(HopperRun, FreeFlowingHopperDischargesInsideTheBeverlooBand) {
   EXPECT_TRUE(std::filesystem::exists(options.out_dir + "/fields_t0.0500.csv"));
   EXPECT_TRUE(std::filesystem::exists(options.out_dir + "/particles.pvd"));
   EXPECT_TRUE(std::filesystem::exists(options.out_dir + "/hopper.vtp"));
+
+  // The TOMAS fit of this run (run_fit.hpp, the rule every reader uses) against what the run
+  // measured without a model: TOMAS without drag is v = v_st tanh(t / t76), so its t76 is where
+  // the curve reaches tanh(1) = 76 % of v_st, which is how t76_measured is read off the series
+  // (interpolated between samples), and v_st is the plateau the stationary window averages.
+  std::string note;
+  RunFitWindow window;
+  const auto fit = FitTomasToRun(scene, options.out_dir, &note, &window);
+  ASSERT_TRUE(fit.has_value()) << note;
+  std::printf(
+      "[oracle] t76 measured %.5g s, fitted %.5g s (+- %.2g); v_steady %.5g, v_st %.5g "
+      "m/s; r2 %.3f\n",
+      s.t76_measured, fit->t76, fit->t76_stderr, s.v_outlet_steady, fit->v_st, fit->r2);
+  EXPECT_TRUE(window.stationary);
+  // Tolerance of t76: the measured value is where one noisy curve crosses 0.76 v_steady, so the
+  // velocity noise (the fit's rms residual, grain-scale fluctuations of the ~10 grains in the
+  // outlet zone) moves it by rms / slope, the slope at t76 being v_st sech^2(1) / t76; with the
+  // fit's own standard error and half a sample interval (the interpolation), 3 of the combined
+  // spread. (Measured: 0.0222 against 0.0196 s, rms 0.0109 m/s: tolerance 0.0095 s, 43 %: one run's
+  // crossing is no sharper than its noise.)
+  const double slope = fit->v_st / (std::cosh(1.0) * std::cosh(1.0)) / fit->t76;
+  const double spread = std::hypot(fit->rms / slope, fit->t76_stderr);
+  const double t76_tolerance = 3 * spread + 0.5 * scene.output.timeseries_interval;
+  std::printf("[oracle] rms %.3g m/s: t76 tolerance %.3g s\n", fit->rms, t76_tolerance);
+  EXPECT_NEAR(fit->t76, s.t76_measured, t76_tolerance);
+  // The plateau: the stationary window's mean against the fitted v_st, within 3 standard errors
+  // of that mean (rms / sqrt(samples in the window), the samples 2 ms apart taken as independent:
+  // the outlet zone renews itself in ~d / v = 5 ms, so this is generous by sqrt(2.5)) plus 1 %.
+  const double samples = (s.stationary_end - s.stationary_start) / scene.output.timeseries_interval;
+  EXPECT_NEAR(fit->v_st, s.v_outlet_steady,
+              3 * fit->rms / std::sqrt(samples) + 0.01 * s.v_outlet_steady);
+  // r2 is limited by that noise on the plateau (measured 0.900): 0.8 fails a fit of another shape.
+  EXPECT_GT(fit->r2, 0.8);
 }
 
 TEST(HopperRun, SettledPackingIsReusedByARunWithTheSameFill) {
