@@ -12,7 +12,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <utility>
 
+#include "silo/hopper/hopper_run.hpp"
+#include "silo/hopper/outlet_reduction.hpp"
 #include "silo/hopper/scene_io.hpp"
 #include "silo/studies/study.hpp"
 
@@ -85,6 +88,18 @@ TEST(ArchingCalibration, KnownKGivesABracketWhoseCalibrationRecoversIt) {
   ASSERT_GT(b.arches_at, 0.0) << b.note;
   ASSERT_LT(b.flows_at, b.outlet_diameter + 1e-15) << b.note;
   ASSERT_LT(b.arches_at, b.flows_at) << b.note;
+  // The bracket against runs made here directly (RunHopper on the reduction's scene at each end,
+  // not the study's pool and cache), read by the fraction rule (outlet_reduction.hpp): the
+  // largest arching outlet arches and the smallest flowing one flows.
+  for (const auto& [outlet, should_arch] : {std::pair{b.arches_at, true}, {b.flows_at, false}}) {
+    RunOptions o;
+    o.out_dir = (root / ("direct_" + std::to_string(outlet))).string();
+    o.progress = false;
+    const RunSummary d = RunHopper(
+        OutletReductionScene(ApplyCase(study.base, study.cases[0]), outlet, *study.bmin), o);
+    EXPECT_EQ(d.arched || d.discharged_mass < 0.1 * d.initial_mass, should_arch)
+        << "outlet " << outlet << ": " << d.end_reason;
+  }
 
   const std::string out = (root / "study").string();
   const calibration::ArchingCohesionResult r = CalibrateTo(b, study, k_true, out + "/runs");
