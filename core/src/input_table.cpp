@@ -52,6 +52,24 @@ std::string Quote(const toml::node& node, const std::vector<std::string>& lines)
   return s.str();
 }
 
+// A number node as a double. An integer is a number only while a double holds it exactly
+// (|i| <= 2^53): toml++ returns no value for a larger one, and a rounded one would not be what the
+// user wrote. nullopt for anything else.
+std::optional<double> NumberOf(const toml::node& node) {
+  if (node.is_floating_point()) return node.value<double>();
+  if (!node.is_integer()) return std::nullopt;
+  constexpr std::int64_t kExact = std::int64_t{1} << 53;
+  const std::int64_t i = *node.value<std::int64_t>();
+  if (i > kExact || i < -kExact) return std::nullopt;
+  return static_cast<double>(i);
+}
+
+bool IsHugeInteger(const toml::node& node) { return node.is_integer() && !NumberOf(node); }
+
+constexpr const char* kHugeIntegerRule =
+    "an integer beyond 2^53 = 9007199254740992 is not a number a double holds exactly: "
+    "write a floating-point value";
+
 }  // namespace
 
 InputTable::InputTable(std::shared_ptr<Document> doc, const void* table, std::string path)
@@ -128,7 +146,8 @@ void InputTable::Fail(std::string_view key, const std::string& rule) const {
 std::optional<double> InputTable::OptionalDouble(std::string_view key) const {
   const auto* node = static_cast<const toml::node*>(Lookup(key));
   if (node == nullptr) return std::nullopt;
-  if (auto v = node->value<double>(); v && (node->is_floating_point() || node->is_integer())) {
+  if (IsHugeInteger(*node)) Fail(key, kHugeIntegerRule);
+  if (const auto v = NumberOf(*node)) {
     if (!std::isfinite(*v)) Fail(key, "not finite: must be a finite number");
     return *v;
   }
@@ -211,10 +230,12 @@ std::vector<double> InputTable::GetDoubleArray(std::string_view key) const {
   const toml::array* arr = node->as_array();
   if (arr == nullptr) Fail(key, "must be an array of numbers");
   for (const auto& el : *arr) {
-    if (!(el.is_floating_point() || el.is_integer())) Fail(key, "must be an array of numbers");
-    if (!std::isfinite(*el.value<double>()))
-      Fail(key, "not finite: every element must be a finite number");
-    out.push_back(*el.value<double>());
+    if (IsHugeInteger(el))
+      Fail(key, std::string("element ") + std::to_string(out.size()) + ": " + kHugeIntegerRule);
+    const std::optional<double> v = NumberOf(el);
+    if (!v) Fail(key, "must be an array of numbers");
+    if (!std::isfinite(*v)) Fail(key, "not finite: every element must be a finite number");
+    out.push_back(*v);
   }
   return out;
 }

@@ -91,3 +91,37 @@ TEST(Units, ParsesQuantitiesAndRejectsWrongDimensions) {
 
 }  // namespace
 }  // namespace silo
+
+namespace silo {
+namespace {
+
+// Issue 38: an integer above 2^53 has no exact double; toml++ gives no value for it, and reading
+// the empty optional was undefined behaviour (a wall test "at 7.5e+247 Pa", a field at t = 0).
+TEST(InputTable, HugeIntegerInNumberArrayIsRefusedWithKey) {
+  const auto t = InputTable::ParseString("stresses = [1000, 9007199254740993]\n", "cell.toml");
+  try {
+    t.GetDoubleArray("stresses");
+    FAIL() << "an integer beyond 2^53 was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "stresses");
+    EXPECT_EQ(e.where().line, 1);
+    EXPECT_NE(std::string(e.what()).find("2^53"), std::string::npos) << e.what();
+  }
+  // 2^53 itself is exact, and so are negative integers down to -2^53.
+  const auto ok = InputTable::ParseString("a = [9007199254740992, -9007199254740992]\n", "f.toml");
+  EXPECT_EQ(ok.GetDoubleArray("a"), (std::vector<double>{9007199254740992.0, -9007199254740992.0}));
+}
+
+TEST(InputTable, HugeIntegerAsNumberIsRefusedWithKey) {
+  const auto t = InputTable::ParseString("x = -9007199254740993\n", "f.toml");
+  try {
+    t.GetDouble("x", 0);
+    FAIL() << "an integer beyond 2^53 was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "x");
+    EXPECT_NE(std::string(e.what()).find("2^53"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace silo
