@@ -13,6 +13,7 @@
 #include <regex>
 #include <sstream>
 
+#include "report_json.hpp"
 #include "silo/calibration/outflow_curve.hpp"
 #include "silo/calibration/tomas_fit.hpp"
 #include "silo/core/atomic_file.hpp"
@@ -81,8 +82,7 @@ void Guarded(HtmlReport& report, const std::string& what, const std::function<vo
   } catch (const Error& e) {
     report.AddNote(what + " could not be shown: " + e.what());
   } catch (const json::exception& e) {
-    report.AddNote(what + " could not be shown: summary.json has an unexpected value (" +
-                   std::string(e.what()) + ")");
+    report.AddNote(what + " could not be shown: summary.json " + JsonFaultInWords(e));
   }
 }
 
@@ -552,7 +552,7 @@ void WriteRunReport(const std::string& run_dir, const std::string& html_path,
   try {
     summary = json::parse(ReadFile(run.File("summary.json")));
   } catch (const json::exception& e) {
-    throw Error("silo report: " + run.File("summary.json") + " is not valid JSON: " + e.what());
+    throw InputError({run.File("summary.json"), 0}, "(whole file)", "", JsonFaultInWords(e));
   }
   if (!summary.is_object())
     throw Error("silo report: " + run.File("summary.json") + " is not a JSON object");

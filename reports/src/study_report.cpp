@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "arching_report.hpp"
+#include "report_json.hpp"
 #include "shear_test_report.hpp"
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/constants.hpp"
@@ -30,6 +31,90 @@ namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
+
+// What the sections below read from study.json, each key with its type: a damaged file is refused
+// here with the key, before a section indexes a short array (a "bracket" of [] crashed the report).
+// Keys read only in some cases (a steady value of a flowing run) are typed where present.
+const std::vector<JsonRule> kStudyShape = {
+    {"study", JsonKind::kString},
+    {"scene", JsonKind::kString},
+    {"study_file", JsonKind::kString, false},
+    {"dem_runs", JsonKind::kInteger},
+    {"cached_runs", JsonKind::kInteger},
+    {"wall_time_s", JsonKind::kNumber},
+    {"cases", JsonKind::kArray},
+    {"cases/*", JsonKind::kObject},
+    {"cases/*/name", JsonKind::kString},
+    {"cases/*/run_dir", JsonKind::kString},
+    {"cases/*/arched", JsonKind::kBool},
+    {"cases/*/cohesion_energy_density", JsonKind::kNumber},
+    {"cases/*/wall_time_s", JsonKind::kNumber},
+    {"cases/*/particle_steps_per_second", JsonKind::kNumber},
+    {"cases/*/v_outlet_steady", JsonKind::kNumber},
+    {"cases/*/mass_flow_steady", JsonKind::kNumber, false},
+    {"cases/*/outlet_porosity", JsonKind::kNumber, false},
+    {"cases/*/t76_measured", JsonKind::kNumber, false},
+    {"cases/*/mass_flow_bulk", JsonKind::kNumber, false},
+    {"cases/*/v_outlet_bulk", JsonKind::kNumber, false},
+    {"cases/*/paper_b_min_over_b", JsonKind::kNumber, false},
+    {"cases/*/paper_cohesion_energy_density", JsonKind::kNumber, false},
+    {"cases/*/tomas_fit", JsonKind::kObject},
+    {"cases/*/tomas_fit/t76", JsonKind::kNumber, false},
+    {"cases/*/tomas_fit/t76_stderr", JsonKind::kNumber, false},
+    {"cases/*/tomas_fit/b_min", JsonKind::kNumber, false},
+    {"cases/*/tomas_fit/b_min_over_b", JsonKind::kNumber, false},
+    {"cases/*/tomas_fit/v_st", JsonKind::kNumber, false},
+    {"cases/*/tomas_predicted", JsonKind::kObject, false},
+    {"cases/*/tomas_predicted/porosity", JsonKind::kNumber},
+    {"cases/*/tomas_predicted/b_min", JsonKind::kNumber},
+    {"cases/*/tomas_predicted/t76", JsonKind::kNumber},
+    {"cases/*/tomas_predicted/v_st", JsonKind::kNumber},
+    {"cases/*/tomas_predicted/mass_flow", JsonKind::kNumber},
+    {"bmin", JsonKind::kArray},
+    {"bmin/*", JsonKind::kObject},
+    {"bmin/*/name", JsonKind::kString},
+    {"bmin/*/b_min_over_b", JsonKind::kNumber},
+    {"bmin/*/bracket", JsonKind::kPair},
+    {"bmin/*/runs", JsonKind::kArray},
+    {"bmin/*/cohesion_energy_density", JsonKind::kNumber, false},
+    {"bmin/*/paper_b_min_over_b", JsonKind::kNumber, false},
+    {"bmin/*/paper_cohesion_energy_density", JsonKind::kNumber, false},
+    {"bmin/*/group", JsonKind::kString, false},
+    {"bmin/*/label", JsonKind::kString, false},
+    {"fill_checks", JsonKind::kArray, false},
+    {"fill_checks/*", JsonKind::kObject},
+    {"fill_checks/*/name", JsonKind::kString},
+    {"fill_checks/*/same_bracket", JsonKind::kBool},
+    {"fill_checks/*/particle_steps_short_fill", JsonKind::kNumber},
+    {"fill_checks/*/particle_steps_full_fill", JsonKind::kNumber},
+    {"fill_checks/*/fill_height_factor", JsonKind::kNumber},
+    {"fill_checks/*/points", JsonKind::kArray},
+    {"fill_checks/*/points/*/outlet_diameter", JsonKind::kNumber},
+    {"fill_checks/*/points/*/arched_short_fill", JsonKind::kBool},
+    {"fill_checks/*/points/*/arched_full_fill", JsonKind::kBool},
+    {"speed_vs_error", JsonKind::kObject, false},
+    {"speed_vs_error/reference", JsonKind::kString},
+    {"speed_vs_error/recommendation", JsonKind::kString},
+    {"speed_vs_error/tolerance", JsonKind::kNumber},
+    {"speed_vs_error/rows", JsonKind::kArray},
+    {"speed_vs_error/rows/*/name", JsonKind::kString},
+    {"speed_vs_error/rows/*/comparable", JsonKind::kBool},
+    {"speed_vs_error/rows/*/wall_time_s", JsonKind::kNumber},
+    {"speed_vs_error/rows/*/particle_steps", JsonKind::kNumber},
+    // Read by the shear-test sections (shear_test_report.cpp): the lists it indexes by position.
+    {"shear_tests", JsonKind::kArray, false},
+    {"shear_tests/*", JsonKind::kObject},
+    {"shear_tests/*/name", JsonKind::kString},
+    {"shear_tests/*/dir", JsonKind::kString},
+    {"shear_tests/*/verdict", JsonKind::kString, false},
+    {"shear_tests/*/levels", JsonKind::kArray},
+    {"shear_tests/*/levels/*", JsonKind::kObject},
+    {"shear_tests/*/levels/*/sigma_pre", JsonKind::kNumber},
+    {"shear_tests/*/levels/*/tau_pre", JsonKind::kNumber},
+    {"shear_tests/*/levels/*/failure", JsonKind::kArray},
+    {"shear_tests/*/levels/*/failure/*", JsonKind::kPair},
+    {"shear_tests/*/warnings", JsonKind::kArray, false},
+};
 
 // The paper's Table 2: from the case (paper_b_min_over_b), else by case name for study files that
 // predate that key (k1, k2, k3 are Table 1's cohesion levels).
@@ -283,8 +368,8 @@ Table2Row BminRow(const json& bm, const ArchingCase& a, const std::string& b50_h
       a.paper,
       {name, Reading(bm), has_k ? Num(k, 3) : "-", PaperKCell(bm),
        has_k ? from.BondOf(name, k) : "-", Num(bm.at("b_min_over_b").get<double>(), 3),
-       fmt::format("[{}, {}]", Num(bm.at("bracket")[0].get<double>(), 3),
-                   Num(bm.at("bracket")[1].get<double>(), 3)),
+       fmt::format("[{}, {}]", Num(bm.at("bracket").at(0).get<double>(), 3),
+                   Num(bm.at("bracket").at(1).get<double>(), 3)),
        B50Cell(a, b50_header), SpreadCell(a), SeedsCell(a), DemRunsCell(a, bm.at("runs").size()),
        from.FitOf(name), JenikeBminCell(from.study, name), PaperCell(bm, a.paper)}};
 }
@@ -327,6 +412,10 @@ void AddTable2(HtmlReport& report, const json& study, const std::vector<json>& c
   for (const json& c : cases)
     if (std::find(listed.begin(), listed.end(), c.at("name").get<std::string>()) == listed.end())
       rows.push_back(DischargeOnlyRow(c, from));
+  if (rows.empty()) {  // no outlet reduction and no discharge: nothing for Table 2
+    report.AddNote("This study has no outlet reduction and no discharged case: no Table 2.");
+    return;
+  }
   rows = WithAsPrintedRows(rows);
   for (const Table2Row& r : rows) t2.rows.push_back(r.cells);
   report.AddTable(t2);
@@ -632,7 +721,9 @@ void AddSpeedVsErrorPart(HtmlReport& report, const json& study, const std::strin
   if (study.contains("speed_vs_error")) {
     AddSpeedVsError(report, study.at("speed_vs_error"), "study.json (speed_vs_error)");
   } else if (fs::exists(dir + "/speed_vs_error/study.json")) {
-    const json sve_study = json::parse(ReadFile(dir + "/speed_vs_error/study.json"));
+    const std::string file = dir + "/speed_vs_error/study.json";
+    const json sve_study = ReadJsonFile(file);
+    RequireJsonShape(sve_study, kStudyShape, file);
     report.AddParagraph(
         fmt::format("The speed-against-error study {} (study file {}, run by scripts/demo --full) "
                     "measured at the strong cohesion level:",
@@ -653,7 +744,8 @@ void AddSpeedVsErrorPart(HtmlReport& report, const json& study, const std::strin
 void AddCompanionFloor(json& study, const std::string& dir) {
   const std::string path = dir + "/floor_b40/study.json";
   if (!fs::exists(path) || !study.contains("bmin")) return;
-  const json floor = json::parse(ReadFile(path));
+  const json floor = ReadJsonFile(path);
+  RequireJsonShape(floor, kStudyShape, path);
   for (json bm : floor.value("bmin", json::array())) {
     bm["label"] =
         "the paper's b/d = 40 (d = 0.5 mm, floor_b40/study.json): beside the paper's k1 "
@@ -663,13 +755,30 @@ void AddCompanionFloor(json& study, const std::string& dir) {
   }
 }
 
+// A study of only outlet reductions and shear tests (every case discharge = false) has no
+// discharge to show: the sections that need one say so instead of failing on empty tables.
+void AddNoDischargeNote(HtmlReport& report) {
+  report.AddSection("Discharge");
+  report.AddNote(
+      "This study has no discharged case (each of its cases has discharge = false: it runs only "
+      "outlet reductions or shear tests), so there is no steady-discharge table, no outlet "
+      "velocity or mass flow over time, no radial profile and no comparison with Eq. (1).");
+}
+
+// study.json of `dir`, parsed and checked against the shape the sections read.
+json ReadStudyJson(const std::string& study_json) {
+  json study = ReadJsonFile(study_json);
+  RequireJsonShape(study, kStudyShape, study_json);
+  return study;
+}
+
 }  // namespace
 
 void WriteStudyReport(const std::string& dir, const std::string& html_path) {
   const std::string study_json = dir + "/study.json";
   if (!fs::exists(study_json))
     throw Error("silo report: " + study_json + " not found (not a study folder)");
-  json study = json::parse(ReadFile(study_json));
+  json study = ReadStudyJson(study_json);
   AddCompanionFloor(study, dir);
   const std::string scene_path = study.at("scene").get<std::string>();
   const hopper::HopperScene base = hopper::ReadScene(scene_path);
@@ -686,14 +795,21 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
       "cohesion energy density; TOMAS (the paper's Eq. 1) is fitted to each outlet-velocity curve. "
       "Every number below comes from study.json and the run folders it names.",
       study.value("study_file", "?"), scene_path));
-  WriteCaseRunReports(cases, case_scenes, study_file);
-  AddSteadyTable(report, cases, base.geometry.outlet_diameter, out_dir);
-  AddTimeSeriesSections(report, cases, base, case_scenes);
+  // Each section reads the keys named beside it; a fault the shape check let through names them.
+  if (cases.empty())
+    AddNoDischargeNote(report);
+  else
+    ReadingJson(study_json, "cases", [&] {
+      WriteCaseRunReports(cases, case_scenes, study_file);
+      AddSteadyTable(report, cases, base.geometry.outlet_diameter, out_dir);
+      AddTimeSeriesSections(report, cases, base, case_scenes);
+    });
   AddContactCurveSection(report, dir);
-  AddTable2(report, study, cases, base, case_scenes);
-  AddShearTestSection(report, study);
-  AddShearSpeedVsErrorSection(report, study, dir);
-  AddSpeedVsErrorPart(report, study, dir);
+  ReadingJson(study_json, "bmin", [&] { AddTable2(report, study, cases, base, case_scenes); });
+  ReadingJson(study_json, "shear_tests", [&] { AddShearTestSection(report, study); });
+  ReadingJson(study_json, "shear_speed_vs_error",
+              [&] { AddShearSpeedVsErrorSection(report, study, dir); });
+  ReadingJson(study_json, "speed_vs_error", [&] { AddSpeedVsErrorPart(report, study, dir); });
   std::vector<std::pair<std::string, std::string>> metadata = {
       {"study", study.at("study").get<std::string>()},
       {"DEM runs in this invocation", std::to_string(study.at("dem_runs").get<int>())},
