@@ -24,6 +24,28 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kTargetSolidFraction = 0.6;  // sets the bulk count from height_diameters
 constexpr double kInsertionSolidFraction = 0.25;
 constexpr std::uint16_t kBulk = 0, kBottomGrain = 1, kTopGrain = 2, kWall = 3;
+constexpr double kMaxParticles = 2e6;  // as cell.count's bound
+// Bound on the DEM steps of one phase: far above any real test (a whole test is ~1e6-1e7 steps),
+// so only a time, strain or rate off by orders of magnitude reaches it.
+constexpr double kMaxPhaseSteps = 1e10;
+
+// The bulk count a cell of width w and height h [d] holds at the target solid fraction (monosized).
+double ImpliedCount(double width_diameters, double height_diameters) {
+  return kTargetSolidFraction * width_diameters * width_diameters * height_diameters / (kPi / 6.0);
+}
+
+// `steps` (a duration over the time step) as a step count, refused with the key that set it when
+// it is not finite or beyond the bound: llround of a value beyond int64 is undefined (times of
+// 1e300 ran phases of 0-1 steps and wrote "steps": -9223372036854771190).
+std::int64_t BoundedSteps(double steps, const std::string& source, const char* key, double value,
+                          const char* what) {
+  if (!(steps <= kMaxPhaseSteps))  // also NaN
+    throw InputError(
+        {source, 0}, key, fmt::format("{:g}", value),
+        fmt::format("{} takes {:.3g} DEM steps in one phase, more than the bound {:.0e}", what,
+                    steps, kMaxPhaseSteps));
+  return std::max<std::int64_t>(0, std::llround(steps));
+}
 
 bool IncreasingPositive(const std::vector<double>& v) {
   for (std::size_t i = 0; i < v.size(); ++i)
@@ -252,19 +274,27 @@ class Cell {
     const double h0 = Gap();
     const double strain_per_step = ph.speed * dt / h0;
     std::int64_t block = 1;
+    const ShearProcedure& pr = scene_.procedure;
     if (ph.record && strain_per_step > 0)
       block = std::max<std::int64_t>(
-          1, std::llround(1.0 / (scene_.procedure.samples_per_strain * strain_per_step)));
+          1, BoundedSteps(1.0 / (pr.samples_per_strain * strain_per_step), scene_.source,
+                          "procedure.inertial_number", pr.inertial_number, "one sample's strain"));
     else
-      block = std::max<std::int64_t>(1, std::llround(0.25 * tau_s / dt));
+      block = std::max<std::int64_t>(
+          1, BoundedSteps(0.25 * tau_s / dt, scene_.source, "procedure.servo_wave_times",
+                          pr.servo_wave_times, "a quarter servo time"));
     const double cap = scene_.procedure.compaction_speed;
     std::vector<ShearSample> out;
     double displacement = 0, t = 0;
     double sum_sigma = 0, sum_tau = 0;
     std::int64_t in_block = 0, held = 0;
     bool engaged = false;
-    const std::int64_t hold_steps = std::llround(2.0 * tau_s / dt);
-    const std::int64_t min_steps = std::llround(3.0 * tau_s / dt);
+    const std::int64_t hold_steps =
+        BoundedSteps(2.0 * tau_s / dt, scene_.source, "procedure.servo_wave_times",
+                     pr.servo_wave_times, "holding the load for two servo times");
+    const std::int64_t min_steps =
+        BoundedSteps(3.0 * tau_s / dt, scene_.source, "procedure.servo_wave_times",
+                     pr.servo_wave_times, "three servo times");
     auto& p = sim_->particles();
     for (std::int64_t s = 0; s < ph.steps; ++s) {
       RefreshIndices();
@@ -399,8 +429,44 @@ Window Mean(const std::vector<ShearSample>& c, std::size_t a, std::size_t b) {
   return w;
 }
 
-std::int64_t StepsFor(double strain, double gap, double speed, double dt) {
-  return std::max<std::int64_t>(1, std::llround(strain * gap / (speed * dt)));
+// The steps that shear `strain` at `speed`, refused with `key` (the strain's or, by default, the
+// inertial number's, which sets the speed) when beyond the bound.
+std::int64_t StepsFor(double strain, double gap, double speed, double dt,
+                      const ShearCellScene& scene, const char* key = "procedure.inertial_number",
+                      double value = std::nan("")) {
+  if (std::isnan(value)) value = scene.procedure.inertial_number;
+  return std::max<std::int64_t>(
+      1, BoundedSteps(strain * gap / (speed * dt), scene.source, key, value,
+                      fmt::format("shearing a strain of {:g}", strain).c_str()));
+}
+
+// Every phase's step count, checked before the first DEM step: a shear phase's count does not
+// depend on the gap (V is proportional to it) and the servo times shrink as the fill settles, so
+// the loose cell gives a bound, and a tiny I or a huge time is refused at once, not hours later.
+void CheckPhaseSteps(Cell& cell, const ShearCellScene& scene, double dt) {
+  const ShearProcedure& pr = scene.procedure;
+  const double d = scene.MeanDiameter(), rho = scene.particle_material.density;
+  const double gap = cell.Gap();
+  BoundedSteps(pr.max_consolidation_time / dt, scene.source, "procedure.max_consolidation_time",
+               pr.max_consolidation_time, "consolidating");
+  std::vector<double> stresses = pr.wall_stresses;
+  for (double sigma_pre : pr.pre_shear_stresses)
+    for (double f : pr.shear_fractions) stresses.push_back(f * sigma_pre);
+  for (double sigma : stresses) {
+    const double tau_s = cell.Servo(sigma).time;
+    BoundedSteps(3.0 * tau_s / dt, scene.source, "procedure.servo_wave_times", pr.servo_wave_times,
+                 "three servo times");
+    BoundedSteps(pr.relax_servo_times * tau_s / dt, scene.source, "procedure.relax_servo_times",
+                 pr.relax_servo_times, "relaxing the servo");
+    const double speed = ShearSpeedForInertialNumber(pr.inertial_number, gap, d, rho, sigma);
+    StepsFor(1.0, gap, speed, dt, scene);  // a unit strain: the rate alone
+    StepsFor(pr.pre_shear_strain, gap, speed, dt, scene, "procedure.pre_shear_strain",
+             pr.pre_shear_strain);
+    StepsFor(pr.failure_strain, gap, speed, dt, scene, "procedure.failure_strain",
+             pr.failure_strain);
+    StepsFor(pr.wall_strain_per_point, gap, speed, dt, scene, "wall_test.strain_per_point",
+             pr.wall_strain_per_point);
+  }
 }
 
 }  // namespace
@@ -411,7 +477,17 @@ bool ShearCellGeometry::IsValid(std::string* error) const {
              "must be >= 4 particle diameters (periodic box: three neighbour cells of d + skin)") &&
          Check(error, height_diameters >= 4.0 && height_diameters <= 200.0, "cell.height",
                height_diameters, "must be in [4, 200] particle diameters") &&
-         Check(error, count <= 2000000, "cell.count", count, "must be <= 2e6");
+         Check(error, count <= 2000000, "cell.count", count, "must be <= 2e6") &&
+         // The count the size implies is bounded as an explicit count is: a width of 700 d made
+         // 5.6e6 grains and ran until stopped.
+         Check(error, ImpliedCount(width_diameters, height_diameters) <= kMaxParticles,
+               "cell.width", width_diameters,
+               "with cell.height this cell holds more than 2e6 particles (0.6 w^2 h / (pi/6))") &&
+         // An explicit count must fill the minimum height of 4 d (a count of 1 "measured" tau < 0).
+         Check(
+             error, count == 0 || double(count) >= ImpliedCount(width_diameters, 4.0), "cell.count",
+             count,
+             "must fill at least 4 particle diameters of the cell (0.6 w^2 4 / (pi/6) particles)");
 }
 
 bool ShearProcedure::IsValid(std::string* error) const {
@@ -524,6 +600,7 @@ ShearTestResult RunShearTests(const ShearCellScene& scene, const ShearRunOptions
   result.wall_grains = cell.grains();
   result.cell_width = cell.length();
   result.time_step = dt;
+  CheckPhaseSteps(cell, scene, dt);
 
   const auto shear = [&](ShearRun& run, double sigma, double strain) {
     const double gap = cell.Gap();
@@ -531,13 +608,15 @@ ShearTestResult RunShearTests(const ShearCellScene& scene, const ShearRunOptions
     run.shear_speed = ShearSpeedForInertialNumber(pr.inertial_number, gap, d, rho, sigma);
     run.inertial_number = InertialNumber(run.shear_speed / gap, d, rho, sigma);
     result.max_inertial_number = std::max(result.max_inertial_number, run.inertial_number);
-    const std::int64_t steps = StepsFor(strain, gap, run.shear_speed, dt);
+    const std::int64_t steps = StepsFor(strain, gap, run.shear_speed, dt, scene);
     run.curve = cell.Run({run.label, sigma, run.shear_speed, steps, true, false});
     run.steps += steps;
   };
   const auto relax = [&](ShearRun& run, double sigma) {
     const double tau_s = cell.Servo(sigma).time;
-    const std::int64_t steps = std::llround(pr.relax_servo_times * tau_s / dt);
+    const std::int64_t steps =
+        BoundedSteps(pr.relax_servo_times * tau_s / dt, scene.source, "procedure.relax_servo_times",
+                     pr.relax_servo_times, "relaxing the servo");
     cell.Run({run.label + " relax", sigma, 0.0, steps, false, false});
     run.steps += steps;
   };
@@ -546,8 +625,11 @@ ShearTestResult RunShearTests(const ShearCellScene& scene, const ShearRunOptions
   {
     const double sigma = pr.pre_shear_stresses.front();
     say(fmt::format("consolidating {} particles at {:.4g} Pa", cell.bulk(), sigma));
-    cell.Run(
-        {"consolidation", sigma, 0.0, std::llround(pr.max_consolidation_time / dt), false, true});
+    cell.Run({"consolidation", sigma, 0.0,
+              BoundedSteps(pr.max_consolidation_time / dt, scene.source,
+                           "procedure.max_consolidation_time", pr.max_consolidation_time,
+                           "consolidating"),
+              false, true});
   }
 
   for (std::size_t level = 0; level < pr.pre_shear_stresses.size(); ++level) {
@@ -625,9 +707,12 @@ ShearTestResult RunShearTests(const ShearCellScene& scene, const ShearRunOptions
       run.inertial_number = InertialNumber(run.shear_speed / gap, d, rho, sigma);
       result.max_inertial_number = std::max(result.max_inertial_number, run.inertial_number);
       const double tau_s = wall.Servo(sigma).time;
-      const std::int64_t relax_steps = std::llround(pr.relax_servo_times * tau_s / dt);
+      const std::int64_t relax_steps =
+          BoundedSteps(pr.relax_servo_times * tau_s / dt, scene.source,
+                       "procedure.relax_servo_times", pr.relax_servo_times, "relaxing the servo");
       wall.Run({run.label + " relax", sigma, 0.0, relax_steps, false, false});
-      const std::int64_t steps = StepsFor(pr.wall_strain_per_point, gap, run.shear_speed, dt);
+      const std::int64_t steps =
+          StepsFor(pr.wall_strain_per_point, gap, run.shear_speed, dt, scene);
       run.curve = wall.Run({run.label, sigma, run.shear_speed, steps, true, false});
       run.steps = relax_steps + steps;
       const std::size_t n = run.curve.size(), h = n / 2;
