@@ -9,7 +9,9 @@
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
+#include <unordered_map>
 
 #include "liggghts_deck_info.hpp"
 #include "silo/core/atomic_file.hpp"
@@ -68,6 +70,8 @@ class LineReader {
       Fail(std::string(word), "must be a finite number", column);
     return v;
   }
+  int Line() const { return line_; }
+  std::size_t BytesLeft() const { return pos_ < text_.size() ? text_.size() - pos_ : 0; }
   std::int64_t Integer(std::string_view word, const std::string& column) const {
     std::int64_t v = 0;
     const auto r = std::from_chars(word.data(), word.data() + word.size(), v);
@@ -82,6 +86,24 @@ class LineReader {
   std::size_t pos_ = 0;
   int line_ = 0;
 };
+
+constexpr std::size_t kMinAtomLineBytes = 24;
+constexpr int kFirstAtomLine = 10;  // after the 9 header lines ParseLiggghtsDump expects
+
+// Each atom's density (mass over its sphere's volume) is the scene's particle material's, as the
+// deck wrote it (Atoms: diameter density): a mass of 1e308 made the discharged mass infinite.
+void CheckFrameMasses(const LiggghtsDumpFrame& f, const HopperScene& scene,
+                      const std::string& path) {
+  const double rho = scene.materials.at(scene.MaterialIndex(scene.particles.material)).density;
+  for (std::size_t a = 0; a < f.size(); ++a) {
+    const double density = f.mass[a] / (4.0 / 3.0 * std::numbers::pi * std::pow(f.radius[a], 3));
+    if (!(std::abs(density - rho) <= 0.01 * rho))
+      throw InputError({path, kFirstAtomLine + int(a)}, "mass", fmt::format("{:g}", f.mass[a]),
+                       fmt::format("gives a density of {:.4g} kg/m^3 for radius {:g} m; the "
+                                   "scene's particle material has {:g} kg/m^3 (within 1 %)",
+                                   density, f.radius[a], rho));
+  }
+}
 
 ParticleView View(const LiggghtsDumpFrame& p) { return analysis::ViewOfArrays(p); }
 
@@ -118,6 +140,14 @@ LiggghtsDumpFrame ParseLiggghtsDump(const std::string& text, const std::string& 
     const auto w = Words(in.Next("the number of atoms"));
     if (w.size() != 1) in.Fail("", "must hold the number of atoms", "NUMBER OF ATOMS");
     n = std::size_t(in.Integer(w[0], "NUMBER OF ATOMS"));
+    // Each atom is a line of at least the 12 required columns, a digit and a blank each: a count
+    // the rest of the file cannot hold is refused before anything is reserved for it (1e15 was
+    // std::bad_alloc).
+    if (n > in.BytesLeft() / kMinAtomLineBytes)
+      in.Fail(std::string(w[0]),
+              fmt::format("the {} bytes after it hold at most {} atom lines", in.BytesLeft(),
+                          in.BytesLeft() / kMinAtomLineBytes),
+              "NUMBER OF ATOMS");
   }
   in.Expect("ITEM: BOX BOUNDS");
   for (int k = 0; k < 3; ++k) in.Next("a box bound");
@@ -140,6 +170,7 @@ LiggghtsDumpFrame ParseLiggghtsDump(const std::string& text, const std::string& 
   for (auto* v : out)
     if (v) v->reserve(n);
   f.id.reserve(n);
+  std::unordered_map<std::uint32_t, int> line_of_id;  // a repeated id would merge two spheres
   for (std::size_t a = 0; a < n; ++a) {
     const auto w = Words(in.Next(fmt::format("atom {} of {}", a + 1, n).c_str()));
     if (w.size() != names.size())
@@ -148,6 +179,9 @@ LiggghtsDumpFrame ParseLiggghtsDump(const std::string& text, const std::string& 
     const std::int64_t id = in.Integer(w[column.find("id")->second], "id");
     if (id < 1 || id > std::int64_t(UINT32_MAX))
       in.Fail(std::to_string(id), "must be in [1, 2^32 - 1]", "id");
+    if (const auto [it, fresh] = line_of_id.emplace(std::uint32_t(id - 1), in.Line()); !fresh)
+      in.Fail(std::to_string(id), fmt::format("atom id repeated (also on line {})", it->second),
+              "id");
     f.id.push_back(std::uint32_t(id - 1));
     for (std::size_t c = 1; c < std::size(required); ++c)
       out[c]->push_back(in.Number(w[column.find(required[c])->second], required[c]));
@@ -213,6 +247,7 @@ RunSummary ImportLiggghtsRun(const std::string& deck_dir, const std::string& out
   std::size_t k = 0;
   for (; k < paths.size(); ++k) {  // the first frame at the opening
     frame = ReadLiggghtsDump(paths[k]);
+    CheckFrameMasses(frame, scene, paths[k]);
     if (frame.step >= open_step) break;
   }
   if (k == paths.size() || frame.step != open_step)
@@ -232,6 +267,7 @@ RunSummary ImportLiggghtsRun(const std::string& deck_dir, const std::string& out
       break;
     }
     LiggghtsDumpFrame next = ReadLiggghtsDump(paths[k]);
+    CheckFrameMasses(next, scene, paths[k]);
     if (next.step != frame.step + info.sample_steps)
       throw Error(
           fmt::format("{}: step {} follows step {}: frames must be {} steps apart (silo_deck.json "

@@ -264,5 +264,61 @@ TEST(LiggghtsImport, ARealLiggghtsRunMeasuresAsItsFramesSay) {
   fs::remove_all(out);
 }
 
+// Issue 38: a count the file cannot hold (1e15 was std::bad_alloc) and a repeated atom id (two
+// spheres merged into one) are refused with file:line and the column.
+TEST(LiggghtsDump, AbsurdCountAndRepeatedIdsAreRefusedWithLine) {
+  const std::string cols = "ITEM: ATOMS id type x y z vx vy vz omegax omegay omegaz radius mass\n";
+  auto dump = [&](const std::string& count, const std::string& atoms) {
+    return "ITEM: TIMESTEP\n5\nITEM: NUMBER OF ATOMS\n" + count +
+           "\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\n" + cols + atoms;
+  };
+  const std::string atom1 = "1 1 0 0 0 0 0 0 0 0 0 1e-3 1e-6\n";
+  try {
+    ParseLiggghtsDump(dump("1000000000000000", atom1), "f.dump");
+    FAIL() << "NUMBER OF ATOMS = 1e15 accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "NUMBER OF ATOMS");
+    EXPECT_EQ(e.where().line, 4);
+  }
+  try {
+    ParseLiggghtsDump(dump("3", atom1 + "2 1 0 0 0 0 0 0 0 0 0 1e-3 1e-6\n" + atom1), "f.dump");
+    FAIL() << "a repeated atom id accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "id");
+    EXPECT_EQ(e.where().line, 12);
+    EXPECT_NE(std::string(e.what()).find("line 10"), std::string::npos) << e.what();
+  }
+}
+
+// Issue 38: a per-atom mass that is not the scene's material over the sphere's volume (1e308
+// made the discharged mass infinite) is refused with the frame's file:line.
+TEST(LiggghtsImport, NonPhysicalMassIsRefusedWithFileAndLine) {
+  const fs::path deck = fs::temp_directory_path() / "silo_liggghts_bad_mass";
+  fs::remove_all(deck);
+  fs::copy(kData + "tiny_run", deck, fs::copy_options::recursive);
+  const std::string frame = (deck / "frames/frame_18774.dump").string();
+  std::string text = ReadFile(frame);
+  const std::size_t line11 = [&] {  // the start of line 11 (the second atom)
+    std::size_t at = 0;
+    for (int l = 1; l < 11; ++l) at = text.find('\n', at) + 1;
+    return at;
+  }();
+  const std::size_t end = text.find('\n', line11);
+  std::string line = text.substr(line11, end - line11);
+  while (!line.empty() && line.back() == ' ') line.pop_back();
+  line = line.substr(0, line.rfind(' ') + 1) + "1e308";  // the mass column is the last
+  text.replace(line11, end - line11, line);
+  WriteFileAtomically(frame, text);
+  try {
+    ImportLiggghtsRun(deck.string(), (deck / "out").string());
+    FAIL() << "a mass of 1e308 was imported";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "mass");
+    EXPECT_EQ(e.where().file, frame);
+    EXPECT_EQ(e.where().line, 11);
+  }
+  fs::remove_all(deck);
+}
+
 }  // namespace
 }  // namespace silo::hopper
