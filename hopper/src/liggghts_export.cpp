@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -88,6 +89,30 @@ std::string Pair2(double pp, double pw) {
   return fmt::format("{} {} {} {}", G(pp), G(pw), G(pw), G(pw));
 }
 
+// "constant A": A a finite area in (0, 1] m^2, as LIGGGHTS reads it (a text such as "constant nan"
+// or "constant abc" was copied verbatim into in.silo).
+bool ConstantAreaOk(const std::string& contact_area) {
+  const std::string value = contact_area.substr(std::string("constant ").size());
+  double area = 0;
+  const auto r = std::from_chars(value.data(), value.data() + value.size(), area);
+  return r.ec == std::errc() && r.ptr == value.data() + value.size() && std::isfinite(area) &&
+         area > 0 && area <= 1.0;
+}
+
+// The deck's time step, from the materials and diameters, must be a step LIGGGHTS can take and
+// silo can sample: finite, > 0 and no longer than a sampling interval (youngs_modulus = 1e-300
+// wrote "timestep 1.4e148").
+void CheckDeckTimeStep(const HopperScene& scene, double dt) {
+  if (dt > 0 && dt <= scene.output.timeseries_interval) return;
+  const dem::Material& m = scene.materials.at(scene.MaterialIndex(scene.particles.material));
+  throw InputError(
+      {scene.source, 0}, "material.youngs_modulus", fmt::format("{:g}", m.youngs_modulus),
+      fmt::format("gives a time step of {:g} s (from the moduli, densities and diameters), which "
+                  "must be > 0 and <= output.timeseries_interval = {:g} s: a material constant is "
+                  "out of range",
+                  dt, scene.output.timeseries_interval));
+}
+
 }  // namespace
 
 bool LiggghtsExportOptions::IsValid(std::string* error) const {
@@ -96,13 +121,15 @@ bool LiggghtsExportOptions::IsValid(std::string* error) const {
                "must be \"drag\" (the only feature that may be dropped)"))
       return false;
   const bool area_ok = contact_area.empty() || contact_area == "overlap" ||
-                       contact_area == "projection" || contact_area.starts_with("constant ");
+                       contact_area == "projection" ||
+                       (contact_area.starts_with("constant ") && ConstantAreaOk(contact_area));
   return Check(error, facets == 0 || (facets >= 6 && facets <= 100000), "facets", facets,
                "must be 0 (default) or in [6, 100000] sectors") &&
          Check(error, rings >= 0 && rings <= 100000, "rings", rings,
                "must be 0 (auto) or in [1, 100000]") &&
          Check(error, area_ok, "contact_area", contact_area,
-               "must be empty, \"overlap\", \"projection\" or \"constant <area m^2>\"") &&
+               "must be empty, \"overlap\", \"projection\" or \"constant <area>\" with a finite "
+               "area in (0, 1] m^2") &&
          Check(error, curvature_deg >= 0 && curvature_deg < 60, "curvature_deg", curvature_deg,
                "must be in [0, 60) degrees (0: LIGGGHTS' default)") &&
          Check(error, processes >= 1, "processes", processes, "must be >= 1") &&
@@ -173,6 +200,7 @@ LiggghtsDeck ExportLiggghtsDeck(const HopperScene& scene, const LiggghtsExportOp
   const double d_max = scene.particles.diameter_max;
   const int facets = options.facets > 0 ? options.facets : kDefaultLiggghtsFacets;
   deck.particles = p.size();
+  CheckDeckTimeStep(scene, dt);
   deck.time_step = dt;
 
   // Steps as the run counts them (hopper_run.cpp): samples at whole multiples of the interval.

@@ -167,5 +167,31 @@ TEST(LiggghtsExport, SlotHasPeriodicDepthAndStrips) {
             std::string::npos);
 }
 
+// Issue 38: a "constant" contact area that is not a finite area in (0, 1] m^2 was copied verbatim
+// into in.silo; a modulus of 1e-300 wrote "timestep 1.4e148".
+TEST(LiggghtsExport, ContactAreaAndTimeStepAreValidated) {
+  for (const char* bad : {"constant nan", "constant abc", "constant -1", "constant 0",
+                          "constant 1e300", "constant ", "abc", "-1"}) {
+    LiggghtsExportOptions o;
+    o.contact_area = bad;
+    std::string message;
+    EXPECT_FALSE(o.IsValid(&message)) << bad;
+    EXPECT_NE(message.find("contact_area"), std::string::npos) << message;
+  }
+  LiggghtsExportOptions ok;
+  ok.contact_area = "constant 1e-8";
+  EXPECT_TRUE(ok.IsValid(nullptr));
+
+  HopperScene scene = SmallScene("small_free_flowing.toml");
+  for (dem::Material& m : scene.materials) m.youngs_modulus = 1e-300;
+  try {
+    ExportLiggghtsDeck(scene, {});
+    FAIL() << "a time step of 1e148 s was exported";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "material.youngs_modulus");
+    EXPECT_NE(std::string(e.what()).find("time step"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace silo::hopper
