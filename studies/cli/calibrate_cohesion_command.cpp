@@ -68,12 +68,31 @@ void RunArching(const Options& o) {
   std::cout << "  wrote " << o.out << "/cohesion_fit.json\n";
 }
 
+// `match` must name each quantity once, and at least one: match = "" started a calibration with
+// nothing to match, and "t76,t76" would weigh t76 twice. (The reader, hopper/cohesion_calibration,
+// would be the better place: the line is known there.)
+void RequireMatchList(const hopper::CohesionCalibrationStudy& study) {
+  if (study.match.empty()) {
+    std::string names;
+    for (const auto& q : calibration::CohesionQuantities())
+      names += (names.empty() ? "" : ", ") + std::string(q.name);
+    throw InputError({study.source, 0}, "match", "\"\"",
+                     "names no quantity: give one or more of " + names);
+  }
+  for (std::size_t i = 0; i < study.match.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (study.match[i] == study.match[j])
+        throw InputError({study.source, 0}, "match", study.match[i],
+                         "is listed twice: each quantity must be matched once");
+}
+
 void Run(const Options& o) {
   if (hopper::IsArchingCalibrationStudy(o.study)) return RunArching(o);
   if (o.target_b_min_over_b)
     throw InvalidParameters(
         "--target-b-min-over-b needs a study with target = \"b_min_by_outlet_reduction\"");
   const hopper::CohesionCalibrationStudy study = hopper::ReadCohesionCalibrationStudy(o.study);
+  RequireMatchList(study);
   const hopper::HopperScene scene = hopper::ReadScene(study.scene_path);
   if (o.targets.empty() && !o.target_mass_flow && !o.target_b_min)
     throw InvalidParameters(

@@ -39,6 +39,15 @@ const StudyCase& CaseNamed(const Study& study, const std::string& name) {
   return *std::find_if(study.cases.begin(), study.cases.end(),
                        [&](const StudyCase& x) { return x.name == name; });
 }
+// A list in which each entry names one thing to run: a repeat would run (or record) it twice.
+template <class T>
+void RequireDistinct(const InputTable& t, const char* key, const std::vector<T>& list) {
+  for (std::size_t i = 0; i < list.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (list[i] == list[j])
+        t.Fail(key, fmt::format("{} is listed twice: each entry must be distinct", list[i]));
+}
+
 }  // namespace
 
 Study ReadStudy(const std::string& path) {
@@ -64,6 +73,7 @@ Study ReadStudy(const std::string& path) {
   for (const InputTable& c : t.TableArray("case")) {
     StudyCase sc;
     sc.name = c.RequireString("name");
+    if (sc.name.empty()) c.Fail("name", "must not be empty (it names the case's rows and runs)");
     for (const auto& other : s.cases)
       if (other.name == sc.name) c.Fail("name", "case defined twice");
     sc.cohesion_energy_density =
@@ -96,6 +106,8 @@ Study ReadStudy(const std::string& path) {
     }
     sc.paper_cohesion_energy_density =
         ReadOptionalQuantity(c, "paper_cohesion_energy_density", Dimension::kEnergyDensity);
+    if (sc.paper_cohesion_energy_density && !(*sc.paper_cohesion_energy_density >= 0))
+      c.Fail("paper_cohesion_energy_density", "must be >= 0 [J/m^3]");
     sc.discharge = c.GetBool("discharge", true);
     sc.bmin_start = c.GetDoubleArray("bmin_start");
     sc.bmin_seeds = static_cast<int>(c.GetInt("bmin_seeds", 0, 0, 1000));
@@ -109,6 +121,7 @@ Study ReadStudy(const std::string& path) {
   if (s.cases.empty()) throw InputError(t.Where(), "case", "", "at least one [[case]] is required");
   if (const auto b = t.OptionalTable("bmin")) {
     BminSpec spec = ReadBminSpec(*b, true);
+    RequireDistinct(*b, "cases", spec.cases);
     for (const auto& name : spec.cases) {
       bool known = false;
       for (const auto& c : s.cases) known = known || c.name == name;
@@ -128,6 +141,8 @@ Study ReadStudy(const std::string& path) {
   }
   if (const auto v = t.OptionalTable("shear_test")) {
     ShearTestSpec spec = ReadShearTestSpec(*v, fs::path(path).parent_path().string());
+    RequireDistinct(*v, "cases", spec.cases);
+    RequireDistinct(*v, "seeds", spec.seeds);
     for (const auto& name : spec.cases) {
       bool known = false;
       for (const auto& c : s.cases) known = known || c.name == name;

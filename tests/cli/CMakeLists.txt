@@ -56,6 +56,13 @@ if(TARGET silo::hopper)
   silo_cli_test(cli.calibrate_cohesion_unknown_quantity RC 2
     REGEX "cli_match.toml:2: key 'match'.*unknown quantity 'kappa'"
     COMMAND sh -c "printf 'scene = \"${SMALL_SCENE}\"\\nmatch = \"t76,kappa\"\\n' > ${CMAKE_BINARY_DIR}/cli_match.toml && exec ${SILO} calibrate cohesion ${CMAKE_BINARY_DIR}/cli_match.toml --target ${CURVE}")
+  # Issue 38: match = "" started a calibration with nothing to match; a repeated quantity too.
+  silo_cli_test(cli.calibrate_cohesion_empty_match RC 2
+    REGEX "cli_match_empty.toml: key 'match' = \"\": names no quantity"
+    COMMAND sh -c "printf 'scene = \"${SMALL_SCENE}\"\\nmatch = \"\"\\n' > ${CMAKE_BINARY_DIR}/cli_match_empty.toml && exec ${SILO} calibrate cohesion ${CMAKE_BINARY_DIR}/cli_match_empty.toml --target ${CURVE}")
+  silo_cli_test(cli.calibrate_cohesion_repeated_match RC 2
+    REGEX "cli_match_twice.toml: key 'match' = t76: is listed twice"
+    COMMAND sh -c "printf 'scene = \"${SMALL_SCENE}\"\\nmatch = \"t76,t76\"\\n' > ${CMAKE_BINARY_DIR}/cli_match_twice.toml && exec ${SILO} calibrate cohesion ${CMAKE_BINARY_DIR}/cli_match_twice.toml --target ${CURVE}")
   # A velocity-only curve cannot give the bulk discharge rate: the missing column is named before
   # any DEM run (no runs/ folder is written; the folder is removed first so that a stale one from
   # an earlier run cannot hide a regression or fail the test wrongly).
