@@ -352,6 +352,15 @@ void AddShearTestSection(HtmlReport& report, const json& study) {
     for (const json& w : s.at("warnings"))
       warnings += Label(s, seeds) + ": " + w.get<std::string>() + ". ";
   if (!warnings.empty()) report.AddNote("Warnings of the shear tester: " + warnings);
+  std::string refused;
+  for (const json& s : tests)
+    for (const json& w : s.value("levels_refused", json::array()))
+      refused += Label(s, seeds) + ": " + w.get<std::string>() + ". ";
+  if (!refused.empty())
+    report.AddNote(
+        "Levels the Jenike chain refused (the numbers above come from the other "
+        "levels of the same test): " +
+        refused);
 
   // The flow functions of all cases against each case's sigma_1/ff line.
   Plot ff{"Flow function sigma_c(sigma_1) and the flow-factor line sigma_1/ff",

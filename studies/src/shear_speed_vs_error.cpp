@@ -139,6 +139,8 @@ ShearSpeedVsError CompareShearSettings(const std::vector<ShearTestCaseResult>& r
       row.comparable = true;
       for (const Quantity& q : quantities) {
         row.quantities.push_back(Compare(q, tests, ref_tests));
+        if (setting.name == reference)
+          row.quantities.back().within = true;  // the yardstick itself, even with one value
         row.comparable = row.comparable && row.quantities.back().within;
       }
       table.rows.push_back(row);
@@ -165,7 +167,12 @@ ShearSpeedVsError CompareShearSettings(const std::vector<ShearTestCaseResult>& r
     }
   }
   table.recommendation =
-      table.recommended.empty()
+      table.recommended == reference
+          ? fmt::format(
+                "no setting cheaper than the reference {} is within its seed scatter for "
+                "every case and quantity: the reference stays",
+                reference)
+      : table.recommended.empty()
           ? "no setting is within the seed scatter for every case"
           : fmt::format(
                 "{}: the cheapest setting within the seed scatter of the reference {} for "

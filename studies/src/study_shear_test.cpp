@@ -126,48 +126,126 @@ void ReadTesterRecord(ShearTestCaseResult& r) {
     r.wall.emplace_back(w.at("sigma").get<double>(), w.at("tau").get<double>());
 }
 
-// The yield locus and Mohr circles of each level, and the Jenike chain's answer for the hopper.
-void Evaluate(ShearTestCaseResult& r, const ShearTestSpec& spec) {
-  namespace jk = tomas::jenike;
+namespace jk = tomas::jenike;
+
+// The tester's record as a shear test for the chain (the same numbers as its shear_test.toml).
+jk::ShearTest TestFromRecord(const ShearTestCaseResult& r, const std::string& file) {
+  jk::ShearTest t;
+  t.name = r.name;
+  t.where = InputLocation{file, 0};
+  for (const ShearLevelSummary& l : r.levels) {
+    jk::ConsolidationLevel level;
+    level.pre_shear = {l.sigma_pre, l.tau_pre};
+    for (const auto& [sigma, tau] : l.failure) level.shear.push_back({sigma, tau});
+    if (l.bulk_density > 0) level.bulk_density = l.bulk_density;
+    level.where = t.where;
+    t.levels.push_back(level);
+  }
+  for (const auto& [sigma, tau] : r.wall) t.wall.push_back({sigma, tau});
+  return t;
+}
+
+// The whole chain on `test` (as EvaluateShearTestFile does for a file).
+jk::ShearTestOutlet Chain(const jk::ShearTest& test, const ShearTestCaseResult& r,
+                          const jk::CriticalOutletOptions& options, const std::string& file) {
+  jk::ShearTestOutlet o{test, jk::EvaluateShearTest(test), {}, {}};
+  o.material = jk::MaterialFromShearTest(o.evaluation, file);
+  if (o.material.bulk_density.empty() || o.material.phi_x.empty())
+    throw Error(file + ": the chain needs a bulk density per level and wall points");
+  o.outlet =
+      jk::ComputeCriticalOutlet(tomas::HopperShape::kCone, r.half_angle, o.material, options);
+  return o;
+}
+
+// Where the chain refuses the whole test, the levels it accepts on their own (each level's
+// points checked and its Mohr circles constructed alone), named in r.refused_levels: a tester
+// whose lowest level lost its load (e.g. fast shear of a cohesive sample at 25 Pa) still gives
+// the flow function of the others, as a lab would discard a failed level.
+jk::ShearTest AcceptedLevels(ShearTestCaseResult& r, const std::string& file,
+                             std::vector<std::size_t>& kept) {
+  const jk::ShearTest all = TestFromRecord(r, file);
+  jk::ShearTest sub = all;
+  sub.levels.clear();
+  for (std::size_t i = 0; i < all.levels.size(); ++i) {
+    jk::ShearTest one = all;
+    one.levels = {all.levels[i]};
+    try {
+      jk::ValidateShearTest(one);
+      jk::EvaluateShearTest(one);
+      kept.push_back(i);
+      sub.levels.push_back(all.levels[i]);
+    } catch (const Error& e) {
+      r.refused_levels.push_back(fmt::format("level {} (sigma_pre {:.3g} Pa): {}", i + 1,
+                                             r.levels[i].sigma_pre, e.what()));
+    }
+  }
+  return sub;
+}
+
+void Record(ShearTestCaseResult& r, const jk::ShearTestOutlet& o,
+            const std::vector<std::size_t>& kept) {
+  for (std::size_t j = 0; j < kept.size() && j < o.evaluation.levels.size(); ++j) {
+    const auto& c = o.evaluation.levels[j].circles;
+    ShearLevelSummary& s = r.levels[kept[j]];
+    s.evaluated = true;
+    s.phi_lin = c.phi_lin;
+    s.tau_c = c.tau_c;
+    s.sigma_1 = c.sigma_1;
+    s.sigma_2 = c.sigma_2;
+    s.sigma_c = c.sigma_c;
+    s.phi_e = c.phi_e;
+  }
+  const auto& fits = *o.evaluation.flow_function;
+  r.flow_function = fits.chosen.Describe();
+  r.flow_function_intercept = fits.linear.intercept;
+  r.flow_function_slope = fits.linear.slope;
+  const jk::CriticalOutletResult& out = o.outlet;
+  r.verdict = jk::VerdictName(out.verdict);
+  r.explanation = out.explanation;
+  r.flow_factor = out.flow_factor;
+  r.sigma_1_crit = out.sigma_1_crit;
+  r.sigma_c_crit = out.sigma_c_crit;
+  r.phi_e = out.phi_e;
+  r.phi_x = out.phi_x;
+  r.b_min = out.b_min;
+  r.bulk_density_crit = out.bulk_density;
+  r.extrapolated = out.extrapolated;
+}
+
+}  // namespace
+
+void EvaluateShearTestCase(ShearTestCaseResult& r, const ShearTestSpec& spec) {
   const std::string file = r.dir + "/shear_test.toml";
   jk::CriticalOutletOptions options;
   options.arch_factor = spec.arch_factor;
   options.compute_mass_flow_limit =
       false;  // the hopper's half-angle is checked, the limit is not needed
+  std::string whole_test_error;
   try {
     const jk::ShearTestOutlet o =
         jk::EvaluateShearTestFile(file, tomas::HopperShape::kCone, r.half_angle, options);
-    for (std::size_t i = 0; i < o.test.levels.size() && i < r.levels.size(); ++i) {
-      const auto& c = o.evaluation.levels[i].circles;
-      ShearLevelSummary& s = r.levels[i];
-      s.evaluated = true;
-      s.phi_lin = c.phi_lin;
-      s.tau_c = c.tau_c;
-      s.sigma_1 = c.sigma_1;
-      s.sigma_2 = c.sigma_2;
-      s.sigma_c = c.sigma_c;
-      s.phi_e = c.phi_e;
-    }
-    const auto& fits = *o.evaluation.flow_function;
-    r.flow_function = fits.chosen.Describe();
-    r.flow_function_intercept = fits.linear.intercept;
-    r.flow_function_slope = fits.linear.slope;
-    const jk::CriticalOutletResult& out = o.outlet;
-    r.verdict = jk::VerdictName(out.verdict);
-    r.explanation = out.explanation;
-    r.flow_factor = out.flow_factor;
-    r.sigma_1_crit = out.sigma_1_crit;
-    r.sigma_c_crit = out.sigma_c_crit;
-    r.phi_e = out.phi_e;
-    r.phi_x = out.phi_x;
-    r.b_min = out.b_min;
-    r.bulk_density_crit = out.bulk_density;
-    r.extrapolated = out.extrapolated;
-  } catch (
-      const Error& e) {  // the chain refuses these points (e.g. a pre-shear point above the locus)
-    r.error = e.what();
+    std::vector<std::size_t> all(std::min(o.test.levels.size(), r.levels.size()));
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    Record(r, o, all);
+    return;
+  } catch (const Error& e) {  // e.g. a pre-shear point above the locus of its level
+    whole_test_error = e.what();
+  }
+  std::vector<std::size_t> kept;
+  const jk::ShearTest sub = AcceptedLevels(r, file, kept);
+  if (kept.size() < 2 || kept.size() == r.levels.size()) {
+    r.error = whole_test_error;  // too few levels left, or the refusal is not a level's
+    return;
+  }
+  try {
+    Record(r, Chain(sub, r, options, file), kept);
+  } catch (const Error& e) {
+    r.error = whole_test_error + "; on the " + std::to_string(kept.size()) +
+              " accepted levels: " + e.what();
   }
 }
+
+namespace {
 
 ShearTestCaseResult RunOne(const ShearTestSpec& spec, const std::string& name,
                            const HopperScene& scene, const ShearTestSetting& setting,
@@ -216,7 +294,7 @@ ShearTestCaseResult RunOne(const ShearTestSpec& spec, const std::string& name,
                         ShearSummaryJson(s, result));  // last: marks it complete
   }
   ReadTesterRecord(r);
-  Evaluate(r, spec);
+  EvaluateShearTestCase(r, spec);
   return r;
 }
 
@@ -298,6 +376,7 @@ std::string ShearTestCaseJson(const ShearTestCaseResult& r) {
             {"warnings", r.warnings},
             {"levels", levels},
             {"wall_points", wall}};
+  if (!r.refused_levels.empty()) j["levels_refused"] = r.refused_levels;
   if (!r.error.empty()) {
     j["jenike_error"] = r.error;
     return j.dump();

@@ -144,6 +144,7 @@ TEST(ShearSpeedVsError, MeansScatterAndTheWithinRule) {
                               [](const ShearQuantityError& q) { return q.name == "b_min_over_b"; });
   EXPECT_DOUBLE_EQ(b->mean, 0.5);   // b_min / b
   EXPECT_EQ(t.recommended, "ref");  // "near" is cheaper but outside the scatter
+  EXPECT_NE(t.recommendation.find("the reference stays"), std::string::npos) << t.recommendation;
   EXPECT_TRUE(t.rows[0].comparable);
 }
 
@@ -186,9 +187,68 @@ TEST(ShearSpeedVsError, MissingNumbersAgreeOnlyWhenBothSidesLackThem) {
   EXPECT_TRUE(j.at("rows")[1].at("quantities")[3].at("mean").is_null());  // ff of "near"
 }
 
+// The reference is its own yardstick: a quantity only one of its seeds has (e.g. b_min where
+// the others are funnel flow) does not make it incomparable with itself.
+TEST(ShearSpeedVsError, TheReferenceIsWithinItsOwnScatter) {
+  std::vector<ShearTestCaseResult> results;
+  for (double x : {9.0, 10.0, 11.0}) results.push_back(Result("ref", x, 1.5, 3e9));
+  results[1].b_min.reset();
+  results[2].b_min.reset();
+  const ShearSpeedVsError t = CompareShearSettings(results, Settings(), "ref", {50.0});
+  ASSERT_EQ(t.rows.size(), 1u);
+  EXPECT_TRUE(t.rows[0].comparable);
+  EXPECT_EQ(t.recommended, "ref");
+}
+
 TEST(ShearSpeedVsError, ReferenceWithoutTestsIsAnError) {
   std::vector<ShearTestCaseResult> results{Result("near", 10, 1.5, 1e9)};
   EXPECT_THROW(CompareShearSettings(results, Settings(), "ref", {50.0}), Error);
+}
+
+// A level on the linear locus tau = tau_c + tan(30 deg) sigma at 0.25, 0.5, 0.75 sigma_pre, its
+// pre-shear point `tau_pre` (below the locus extended to sigma_pre for a valid level).
+ShearLevelSummary Level(double sigma_pre, double tau_c, double tau_pre) {
+  ShearLevelSummary l;
+  l.sigma_pre = sigma_pre;
+  l.tau_pre = tau_pre;
+  l.bulk_density = 700;
+  for (double f : {0.25, 0.5, 0.75})
+    l.failure.emplace_back(f * sigma_pre, tau_c + std::tan(30.0 * M_PI / 180) * f * sigma_pre);
+  return l;
+}
+
+// The chain refuses the whole test for one bad level; the study keeps the other levels and names
+// the refused one (as a lab discards a failed level).
+TEST(ShearTestEvaluation, ALevelTheChainRefusesIsDroppedAndNamed) {
+  ShearTestCaseResult r;
+  r.name = "c";
+  r.dir = (fs::temp_directory_path() / "silo_no_such_shear_test").string();  // no file: record
+  r.outlet_diameter = 0.02;
+  r.half_angle = 10.0 * M_PI / 180;
+  // Levels 1 and 3: pre-shear 7 and 23 Pa below the locus; level 2's 170 Pa lies 24.5 Pa above
+  // its locus (30 + 0.577 x 200 = 145.5 Pa): no steady-state Mohr circle through it.
+  r.levels = {Level(100, 20, 70), Level(200, 30, 170), Level(300, 40, 190)};
+  r.wall = {{300, 90}, {150, 45}, {50, 15}};
+  ShearTestSpec spec;
+  EvaluateShearTestCase(r, spec);
+  EXPECT_TRUE(r.error.empty()) << r.error;
+  ASSERT_EQ(r.refused_levels.size(), 1u);
+  EXPECT_EQ(r.refused_levels[0].rfind("level 2 (sigma_pre 200 Pa)", 0), 0u) << r.refused_levels[0];
+  EXPECT_TRUE(r.levels[0].evaluated);
+  EXPECT_FALSE(r.levels[1].evaluated);
+  EXPECT_TRUE(r.levels[2].evaluated);
+  EXPECT_FALSE(r.flow_function.empty());
+  EXPECT_FALSE(r.verdict.empty());
+  // sigma_c of a level from its own locus: larger at the higher consolidation
+  EXPECT_GT(r.levels[2].sigma_c, r.levels[0].sigma_c);
+  // With every level valid there is nothing to drop: the record alone is evaluated only when
+  // the chain refused levels, so a missing file is reported, not papered over.
+  ShearTestCaseResult good = r;
+  good.refused_levels.clear();
+  good.levels = {Level(100, 20, 70), Level(300, 40, 190)};
+  EvaluateShearTestCase(good, spec);
+  EXPECT_FALSE(good.error.empty());
+  EXPECT_TRUE(good.refused_levels.empty());
 }
 
 // Real tiny tests: every (setting, seed) runs at its own I and width, lands in study.json with

@@ -93,6 +93,9 @@ struct ShearTestCaseResult {
   std::vector<std::pair<double, double>> wall;  ///< (sigma_w, tau_w) [Pa]
   // The Jenike chain (empty optionals where it gave no number; `error` when it refused the data).
   std::string error;
+  /// Levels the chain refused alone, each "level N (sigma_pre X Pa): why", when it refused the
+  /// whole test: the numbers below are then those of the other levels.
+  std::vector<std::string> refused_levels;
   std::string verdict, explanation, flow_function;  ///< verdict name, one sentence, fitted formula
   double flow_function_intercept = 0, flow_function_slope = 0;  ///< linear fit [Pa], [-]
   std::optional<double> flow_factor, sigma_1_crit, sigma_c_crit, phi_e, phi_x, b_min;  ///< SI, rad
@@ -106,6 +109,12 @@ struct ShearTestCaseResult {
 std::vector<ShearTestCaseResult> RunShearTestStep(
     const ShearTestSpec& spec, const std::vector<std::pair<std::string, HopperScene>>& scenes,
     const std::string& out_dir, RunSlots* slots, int threads, bool progress);
+
+/// The yield locus and Mohr circles of each level of r (its record: r.levels, r.wall, r.half_angle)
+/// and the Jenike chain's answer for the case's cone: on r.dir/shear_test.toml as `silo jenike`
+/// reads it; where the chain refuses that, on the levels it accepts one by one (at least 2), with
+/// the others in r.refused_levels; else r.error says why.
+void EvaluateShearTestCase(ShearTestCaseResult& r, const ShearTestSpec& spec);
 
 /// The study.json entry of one result.
 std::string ShearTestCaseJson(const ShearTestCaseResult& r);
