@@ -765,6 +765,56 @@ void AddNoDischargeNote(HtmlReport& report) {
       "velocity or mass flow over time, no radial profile and no comparison with Eq. (1).");
 }
 
+// Where a file study.json names is now: as recorded (absolute, or relative to where the report
+// runs), else relative to a folder above the study folder (silo study records the scene relative to
+// the folder it ran in, usually one above its --out). Refused with the key when neither has it.
+std::string ResolveRecordedFile(const std::string& recorded, const std::string& dir,
+                                const std::string& file, const std::string& key) {
+  if (fs::exists(recorded)) return recorded;
+  if (fs::path(recorded).is_relative())
+    for (fs::path up = fs::absolute(dir).lexically_normal(); up.has_relative_path();
+         up = up.parent_path())
+      if (fs::exists(up / recorded)) return (up / recorded).string();
+  throw InputError({file, 0}, key, recorded,
+                   "no such file, as recorded or below a folder above the study folder " + dir);
+}
+
+// A run or test folder study.json names, resolved against the study folder: silo study writes
+// them into its own runs/ and shear_tests/, so the folder of the same name there is the one,
+// wherever the study folder is now. A copied or moved study folder thus reports its own runs and
+// never writes report.html into the folder it was copied from.
+std::string ResolveStudyFolder(const std::string& recorded, const std::string& dir,
+                               const char* subfolder, const std::string& file,
+                               const std::string& key) {
+  const fs::path here = fs::path(dir) / subfolder / fs::path(recorded).filename();
+  if (fs::is_directory(here)) return here.string();
+  throw InputError({file, 0}, key, recorded,
+                   fmt::format("the study folder {} has no {}/{}: a study folder moved or copied "
+                               "without its {}?",
+                               dir, subfolder, fs::path(recorded).filename().string(), subfolder));
+}
+
+// Every path in study.json resolved against the study folder (see the two functions above).
+void ResolveStudyPaths(json& study, const std::string& dir, const std::string& file) {
+  study["scene"] = ResolveRecordedFile(study.at("scene").get<std::string>(), dir, file, "scene");
+  if (study.contains("study_file")) {  // only for the case overrides: a missing one is no error
+    try {
+      study["study_file"] =
+          ResolveRecordedFile(study.at("study_file").get<std::string>(), dir, file, "study_file");
+    } catch (const InputError&) {
+    }
+  }
+  json& cases = study.at("cases");
+  for (std::size_t i = 0; i < cases.size(); ++i)
+    cases[i]["run_dir"] = ResolveStudyFolder(cases[i].at("run_dir").get<std::string>(), dir, "runs",
+                                             file, fmt::format("cases[{}].run_dir", i));
+  if (!study.contains("shear_tests")) return;
+  json& tests = study.at("shear_tests");
+  for (std::size_t i = 0; i < tests.size(); ++i)
+    tests[i]["dir"] = ResolveStudyFolder(tests[i].at("dir").get<std::string>(), dir, "shear_tests",
+                                         file, fmt::format("shear_tests[{}].dir", i));
+}
+
 // study.json of `dir`, parsed and checked against the shape the sections read.
 json ReadStudyJson(const std::string& study_json) {
   json study = ReadJsonFile(study_json);
@@ -779,6 +829,7 @@ void WriteStudyReport(const std::string& dir, const std::string& html_path) {
   if (!fs::exists(study_json))
     throw Error("silo report: " + study_json + " not found (not a study folder)");
   json study = ReadStudyJson(study_json);
+  ResolveStudyPaths(study, dir, study_json);
   AddCompanionFloor(study, dir);
   const std::string scene_path = study.at("scene").get<std::string>();
   const hopper::HopperScene base = hopper::ReadScene(scene_path);

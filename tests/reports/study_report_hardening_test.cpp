@@ -135,5 +135,43 @@ TEST_F(StudyReportHardening, StudyWithoutDischargeGetsAReport) {
   EXPECT_NE(ReadFile((empty / "report.html").string()).find("no Table 2"), std::string::npos);
 }
 
+// Issue 38 item 2: a copied study folder reports its own runs (the run reports land in the copy,
+// never in the folder it was copied from), and a scene recorded relative to a folder above the
+// study folder (where silo study ran) is found from wherever the report runs.
+TEST_F(StudyReportHardening, ACopiedStudyFolderReportsTheCopy) {
+  const json& c = study_.at("cases").at(0);
+  const fs::path original_run = c.at("run_dir").get<std::string>();
+  fs::remove(original_run / "report.html");
+  const fs::path scenes = dir_ / "scenes";
+  fs::create_directories(scenes);
+  fs::copy_file(std::string(SILO_TEST_DATA_DIR) + "/hopper/tiny_cohesive.toml",
+                scenes / "tiny_cohesive.toml", fs::copy_options::overwrite_existing);
+  json study = study_;
+  study["scene"] = "scenes/tiny_cohesive.toml";  // relative to dir_, not to the working folder
+  const fs::path copy = CopyWith(study, "copied");
+  ASSERT_FALSE(fs::exists(fs::current_path() / "scenes/tiny_cohesive.toml"));
+  ASSERT_NO_THROW(WriteStudyReport(copy.string(), (copy / "report.html").string()));
+  EXPECT_TRUE(fs::exists(copy / "runs" / original_run.filename() / "report.html"));
+  EXPECT_FALSE(fs::exists(original_run / "report.html"))
+      << "the copy's report wrote into " << original_run;
+  const std::string html = ReadFile((copy / "report.html").string());
+  EXPECT_NE(html.find("runs/" + original_run.filename().string() + "/report.html"),
+            std::string::npos);
+}
+
+TEST_F(StudyReportHardening, AStudyJsonWithoutItsRunsNamesTheMissingFolder) {
+  const fs::path alone = dir_ / "alone";
+  fs::remove_all(alone);
+  fs::create_directories(alone);
+  std::ofstream(alone / "study.json") << study_.dump(1);
+  try {
+    WriteStudyReport(alone.string(), (alone / "report.html").string());
+    FAIL() << "a study.json without its runs/ was reported (from the original's runs)";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "cases[0].run_dir") << e.what();
+    EXPECT_NE(std::string(e.what()).find("runs/"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace silo::reports
