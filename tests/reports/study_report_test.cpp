@@ -319,6 +319,66 @@ TEST_F(StudyReportArching, TheB40FloorJoinsTable2WhenItsFolderIsThere) {
   EXPECT_EQ(without.find("floor at b/d = 40"), std::string::npos);
 }
 
+// A shear_speed_vs_error row with one quantity (sigma_c at 50 Pa).
+nlohmann::json SpeedRow(const std::string& setting, double steps, double mean, double difference,
+                        bool within) {
+  return {{"case", "k3"},
+          {"setting", setting},
+          {"inertial_number", setting == "slow" ? 1e-3 : 1e-2},
+          {"cell_width_diameters", 8},
+          {"seeds", 3},
+          {"particle_steps", steps},
+          {"wall_seconds", steps * 1e-7},
+          {"quantities",
+           {{{"name", "sigma_c at 50 Pa"},
+             {"unit", "Pa"},
+             {"n", 3},
+             {"mean", mean},
+             {"sd", 0.5},
+             {"reference_n", 3},
+             {"reference_mean", 47.0},
+             {"reference_sd", 0.5},
+             {"difference", difference},
+             {"scatter", 0.5},
+             {"within_seed_scatter", within}}}},
+          {"comparable", within}};
+}
+
+// scripts/demo --full writes the shear tester's speed-vs-error study into
+// DIR/shear_speed_vs_error/: its table per case (cost against the reference, mean +- sd with the
+// difference, a cross outside the scatter) and the recommendation join the report.
+TEST_F(StudyReportArching, TheShearSpeedVsErrorTableJoinsWhenItsFolderIsThere) {
+  const fs::path sve = dir_ / "out/shear_speed_vs_error";
+  fs::create_directories(sve);
+  nlohmann::json companion = study_;
+  companion["shear_speed_vs_error"] = {
+      {"reference", "slow"},
+      {"rule", "within the seed scatter: |difference| <= pooled sd"},
+      {"rows", {SpeedRow("slow", 4e9, 47.0, 0.0, true), SpeedRow("fast", 1e9, 52.0, 5.0, false)}},
+      {"recommended", "slow"},
+      {"recommendation", "no setting cheaper than the reference slow qualifies"}};
+  std::ofstream(sve / "study.json") << companion.dump(1);
+  const std::string with = Report({NewBmin("dry")});
+  EXPECT_NE(with.find("Shear tester: speed against error"), std::string::npos);
+  EXPECT_NE(with.find("no setting cheaper than the reference slow qualifies"), std::string::npos);
+  // the fast row: a quarter of the reference's cost, outside the scatter, not comparable
+  const std::regex fast(
+      "<tr><td>fast</td><td>0.01</td><td>8</td><td>3</td><td>1e\\+09</td>"
+      "<td>0.25</td><td>[^<]*</td><td>52 \\+- 0.5 \\(\\+5\\) x</td>"
+      "<td>no</td></tr>");
+  EXPECT_TRUE(std::regex_search(with, fast))
+      << with.substr(std::min(with.size(), with.find("<tr><td>fast</td>")), 300);
+  const std::regex slow(
+      "<tr><td>slow</td>(?:<td>[^<]*</td>){6}<td>47 \\+- 0.5 \\(\\+0\\)</td>"
+      "<td>yes</td></tr>");
+  EXPECT_TRUE(std::regex_search(with, slow))
+      << with.substr(std::min(with.size(), with.find("<tr><td>slow</td>")), 300);
+  ExpectNoBadValues(with);
+  fs::remove_all(sve);
+  const std::string without = Report({NewBmin("dry")});
+  EXPECT_EQ(without.find("Shear tester: speed against error"), std::string::npos);
+}
+
 // A row of paper.toml's Table 2: its group, label, k used and the paper's k and b_min/b.
 nlohmann::json Table1Row(const std::string& name, const std::string& group,
                          const std::string& label, double k, double paper_k, double paper) {
