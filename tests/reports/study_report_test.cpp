@@ -33,7 +33,7 @@ TEST(StudyReport, TwoCasesSideBySideWithTable2AndNoBadValues) {
       std::string(SILO_SOURCE_DIR) + "/studies/scenes/small_free_flowing.toml";
   std::ofstream(dir / "study.toml")
       << "name = \"two\"\nscene = \"" << scene << "\"\n"
-      << "[[case]]\nname = \"k1\"\ncohesion_energy_density = 0.0\n"
+      << "[[case]]\nname = \"k1\"\ncohesion_energy_density = 0.0\npaper_b_min_over_b = 0.075\n"
       << "[[case]]\nname = \"strong\"\ncohesion_energy_density = 3e5\n"
       << "[shear_test]\nscene = \"" << SILO_SOURCE_DIR
       << "/tests/data/hopper/tiny_shear.toml\"\ncases = [\"strong\"]\n";
@@ -48,8 +48,20 @@ TEST(StudyReport, TwoCasesSideBySideWithTable2AndNoBadValues) {
   EXPECT_NE(html.find("paper Table 2"), std::string::npos);
   EXPECT_NE(html.find("contact_curve.csv (cohesion, branch, overlap, normal_force)"),
             std::string::npos);
-  EXPECT_NE(html.find("0.075"), std::string::npos);   // the paper's value for k1, side by side
-  EXPECT_NE(html.find("arched"), std::string::npos);  // the strong case arches, said in words
+  // The paper's value in k1's own row of a table, and "arched" in the strong case's own row (a
+  // row's cells only: [^<]* cannot leave a cell, so no match reaches into another row).
+  const auto in_row = [&](const std::string& name, const std::string& cell) {
+    return std::regex_search(
+        html,
+        std::regex("<tr><td>" + name + "</td>(?:<td>[^<]*</td>)*?<td>[^<]*" + cell + "[^<]*</td>"));
+  };
+  // the paper's value for k1 (its Table 2, found by the case's name and by the study's key) in
+  // the last cell of k1's Table 2 row
+  EXPECT_TRUE(std::regex_search(
+      html, std::regex("<tr><td>k1</td>(?:<td>[^<]*</td>)*<td>0\\.075</td></tr>")));
+  EXPECT_FALSE(in_row("strong", "0\\.075"));  // the strong case has no paper value
+  EXPECT_TRUE(in_row("strong", "arched")) << "the strong case arches, said in words";
+  EXPECT_FALSE(in_row("k1", "arched"));  // k1 flows
   std::smatch m;
   EXPECT_FALSE(
       std::regex_search(html, m, std::regex(R"(\b(nan|inf|infinity)\b)", std::regex::icase)))
@@ -86,7 +98,7 @@ TEST(StudyReport, TwoCasesSideBySideWithTable2AndNoBadValues) {
   const std::string dom = ReadFile((dir / "dom.html").string());
   int drawn = 0;
   for (std::size_t at = dom.find("<svg"); at != std::string::npos; at = dom.find("<svg", at + 1))
-    drawn += dom.find("<path", at) != std::string::npos;
+    drawn += dom.find("<path", at) < dom.find("</svg>", at);  // a path inside this figure
   EXPECT_GE(drawn, 4);
   EXPECT_FALSE(
       std::regex_search(dom, m, std::regex(R"(\b(nan|inf|infinity)\b)", std::regex::icase)))
