@@ -28,9 +28,11 @@
 //   max_time = 0.25                   # optional; the discharge's max_time [s]
 //   drag = false                      # optional; air drag on/off
 //   label = "calibrated to Table 2"   # optional; shown in the report
-//   group = "calibrated"              # optional; rows of one reading of Table 1 ("literal",
-//   "floor", ...) paper_b_min_over_b = 0.73         # optional; the paper's Table 2 value for this
-//   level paper_cohesion_energy_density = 3.3e6   # optional; the paper's Table 1 k [J/m^3]
+//   group = "calibrated"              # optional; rows of one reading of Table 1: the report
+//                                     # names "floor", "literal" (Table 1 at 3 GPa, rescaled),
+//                                     # "calibrated" and "scaled" (from calibrated k3)
+//   paper_b_min_over_b = 0.73         # optional; the paper's Table 2 value for this level
+//   paper_cohesion_energy_density = 3.3e6   # optional; the paper's Table 1 k [J/m^3]
 //   discharge = false                 # optional; only the outlet reduction of this case
 //   bmin_start = [0.65, 0.8]          # optional, with [bmin] seeds: outlets tried first [- of b]
 //   bmin_seeds = 2                    # optional: this case's seeds, max_seeds, max_runs (e.g.
