@@ -192,42 +192,58 @@ TEST(ReplicateReduction, ReplaysOtherWindowsFromTheSameRuns) {
 namespace silo::hopper {
 namespace {
 
+// The calibration study of the model tests below: the paper_demo hopper's target 0.73 b.
+ArchingCalibrationStudy ModelStudy(std::uint64_t seed, int rounds) {
+  ArchingCalibrationStudy study;
+  study.scene = ReadScene(testing::kScenes + "paper_demo.toml");
+  study.scene.fill.seed = seed;
+  study.target.b_min_over_b = 0.73;
+  study.fit.k_min = 3e4;
+  study.fit.k_max = 5e5;
+  study.fit.search.rounds = rounds;
+  study.jobs = 2;
+  study.reduction = Spec();
+  return study;
+}
+
+// A model hopper whose P(arch | k) at the target outlet is a logistic in ln k (k50 [J/m^3], scale
+// s), drawn per (k, seed); every run's (k, seed) is kept.
+struct LogisticInK {
+  double k50 = 1.2e5, s = 0.1;
+  std::string root;
+  int runs = 0;
+  std::vector<std::pair<double, std::uint64_t>> tried;
+  std::vector<std::string> operator()(const std::vector<HopperScene>& scenes) {
+    std::vector<std::string> dirs;
+    for (const HopperScene& sc : scenes) {
+      EXPECT_NEAR(sc.geometry.outlet_diameter, 0.73 * 0.02, 1e-12);  // the target outlet
+      const double k = sc.particle_particle.cohesion_energy_density;
+      tried.emplace_back(k, sc.fill.seed);
+      const double u = UniformOf(fmt::format("{:.17g} {}", k, sc.fill.seed));
+      SyntheticRun r;
+      r.max_time = sc.discharge.max_time;
+      r.hold = sc.discharge.no_flow_hold;
+      if (u < 1.0 / (1.0 + std::exp(-(std::log(k) - std::log(k50)) / s))) r.arch_at = 0.0205;
+      dirs.push_back(fmt::format("{}/run{}", root, runs++));
+      testing::WriteSyntheticRun(dirs.back(), r);
+    }
+    return dirs;
+  }
+};
+
 // The calibration of k with replicate fills (arching_calibration.hpp) against a model whose
 // P(arch | k) at the target outlet is a known logistic in ln k: k50 = 1.2e5 J/m^3, s = 0.1.
 TEST(ReplicateCalibration, RecoversTheModelsK50InsideItsInterval) {
-  const double k50 = 1.2e5, s = 0.1;
-  int covered = 0, replications = 10, runs = 0;
+  const double k50 = 1.2e5;
+  int covered = 0, replications = 10;
+  LogisticInK model;
   for (int rep = 0; rep < replications; ++rep) {
-    ArchingCalibrationStudy study;
-    study.scene = ReadScene(testing::kScenes + "paper_demo.toml");
-    study.scene.fill.seed = 1 + 1000 * std::uint64_t(rep);
-    study.target.b_min_over_b = 0.73;
-    study.fit.k_min = 3e4;
-    study.fit.k_max = 5e5;
-    study.fit.search.rounds = 5;
-    study.jobs = 2;
-    study.reduction = Spec();
-    const std::string root =
-        std::filesystem::path(testing::OutDir(fmt::format("calibration{}", rep)))
-            .parent_path()
-            .string();
-    auto model = [&](const std::vector<HopperScene>& scenes) {
-      std::vector<std::string> dirs;
-      for (const HopperScene& sc : scenes) {
-        EXPECT_NEAR(sc.geometry.outlet_diameter, 0.73 * 0.02, 1e-12);  // the target outlet
-        const double k = sc.particle_particle.cohesion_energy_density;
-        const double u = UniformOf(fmt::format("{:.17g} {}", k, sc.fill.seed));
-        SyntheticRun r;
-        r.max_time = sc.discharge.max_time;
-        r.hold = sc.discharge.no_flow_hold;
-        if (u < 1.0 / (1.0 + std::exp(-(std::log(k) - std::log(k50)) / s))) r.arch_at = 0.0205;
-        dirs.push_back(fmt::format("{}/run{}", root, runs++));
-        testing::WriteSyntheticRun(dirs.back(), r);
-      }
-      return dirs;
-    };
+    const ArchingCalibrationStudy study = ModelStudy(1 + 1000 * std::uint64_t(rep), 5);
+    model.root = std::filesystem::path(testing::OutDir(fmt::format("calibration{}", rep)))
+                     .parent_path()
+                     .string();
     calibration::ArchingCohesionResult result;
-    const ArchingSeedsResult seeds = CalibrateCohesionWithSeeds(study, model, result);
+    const ArchingSeedsResult seeds = CalibrateCohesionWithSeeds(study, std::ref(model), result);
     EXPECT_NEAR(result.k, 1.0 / seeds.curve.b50, 1e-9 * result.k);
     EXPECT_LT(result.k_low, result.k);
     EXPECT_GT(result.k_high, result.k);
@@ -242,38 +258,16 @@ TEST(ReplicateCalibration, RecoversTheModelsK50InsideItsInterval) {
 // All runs share one outlet, so a seed used at two k would start both from the same inserted
 // fill: every k must get fill seeds of its own.
 TEST(ReplicateCalibration, EveryKHasFillSeedsOfItsOwn) {
-  ArchingCalibrationStudy study;
-  study.scene = ReadScene(testing::kScenes + "paper_demo.toml");
-  study.target.b_min_over_b = 0.73;
-  study.fit.k_min = 3e4;
-  study.fit.k_max = 5e5;
-  study.fit.search.rounds = 4;
-  study.jobs = 2;
-  study.reduction = Spec();
-  const std::string root =
-      std::filesystem::path(testing::OutDir("calibration_seeds")).parent_path().string();
+  LogisticInK model;
+  model.root = std::filesystem::path(testing::OutDir("calibration_seeds")).parent_path().string();
+  calibration::ArchingCohesionResult result;
+  CalibrateCohesionWithSeeds(ModelStudy(1, 4), std::ref(model), result);
   std::map<std::uint64_t, std::set<double>> ks_of_seed;
   std::set<double> ks;
-  int runs = 0;
-  auto model = [&](const std::vector<HopperScene>& scenes) {
-    std::vector<std::string> dirs;
-    for (const HopperScene& sc : scenes) {
-      const double k = sc.particle_particle.cohesion_energy_density;
-      ks_of_seed[sc.fill.seed].insert(k);
-      ks.insert(k);
-      SyntheticRun r;
-      r.max_time = sc.discharge.max_time;
-      r.hold = sc.discharge.no_flow_hold;
-      // a logistic in ln k around 1.2e5 J/m^3, drawn per (k, seed) as in the test above
-      const double u = UniformOf(fmt::format("{:.17g} {}", k, sc.fill.seed));
-      if (u < 1.0 / (1.0 + std::exp(-(std::log(k) - std::log(1.2e5)) / 0.1))) r.arch_at = 0.0205;
-      dirs.push_back(fmt::format("{}/run{}", root, runs++));
-      testing::WriteSyntheticRun(dirs.back(), r);
-    }
-    return dirs;
-  };
-  calibration::ArchingCohesionResult result;
-  CalibrateCohesionWithSeeds(study, model, result);
+  for (const auto& [k, seed] : model.tried) {
+    ks_of_seed[seed].insert(k);
+    ks.insert(k);
+  }
   ASSERT_GE(ks.size(), 3u);  // the test means something only with several k
   for (const auto& [seed, at] : ks_of_seed) EXPECT_EQ(at.size(), 1u) << "seed " << seed;
 }
