@@ -21,9 +21,9 @@
 //
 // With `seeds` in [outlet_reduction] every k is run with that many fill seeds at the target
 // outlet f b (seeds of its own: the j-th k tried gets replicates j max_seeds onwards, so that no
-// two k share a fill) and P(arch | ln k) is fitted there by maximum likelihood (the outlet reduction's
-// model, calibration/arching_probability.hpp, with x = 1/k so that P falls with x): k50, the k at
-// which half the fills arch at f b, is the k whose b50 is f b (b50 grows with k). Its
+// two k share a fill) and P(arch | ln k) is fitted there by maximum likelihood (the outlet
+// reduction's model, calibration/arching_probability.hpp, with x = 1/k so that P falls with x):
+// k50, the k at which half the fills arch at f b, is the k whose b50 is f b (b50 grows with k). Its
 // profile-likelihood interval is the set of k for which f b lies inside the b50 interval that
 // these runs give: the seed scatter is in it. The next k are chosen where the curve is least
 // known (calibration/replicate_design.hpp). halfwidth must then be 0.
