@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "report_json.hpp"
 #include "silo/core/atomic_file.hpp"
 #include "silo/core/csv.hpp"
 #include "silo/reports/svg_plot.hpp"
@@ -258,29 +259,31 @@ std::string JenikeBminCell(const json& study, const std::string& case_name) {
 }
 
 void AddShearSpeedVsErrorSection(HtmlReport& report, const json& study, const std::string& dir) {
-  json sve;
-  std::string source = "study.json (shear_speed_vs_error)";
-  if (study.contains("shear_speed_vs_error")) {
-    sve = study.at("shear_speed_vs_error");
-  } else if (fs::exists(dir + "/shear_speed_vs_error/study.json")) {
-    const json other = json::parse(ReadFile(dir + "/shear_speed_vs_error/study.json"));
-    if (!other.contains("shear_speed_vs_error")) return;
-    sve = other.at("shear_speed_vs_error");
+  std::string file = dir + "/study.json", source = "study.json (shear_speed_vs_error)";
+  json companion;
+  if (!study.contains("shear_speed_vs_error")) {
+    file = dir + "/shear_speed_vs_error/study.json";
+    if (!fs::exists(file)) return;
+    companion = ReadJsonFile(file);  // a damaged file is named, in words
+    if (!companion.contains("shear_speed_vs_error")) return;
     source = "shear_speed_vs_error/study.json (shear_speed_vs_error)";
-  } else {
-    return;
   }
-  report.AddSection("Shear tester: speed against error");
-  report.AddParagraph(
-      "The virtual shear test of the same materials at several settings (inertial number of the "
-      "shear phases, cell width), each with several cell fill seeds, against the reference "
-      "setting " +
-      sve.at("reference").get<std::string>() +
-      " (studies/shear_speed_vs_error.toml). Rule: " + sve.at("rule").get<std::string>() +
-      ". With few seeds the test has little power against a bias smaller than the scatter; the "
-      "differences are shown so that it can be judged. Recommendation: " +
-      sve.at("recommendation").get<std::string>() + ".");
-  AddShearSpeedTable(report, sve, source);
+  const json& sve = study.contains("shear_speed_vs_error") ? study.at("shear_speed_vs_error")
+                                                           : companion.at("shear_speed_vs_error");
+  // A fault in the table's own keys names its file and key, not a raw library message.
+  ReadingJson(file, "shear_speed_vs_error", [&] {
+    report.AddSection("Shear tester: speed against error");
+    report.AddParagraph(
+        "The virtual shear test of the same materials at several settings (inertial number of "
+        "the shear phases, cell width), each with several cell fill seeds, against the reference "
+        "setting " +
+        sve.at("reference").get<std::string>() +
+        " (studies/shear_speed_vs_error.toml). Rule: " + sve.at("rule").get<std::string>() +
+        ". With few seeds the test has little power against a bias smaller than the scatter; the "
+        "differences are shown so that it can be judged. Recommendation: " +
+        sve.at("recommendation").get<std::string>() + ".");
+    AddShearSpeedTable(report, sve, source);
+  });
 }
 
 void AddShearTestSection(HtmlReport& report, const json& study) {

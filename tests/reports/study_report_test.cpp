@@ -386,6 +386,15 @@ TEST_F(StudyReportArching, TheShearSpeedVsErrorTableJoinsWhenItsFolderIsThere) {
   EXPECT_TRUE(std::regex_search(with, slow))
       << with.substr(std::min(with.size(), with.find("<tr><td>slow</td>")), 300);
   ExpectNoBadValues(with);
+  // A damaged companion is named, not reported as the study's own file.
+  std::ofstream(sve / "study.json") << "{\"shear_speed_vs_error\": {\"reference\": 1";
+  try {
+    Report({NewBmin("dry")});
+    ADD_FAILURE() << "a truncated shear_speed_vs_error/study.json was reported";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("shear_speed_vs_error/study.json"), std::string::npos)
+        << e.what();
+  }
   fs::remove_all(sve);
   const std::string without = Report({NewBmin("dry")});
   EXPECT_EQ(without.find("Shear tester: speed against error"), std::string::npos);
