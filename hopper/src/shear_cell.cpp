@@ -517,6 +517,20 @@ bool ShearProcedure::IsValid(std::string* error) const {
                failure_strain, "must be in (0, 5]") &&
          Check(error, samples_per_strain >= 10, "procedure.samples_per_strain", samples_per_strain,
                "must be >= 10") &&
+         // Enough samples for what each phase's result is read from: the pre-shear and wall points
+         // from the last quarter against the one before (8 samples), the peak from a running mean.
+         Check(error, pre_shear_strain * samples_per_strain >= 8, "procedure.pre_shear_strain",
+               pre_shear_strain,
+               "must give at least 8 samples at samples_per_strain (the steady point compares the "
+               "last two quarters)") &&
+         Check(error, failure_strain * samples_per_strain >= smoothing_samples,
+               "procedure.failure_strain", failure_strain,
+               "must give at least smoothing_samples samples at samples_per_strain (the peak is "
+               "read from their running mean)") &&
+         Check(error, wall.empty() || wall_strain_per_point * samples_per_strain >= 8,
+               "wall_test.strain_per_point", wall_strain_per_point,
+               "must give at least 8 samples at samples_per_strain (the steady point compares the "
+               "last two quarters)") &&
          Check(error, smoothing_samples >= 1, "procedure.smoothing_samples", smoothing_samples,
                "must be >= 1") &&
          Check(error, servo_wave_times >= 2, "procedure.servo_wave_times", servo_wave_times,

@@ -55,9 +55,11 @@ void Run(const ShearTestOptions& o) {
   for (std::size_t i = 0; i < r.levels.size(); ++i) {
     const auto& l = r.levels[i];
     std::cout << fmt::format(
-        "  level {}: pre-shear sigma {:.4g} Pa tau {:.4g} Pa (tau/sigma {:.3f}, drift {:.1f} %), "
+        "  level {}: pre-shear sigma {:.4g} Pa tau {:.4g} Pa (tau/sigma {}, drift {:.1f} %), "
         "rho_b {:.4g} kg/m^3\n",
-        i + 1, l.pre_shear.sigma, l.pre_shear.tau, l.pre_shear.tau / l.pre_shear.sigma,
+        i + 1, l.pre_shear.sigma, l.pre_shear.tau,
+        l.pre_shear.sigma > 0 ? fmt::format("{:.3f}", l.pre_shear.tau / l.pre_shear.sigma)
+                              : std::string("-"),  // the load was lost: no ratio
         100 * l.pre_shear.steady_drift, l.pre_shear.bulk_density);
     for (const auto& q : l.shear)
       std::cout << fmt::format(
