@@ -145,18 +145,6 @@ jk::ShearTest TestFromRecord(const ShearTestCaseResult& r, const std::string& fi
   return t;
 }
 
-// The whole chain on `test` (as EvaluateShearTestFile does for a file).
-jk::ShearTestOutlet Chain(const jk::ShearTest& test, const ShearTestCaseResult& r,
-                          const jk::CriticalOutletOptions& options, const std::string& file) {
-  jk::ShearTestOutlet o{test, jk::EvaluateShearTest(test), {}, {}};
-  o.material = jk::MaterialFromShearTest(o.evaluation, file);
-  if (o.material.bulk_density.empty() || o.material.phi_x.empty())
-    throw Error(file + ": the chain needs a bulk density per level and wall points");
-  o.outlet =
-      jk::ComputeCriticalOutlet(tomas::HopperShape::kCone, r.half_angle, o.material, options);
-  return o;
-}
-
 // Where the chain refuses the whole test, the levels it accepts on their own (each level's
 // points checked and its Mohr circles constructed alone), named in r.refused_levels: a tester
 // whose lowest level lost its load (e.g. fast shear of a cohesive sample at 25 Pa) still gives
@@ -238,7 +226,9 @@ void EvaluateShearTestCase(ShearTestCaseResult& r, const ShearTestSpec& spec) {
     return;
   }
   try {
-    Record(r, Chain(sub, r, options, file), kept);
+    Record(r,
+           jk::EvaluateShearTestOutlet(sub, file, tomas::HopperShape::kCone, r.half_angle, options),
+           kept);
   } catch (const Error& e) {
     r.error = whole_test_error + "; on the " + std::to_string(kept.size()) +
               " accepted levels: " + e.what();

@@ -1,5 +1,7 @@
 #include "silo/tomas/shear_test_material.hpp"
 
+#include <utility>
+
 #include "silo/core/error.hpp"
 
 namespace silo::tomas::jenike {
@@ -19,20 +21,28 @@ MaterialModel MaterialFromShearTest(const ShearTestEvaluation& evaluation,
   return m;
 }
 
-ShearTestOutlet EvaluateShearTestFile(const std::string& path, HopperShape shape, double half_angle,
-                                      const CriticalOutletOptions& options,
-                                      const ShearTestEvaluationOptions& evaluation_options) {
-  ShearTestOutlet r{ReadShearTestFile(path), {}, {}, {}};
+ShearTestOutlet EvaluateShearTestOutlet(ShearTest test, const std::string& source,
+                                        HopperShape shape, double half_angle,
+                                        const CriticalOutletOptions& options,
+                                        const ShearTestEvaluationOptions& evaluation_options) {
+  ShearTestOutlet r{std::move(test), {}, {}, {}};
   r.evaluation = EvaluateShearTest(r.test, evaluation_options);
-  r.material = MaterialFromShearTest(r.evaluation, path);
+  r.material = MaterialFromShearTest(r.evaluation, source);
   if (r.material.bulk_density.empty())
-    throw InputError(InputLocation{path, 0}, "bulk_density", "",
+    throw InputError(InputLocation{source, 0}, "bulk_density", "",
                      "every level needs a bulk density for b_min = H sigma_c / (rho_b g)");
   if (r.material.phi_x.empty())
-    throw InputError(InputLocation{path, 0}, "wall", "",
+    throw InputError(InputLocation{source, 0}, "wall", "",
                      "wall points are needed for phi_x (the flow factor)");
   r.outlet = ComputeCriticalOutlet(shape, half_angle, r.material, options);
   return r;
+}
+
+ShearTestOutlet EvaluateShearTestFile(const std::string& path, HopperShape shape, double half_angle,
+                                      const CriticalOutletOptions& options,
+                                      const ShearTestEvaluationOptions& evaluation_options) {
+  return EvaluateShearTestOutlet(ReadShearTestFile(path), path, shape, half_angle, options,
+                                 evaluation_options);
 }
 
 }  // namespace silo::tomas::jenike

@@ -30,6 +30,13 @@ struct ShearTestOutlet {
   CriticalOutletResult outlet;
 };
 
+/// Evaluates `test` (built in code or read from `source`, which errors name) and computes the
+/// critical outlet of a `shape` hopper of `half_angle` [rad]; the same refusals as below.
+ShearTestOutlet EvaluateShearTestOutlet(ShearTest test, const std::string& source,
+                                        HopperShape shape, double half_angle,
+                                        const CriticalOutletOptions& options = {},
+                                        const ShearTestEvaluationOptions& evaluation_options = {});
+
 /// Reads `path` (docs/jenike.md), evaluates it and computes the critical outlet of a `shape`
 /// hopper of `half_angle` [rad]. Throws InputError (file, level) for a test the chain cannot
 /// use: fewer than 2 levels, no bulk density, no wall points.
